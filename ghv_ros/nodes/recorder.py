@@ -1,0 +1,76 @@
+"""Recorder node: subscribes to every topic of the graph, serialised, and writes one MCAP file.
+
+Messages are taken raw (``raw=True``: CDR bytes, never deserialised) and logged on the node clock
+(simulated time with use_sim_time). On SIGINT/SIGTERM the file is finished (summary, footer).
+
+Parameters:
+  output   path of the MCAP file (default run.mcap)
+  topics   topics to record (default: every topic of ghv_ros.topics)
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from rcl_interfaces.msg import ParameterDescriptor
+
+from ghv_ros import __version__
+from ghv_ros.nodes.base import GhvNode
+from ghv_ros.nodes.runtime import ConfigurationError, qos_for, run
+from ghv_ros.recording.mcap_writer import RunWriter
+from ghv_ros.topics import BY_NAME, TOPICS
+
+
+def _qos_yaml(profile) -> str:
+    """rosbag2's offered_qos_profiles metadata (one profile, integer enum form)."""
+    return (
+        f"- history: {int(profile.history)}\n  depth: {int(profile.depth)}\n"
+        f"  reliability: {int(profile.reliability)}\n  durability: {int(profile.durability)}\n"
+        "  deadline:\n    sec: 0\n    nsec: 0\n  lifespan:\n    sec: 0\n    nsec: 0\n"
+        f"  liveliness: {int(profile.liveliness)}\n"
+        "  liveliness_lease_duration:\n    sec: 0\n    nsec: 0\n"
+        "  avoid_ros_namespace_conventions: false\n"
+    )
+
+
+class RecorderNode(GhvNode):
+    def __init__(self) -> None:
+        super().__init__("recorder")
+        output = self.declare_parameter(
+            "output", "run.mcap", ParameterDescriptor(description="MCAP file to write")).value
+        topics = self.declare_parameter(
+            "topics", [t.name for t in TOPICS],
+            ParameterDescriptor(description="topics to record")).value
+        unknown = [t for t in topics if t not in BY_NAME]
+        if unknown:
+            raise ConfigurationError(
+                f"parameter 'topics' of node 'recorder' names unknown topics {unknown}; "
+                f"allowed: {sorted(BY_NAME)}")
+        self.writer = RunWriter(output, library=f"ghv_ros {__version__}")
+        self.writer.add_metadata("ghv_ros", {"version": __version__})
+        for name in topics:
+            topic = BY_NAME[name]
+            pkg, _, typ = topic.msg_type.split("/")
+            cls = getattr(importlib.import_module(f"{pkg}.msg"), typ)
+            qos = qos_for(name)
+            resolved = self.resolve_topic_name(name)
+            self.writer.add_channel(resolved, topic.msg_type, _qos_yaml(qos))
+            self.create_subscription(cls, name, lambda data, n=resolved: self._on_message(n, data),
+                                     qos, raw=True)
+        self.get_logger().info(f"recording {len(topics)} topics to {output}")
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        self.writer.write(topic, data, self.get_clock().now().nanoseconds)
+
+    def close(self) -> None:
+        self.writer.finish()
+        total = sum(self.writer.counts.values())
+        print(f"[recorder] wrote {total} messages to {self.writer.path}: {self.writer.counts}", flush=True)
+
+
+def main(args=None) -> int:
+    return run(RecorderNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

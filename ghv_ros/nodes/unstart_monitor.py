@@ -1,0 +1,18 @@
+"""Inlet unstart monitor node: hysteresis ellipses of section 3.7.1.
+
+Not implemented yet: this executable starts a PendingComponentNode (see ghv_ros/nodes/pending.py)
+with the final name, rate parameter and topics, and publishes nothing.
+"""
+
+from ghv_ros.nodes.pending import pending_main
+
+INPUTS = ("truth/state",)
+OUTPUTS = ("inlet/status",)
+
+
+def main(args=None) -> int:
+    return pending_main("unstart_monitor", 100.0, INPUTS, OUTPUTS, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

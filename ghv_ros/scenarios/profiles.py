@@ -1,0 +1,124 @@
+"""Command profiles of the dissertation's experiments, as pure functions of time.
+
+Every profile maps simulated time t (s) to one commanded value in the unit of its amplitude
+(angles in rad, rates in rad/s). Profiles are plain callables so that the reference node, the
+in-process runner and the tests evaluate exactly the same command.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not (value > 0.0 and math.isfinite(value)):
+        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Doublet:
+    """+amplitude on [start, start + width), -amplitude on [start + width, start + 2 width), else 0."""
+
+    amplitude: float
+    start: float = 1.0
+    width: float = 2.0
+
+    def __post_init__(self) -> None:
+        _check_positive("width", self.width)
+
+    def __call__(self, t: float) -> float:
+        s = t - self.start
+        if 0.0 <= s < self.width:
+            return self.amplitude
+        if self.width <= s < 2.0 * self.width:
+            return -self.amplitude
+        return 0.0
+
+
+@dataclass(frozen=True)
+class RampHoldReturn:
+    """Ramp 0 -> amplitude over ``ramp`` s from ``start``, hold ``hold`` s, ramp back to 0."""
+
+    amplitude: float
+    start: float = 1.0
+    ramp: float = 2.0
+    hold: float = 20.0
+
+    def __post_init__(self) -> None:
+        _check_positive("ramp", self.ramp)
+        if self.hold < 0.0:
+            raise ValueError(f"hold must be >= 0, got {self.hold!r}")
+
+    def __call__(self, t: float) -> float:
+        s = t - self.start
+        if s <= 0.0:
+            return 0.0
+        if s < self.ramp:
+            return self.amplitude * s / self.ramp
+        s -= self.ramp
+        if s < self.hold:
+            return self.amplitude
+        s -= self.hold
+        if s < self.ramp:
+            return self.amplitude * (1.0 - s / self.ramp)
+        return 0.0
+
+
+@dataclass(frozen=True)
+class Sinusoid:
+    """amplitude * sin(2 pi (t - start) / period) for t >= start, else 0."""
+
+    amplitude: float
+    start: float = 0.0
+    period: float = 10.0
+
+    def __post_init__(self) -> None:
+        _check_positive("period", self.period)
+
+    def __call__(self, t: float) -> float:
+        if t < self.start:
+            return 0.0
+        return self.amplitude * math.sin(2.0 * math.pi * (t - self.start) / self.period)
+
+
+@dataclass(frozen=True)
+class Step:
+    """amplitude for start <= t < end (end = inf: hold for ever), else 0."""
+
+    amplitude: float
+    start: float = 1.0
+    end: float = math.inf
+
+    def __call__(self, t: float) -> float:
+        return self.amplitude if self.start <= t < self.end else 0.0
+
+
+@dataclass(frozen=True)
+class Constant:
+    amplitude: float = 0.0
+
+    def __call__(self, t: float) -> float:
+        return self.amplitude
+
+
+PROFILES = {
+    "doublet": Doublet,
+    "ramp_hold_return": RampHoldReturn,
+    "sinusoid": Sinusoid,
+    "step": Step,
+    "constant": Constant,
+}
+
+
+def make_profile(shape: str, **kwargs: float):
+    """Build a profile by name; unknown names or fields give an error listing the allowed ones."""
+    try:
+        cls = PROFILES[shape]
+    except KeyError:
+        raise ValueError(f"profile shape {shape!r} is not known; allowed: {sorted(PROFILES)}") from None
+    allowed = set(cls.__dataclass_fields__)
+    unknown = set(kwargs) - allowed
+    if unknown:
+        raise ValueError(f"profile {shape!r} has no field(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
+    return cls(**kwargs)

@@ -1,0 +1,17 @@
+# Internal state of an adaptive NDI law, one message per step of the law.
+
+std_msgs/Header header
+
+string law                      # "tracking", "smsc", "bfsc", "observer_based", "sampled_data", ...
+string level                    # "position" or "velocity"
+
+float64[] tracking_error        # e = y - y_m (or x - x_d), units of the tracked outputs
+float64[] pseudo_control        # nu, units of the level's derivative
+float64[] weights               # W hat, flattened column-major
+uint32[] weights_shape          # rows, columns of W hat
+float64[] lambda_hat            # Lambda hat (or delta Lambda hat), flattened column-major
+uint32[] lambda_shape           # rows, columns
+float64[] weight_column_norms   # norm of each column of W hat (compare with its projection bound)
+bool projection_active          # the projection operator modified the update this step
+float64[] constraint_terms      # SMSC modulation function / BFSC bounding function values
+bool recovery_mode              # BFSC: recovery bounding functions in force (inlet unstarted)
