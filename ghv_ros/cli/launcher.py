@@ -1,0 +1,105 @@
+"""The project's own launcher: node executables as separate processes, like `ros2 launch`.
+
+Each node runs as its own process with ``--ros-args --params-file FILE`` (ROS-format YAML,
+``node_name: ros__parameters:``). The launcher watches them: when any node dies, it reports which
+one and how (exit status or signal), stops the others with SIGINT (then SIGTERM, then SIGKILL)
+and returns non-zero. On SIGINT/SIGTERM to the launcher, every node is stopped the same way and
+the recorder is stopped last, so that it records until the end and finishes its file.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass
+class NodeSpec:
+    executable: str
+    args: list[str] = field(default_factory=list)
+
+
+def _describe(status: int) -> str:
+    if status < 0:
+        return f"killed by signal {signal.Signals(-status).name}"
+    return f"exit status {status}"
+
+
+class Launcher:
+    def __init__(self, nodes: list[NodeSpec], params_file: str | None, env: dict | None = None,
+                 log_dir: Path | None = None) -> None:
+        self.nodes = nodes
+        self.params_file = params_file
+        self.env = dict(os.environ if env is None else env)
+        self.log_dir = log_dir
+        self.procs: dict[str, subprocess.Popen] = {}
+        self._stop = False
+
+    def start(self) -> None:
+        for spec in self.nodes:
+            argv = [spec.executable]
+            ros_args = list(spec.args)
+            if self.params_file:
+                ros_args = ["--params-file", self.params_file] + ros_args
+            if ros_args:
+                argv += ["--ros-args"] + ros_args
+            self.procs[spec.executable] = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL)
+        print(f"[ghv] started {len(self.procs)} nodes: {', '.join(self.procs)}", flush=True)
+
+    def _request_stop(self, signum, _frame) -> None:
+        self._stop = True
+
+    def wait(self, duration: float | None) -> int:
+        """Run until ``duration`` s have passed, a node dies or a signal arrives; then stop all."""
+        old = {s: signal.signal(s, self._request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
+        status = 0
+        t_end = None if duration is None else time.monotonic() + duration
+        try:
+            while not self._stop and (t_end is None or time.monotonic() < t_end):
+                for name, proc in self.procs.items():
+                    rc = proc.poll()
+                    if rc is not None:
+                        print(f"[ghv] node '{name}' died: {_describe(rc)}; stopping the others",
+                              file=sys.stderr, flush=True)
+                        status = 1
+                        self._stop = True
+                        break
+                time.sleep(0.05)
+        finally:
+            clean = self.stop()
+            for s, h in old.items():
+                signal.signal(s, h)
+        return status if clean else (status or 1)
+
+    def stop(self, timeout: float = 10.0) -> bool:
+        """Stop every node; True when each ended with exit status 0."""
+        # Recorder last: it must still be recording while the others finish.
+        order = sorted(self.procs, key=lambda n: n.endswith("recorder"))
+        for group in ([n for n in order if not n.endswith("recorder")],
+                      [n for n in order if n.endswith("recorder")]):
+            for n in group:
+                if self.procs[n].poll() is None:
+                    self.procs[n].send_signal(signal.SIGINT)
+            deadline = time.monotonic() + timeout
+            for n in group:
+                p = self.procs[n]
+                try:
+                    p.wait(timeout=max(0.1, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    print(f"[ghv] node '{n}' ignored SIGINT for {timeout} s; SIGTERM", file=sys.stderr)
+                    p.terminate()
+                    try:
+                        p.wait(timeout=5.0)
+                    except subprocess.TimeoutExpired:
+                        print(f"[ghv] node '{n}' ignored SIGTERM; SIGKILL", file=sys.stderr)
+                        p.kill()
+                        p.wait()
+        bad = {n: p.returncode for n, p in self.procs.items() if p.returncode not in (0, None)}
+        for n, rc in bad.items():
+            print(f"[ghv] node '{n}' ended with {_describe(rc)}", file=sys.stderr, flush=True)
+        return not bad
