@@ -1,0 +1,79 @@
+"""Linear reference model ẏm = Am ym + Bm r (1.3), (2.4), (3.4), discretised exactly.
+
+The reference input r is held over each controller sample (zero-order hold), so the exact
+discrete model is
+
+    ym[k+1] = Φ ym[k] + Γd r[k],   Φ = exp(Am T),  Γd = ∫0^T exp(Am s) ds Bm,
+
+obtained from one matrix exponential of the augmented matrix [[Am, Bm], [0, 0]]·T. No
+integration error is introduced, whatever T.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import expm
+
+from .validation import as_matrix, as_vector, hurwitz, positive_scalar
+
+
+class ReferenceModel:
+    """Exact zero-order-hold discretisation of ẏm = Am ym + Bm r.
+
+    Parameters
+    ----------
+    Am : array_like, shape (p, p)
+        Hurwitz state matrix, 1/s.
+    Bm : array_like, shape (p, p)
+        Input matrix, 1/s (E2 velocity level: Am = −10·I3, Bm = 10·I3).
+    dt : float
+        Controller sample time T, s (> 0).
+    ym0 : array_like, shape (p,), optional
+        Initial reference output (units of the output); zero if omitted.
+
+    Attributes
+    ----------
+    ym : ndarray, shape (p,)
+        Reference output at the current sample.
+    """
+
+    def __init__(self, Am, Bm, dt: float, ym0=None):
+        Am_arr = as_matrix("Am", Am)
+        p = Am_arr.shape[0]
+        self.Am = hurwitz("Am", Am_arr, p)
+        self.Bm = as_matrix("Bm", Bm, (p, p))
+        self.dt = positive_scalar("dt", dt)
+        self.p = p
+        aug = np.zeros((2 * p, 2 * p))
+        aug[:p, :p] = self.Am
+        aug[:p, p:] = self.Bm
+        e = expm(aug * self.dt)
+        self.Phi = e[:p, :p]
+        self.Gamma_d = e[:p, p:]
+        self.ym = np.zeros(p) if ym0 is None else as_vector("ym0", ym0, p).copy()
+
+    def derivative(self, ym: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """ẏm = Am ym + Bm r (1.3), shape (p,)."""
+        return self.Am @ ym + self.Bm @ r
+
+    def step(self, r) -> tuple[np.ndarray, np.ndarray]:
+        """Return (ym[k], ẏm[k]) at the current sample and advance to k+1 with r held.
+
+        Parameters
+        ----------
+        r : array_like, shape (p,)
+            Reference input over [kT, (k+1)T).
+        """
+        r = np.asarray(r, dtype=float).reshape(self.p)
+        ym = self.ym.copy()
+        ymdot = self.derivative(ym, r)
+        self.ym = self.Phi @ ym + self.Gamma_d @ r
+        return ym, ymdot
+
+    def steady_state(self, r) -> np.ndarray:
+        """ym,ss = −Am⁻¹ Bm r for a constant r (Theorem 4)."""
+        return -np.linalg.solve(self.Am, self.Bm @ np.asarray(r, dtype=float))
+
+    def reset(self, ym0=None) -> None:
+        """Restart the model from ``ym0`` (zero if omitted)."""
+        self.ym = np.zeros(self.p) if ym0 is None else as_vector("ym0", ym0, self.p).copy()

@@ -1,0 +1,155 @@
+"""Sliding mode state constraint (SMSC) law (2.7)-(2.19), chapter 2.
+
+The outputs must stay in the hypercube Y = [ymin − δ, ymax + δ]; inside the smaller hypercube
+Y − ΔY = [ymin, ymax] the law is the tracking law of section 1.3. A modulation function
+mᵢ ∈ [0, 1] (2.9) blends "tracking mode" (mᵢ = 0) into "state-constraining mode" (mᵢ = 1),
+in which the output tracks the threshold yth (2.8) instead of ym.
+
+Written with the ν sign that makes the error dynamics (2.20) hold (see ``tracking_ndi``; the
+printed (2.10) uses ν → −ν, νSC = ν + KSC sat + bSC), the law is
+
+    u = [CgΛ̂]† (ẏm − Cf̂ + ν + (I − M)K1 e + M(K2 eth − KSC sat(eth/εth) − bSC))
+    Ŵ̇  = ΓW ProjM(Ŵ, b(x)[(I − M)e + M eth]ᵀ)                   (2.15)
+    δΛ̂̇ = ΓΛ ProjM(δΛ̂, −gᵀCᵀ[(I − M)e + M eth]uᵀ)                (2.16)
+
+with KSC of (2.17) and bSC of (2.40)-(2.42), so that
+ė = −W̃ᵀb − (I−M)K1e − M(K2 eth − KSC sat − bSC) + Cg δΛ̃ u  (2.20).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .adaptive_estimates import AdaptiveEstimates
+from .reference_model import ReferenceModel
+from .tracking_ndi import TrackingNDI
+from .validation import as_vector, diagonal_positive, scalar_in
+
+def threshold_output(y, y_max, y_min, delta) -> np.ndarray:
+    """yth (2.8): ymax + δ if y is nearer ymax than ymin, else ymin − δ (ties go to ymax)."""
+    y, y_max, y_min, delta = (np.asarray(v, dtype=float) for v in (y, y_max, y_min, delta))
+    near_max = np.abs(y_max - y) <= np.abs(y_min - y)
+    return np.where(near_max, y_max + delta, y_min - delta)
+
+
+def modulation(ym, y, y_max, y_min, delta) -> np.ndarray:
+    """Modulation function mᵢ(ym,ᵢ) (2.9), element-wise, values in [0, 1].
+
+    1 if ym or y is outside Y = [ymin − δ, ymax + δ); a linear ramp in ym across the
+    transition bands [ymin − δ, ymin) and [ymax, ymax + δ); 0 inside [ymin, ymax).
+    """
+    ym = np.asarray(ym, dtype=float)
+    y = np.asarray(y, dtype=float)
+    lo, hi = y_min - delta, y_max + delta
+    out = np.where(ym < y_min, (y_min - ym) / delta, 0.0)
+    out = np.where(ym >= y_max, (ym - y_max) / delta, out)
+    outside = (ym < lo) | (ym >= hi) | (y < lo) | (y >= hi)
+    return np.where(outside, 1.0, np.clip(out, 0.0, 1.0))
+
+
+def sat(v) -> np.ndarray:
+    """Saturation (2.19): v where |v| < 1, sign(v) otherwise (element-wise)."""
+    return np.clip(np.asarray(v, dtype=float), -1.0, 1.0)
+
+
+def ksc_diagonal(ymdot, e, m, k1_diag, eps_m: float) -> np.ndarray:
+    """Diagonal of the time-varying gain KSC (2.17): −mᵢ* |ẏm,ᵢ + (1 − mᵢ)K1,ᵢᵢ eᵢ|.
+
+    mᵢ* = 1/mᵢ if mᵢ ≥ εm else 0, so the gain never exceeds 1/εm times its argument.
+    """
+    m = np.asarray(m, dtype=float)
+    m_star = np.where(m >= eps_m, 1.0 / np.maximum(m, eps_m), 0.0)
+    return -m_star * np.abs(ymdot + (1.0 - m) * k1_diag * e)
+
+
+def b_sc(e, eth, m, k2_diag, ksc_diag, eps_m: float, eta_min) -> np.ndarray:
+    """State-constraint vector bSC (2.40)-(2.42), with a floor on |ηᵢ|.
+
+    γᵢ = eᵢ(1 − mᵢ)(−mᵢ(K2,ᵢᵢ eth,ᵢ − KSC,ᵢᵢ sign(eth,ᵢ))),
+    ηᵢ = eth,ᵢ mᵢ² + eᵢ mᵢ(1 − mᵢ),
+    bSC,ᵢ = −γᵢ/ηᵢ if εm < mᵢ < 1 and γᵢ > 0, else 0.
+
+    ηᵢ changes sign inside the transition band whenever eᵢ and eth,ᵢ have opposite signs (y
+    between ym and yth), so the printed −γᵢ/ηᵢ is unbounded there; sampled, it produced
+    spikes of several rad/s in the toy-plant test. The denominator is therefore kept at
+    least ``eta_min`` in magnitude (sign of ηᵢ kept): ηᵢbSC,ᵢ = −γᵢ still holds wherever
+    |ηᵢ| ≥ eta_min, and bSC is bounded by γᵢ/eta_min elsewhere.
+    """
+    m = np.asarray(m, dtype=float)
+    gamma = e * (1.0 - m) * (-m * (k2_diag * eth - ksc_diag * np.sign(eth)))
+    eta = eth * m**2 + e * m * (1.0 - m)
+    active = (m > eps_m) & (m < 1.0) & (gamma > 0.0)
+    sign = np.where(eta >= 0.0, 1.0, -1.0)
+    denom = sign * np.maximum(np.abs(eta), eta_min)
+    return np.where(active, -gamma / denom, 0.0)
+
+
+class SMSC(TrackingNDI):
+    """SMSC adaptive controller (2.10), (2.15)-(2.19).
+
+    Parameters
+    ----------
+    C, reference, estimates, dt :
+        As for :class:`~ghv_ros.control.tracking_ndi.TrackingNDI`.
+    K1, K2 : array_like, shape (p, p)
+        Diagonal positive gains of the tracking and constraining modes, 1/s
+        (E2 position level: K1,p = K2,p = diag(1, 4)).
+    y_max, y_min : array_like, shape (p,)
+        Inner-hypercube limits, ymin < ymax, output units (rad for α, β).
+    delta : array_like, shape (p,)
+        Transition widths δᵢ > 0 (E2: 0.5 deg).
+    eps_th : array_like, shape (p,)
+        Saturation widths εth,ᵢ > 0 (E2: 0.05 deg).
+    eps_m : float
+        Modulation floor εm ∈ (0, 1) of (2.17) (E2: 0.2).
+    eta_min : array_like, shape (p,), optional
+        Floor of |ηᵢ| in (2.42), output units (> 0); default ``eps_th`` (see :func:`b_sc`).
+    """
+
+    def __init__(self, C, K1, K2, reference: ReferenceModel, estimates: AdaptiveEstimates,
+                 dt: float, y_max, y_min, delta, eps_th, eps_m: float, eta_min=None):
+        super().__init__(C, K1, reference, estimates, dt)
+        p = self.p
+        self.K1 = self.K
+        self.K2 = diagonal_positive("K2", K2, p)
+        self.y_max = as_vector("y_max", y_max, p)
+        self.y_min = as_vector("y_min", y_min, p)
+        if np.any(self.y_min >= self.y_max):
+            raise ValueError("y_min must be < y_max for every output")
+        self.delta = as_vector("delta", delta, p)
+        if np.any(self.delta <= 0.0):
+            raise ValueError("delta must be > 0 for every output (transition width)")
+        self.eps_th = as_vector("eps_th", eps_th, p)
+        if np.any(self.eps_th <= 0.0):
+            raise ValueError("eps_th must be > 0 for every output")
+        self.eps_m = scalar_in("eps_m", eps_m, 0.0, 1.0, high_open=True)
+        self.eta_min = self.eps_th.copy() if eta_min is None else as_vector("eta_min", eta_min, p)
+        if np.any(self.eta_min <= 0.0):
+            raise ValueError("eta_min must be > 0 for every output")
+
+    def _validate_gain(self, name: str, K) -> np.ndarray:
+        return diagonal_positive("K1" if name == "K" else name, K, self.p)
+
+    def step(self, r, x, f_hat, g, b) -> np.ndarray:
+        """One sample of the SMSC law; arguments and return as ``TrackingNDI.step``."""
+        x, f_hat, g, b = self._check_inputs(x, f_hat, g, b)
+        ym, ymdot = self.reference.step(r)
+        y = self.C @ x
+        e = ym - y                                                        # (2.3)
+        yth = threshold_output(y, self.y_max, self.y_min, self.delta)     # (2.8)
+        eth = yth - y                                                     # (2.7)
+        m = modulation(ym, y, self.y_max, self.y_min, self.delta)         # (2.9)
+        k1, k2 = np.diag(self.K1), np.diag(self.K2)
+        ksc = ksc_diagonal(ymdot, e, m, k1, self.eps_m)                   # (2.17)
+        s = sat(eth / self.eps_th)                                        # (2.18)-(2.19)
+        bsc = b_sc(e, eth, m, k2, ksc, self.eps_m, self.eta_min)          # (2.42)
+        nu = self.estimates.nu(b)                                         # (2.14)
+        v = ymdot - self.C @ f_hat + nu + (1.0 - m) * k1 * e + m * (k2 * eth - ksc * s - bsc)
+        u = self._invert(g, v)                                            # (2.10)
+        blended = (1.0 - m) * e + m * eth
+        self.estimates.advance(np.outer(b, blended),                      # (2.15)
+                               -np.outer(g.T @ (self.C.T @ blended), u),  # (2.16)
+                               self.dt)
+        self.last = {"y": y, "ym": ym, "ymdot": ymdot, "e": e, "eth": eth, "yth": yth,
+                     "m": m, "ksc": ksc, "bsc": bsc, "nu": nu, "u": u}
+        return u
