@@ -14,7 +14,7 @@ from ghv_ros.nodes.runtime import qos_for
 
 def test_reference_process_to_this_process(ros_env, node_processes):
     node = node_processes(["reference", "--ros-args", "-p", "shape:=step", "-p", "amplitude_deg:=3.0",
-                           "-p", "start_s:=0.0", "-p", "rate_hz:=100.0"], ros_env, "reference")
+                           "-p", "start_s:=0.0", "-p", "graph.reference_rate_hz:=100.0"], ros_env, "reference")
     received: list[ReferenceCommand] = []
     rclpy.init()
     try:

@@ -71,8 +71,8 @@ def test_every_node_starts_joins_the_graph_and_exits_zero_on_sigint(ros_env, nod
 
 def test_bad_parameter_stops_node_with_a_message_naming_it(ros_env, node_processes):
     p = node_processes([str(ros2_run_path("ghv_ros", "reference")), "--ros-args",
-                        "-p", "rate_hz:=0.0"], ros_env, "reference_bad")
+                        "-p", "graph.reference_rate_hz:=0.0"], ros_env, "reference_bad")
     status = p.proc.wait(timeout=30)
     out = p.output()
     assert status == 2, out
-    assert "rate_hz" in out and "1.0" in out and "1000.0" in out, out
+    assert "graph.reference_rate_hz" in out and "0.1" in out and "10000.0" in out, out

@@ -1,7 +1,8 @@
 """The project's own launcher: node executables as separate processes, like `ros2 launch`.
 
 Each node runs as its own process with ``--ros-args --params-file FILE`` (ROS-format YAML,
-``node_name: ros__parameters:``). The launcher watches them: when any node dies, it reports which
+``node_name: ros__parameters:``). The launcher watches them: the plant ending with status 0 (its ``duration_s`` reached) ends the
+run normally; when any other node dies (or the plant fails), it reports which
 one and how (exit status or signal), stops the others with SIGINT (then SIGTERM, then SIGKILL)
 and returns non-zero. On SIGINT/SIGTERM to the launcher, every node is stopped the same way and
 the recorder is stopped last, so that it records until the end and finishes its file.
@@ -31,10 +32,10 @@ def _describe(status: int) -> str:
 
 
 class Launcher:
-    def __init__(self, nodes: list[NodeSpec], params_file: str | None, env: dict | None = None,
+    def __init__(self, nodes: list[NodeSpec], params_files: list[str], env: dict | None = None,
                  log_dir: Path | None = None) -> None:
         self.nodes = nodes
-        self.params_file = params_file
+        self.params_files = list(params_files)
         self.env = dict(os.environ if env is None else env)
         self.log_dir = log_dir
         self.procs: dict[str, subprocess.Popen] = {}
@@ -44,8 +45,8 @@ class Launcher:
         for spec in self.nodes:
             argv = [spec.executable]
             ros_args = list(spec.args)
-            if self.params_file:
-                ros_args = ["--params-file", self.params_file] + ros_args
+            for f in reversed(self.params_files):  # later files override earlier ones
+                ros_args = ["--params-file", f] + ros_args
             if ros_args:
                 argv += ["--ros-args"] + ros_args
             self.procs[spec.executable] = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL)
@@ -63,6 +64,10 @@ class Launcher:
             while not self._stop and (t_end is None or time.monotonic() < t_end):
                 for name, proc in self.procs.items():
                     rc = proc.poll()
+                    if rc == 0 and name.endswith("plant"):
+                        print("[ghv] the plant reached its duration: run complete", flush=True)
+                        self._stop = True
+                        break
                     if rc is not None:
                         print(f"[ghv] node '{name}' died: {_describe(rc)}; stopping the others",
                               file=sys.stderr, flush=True)

@@ -29,10 +29,11 @@ def _default_params() -> str:
 def cmd_launch(args: argparse.Namespace) -> int:
     from ghv_ros.cli.launcher import Launcher, NodeSpec
 
-    params = args.params or _default_params()
-    if not Path(params).is_file():
-        print(f"ghv launch: parameter file {params} does not exist", file=sys.stderr)
-        return 2
+    params = args.params or [_default_params()]
+    for f in params:
+        if not Path(f).is_file():
+            print(f"ghv launch: parameter file {f} does not exist", file=sys.stderr)
+            return 2
     specs = [NodeSpec(n) for n in NODES]
     record = None
     if not args.no_record:
@@ -61,8 +62,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="verb", required=True)
 
     p = sub.add_parser("launch", help="start the node graph, each node its own process, and record it")
-    p.add_argument("--params", help="ROS-format parameter YAML (default: config/default.yaml)")
-    p.add_argument("--duration", type=float, default=10.0, help="wall-clock seconds to run (default 10)")
+    p.add_argument("--params", action="append",
+                   help="ROS-format parameter YAML; repeat to layer files, later ones win "
+                        "(default: config/default.yaml)")
+    p.add_argument("--duration", type=float, default=None,
+                   help="wall-clock limit, s (default: until the plant reaches its duration_s)")
     p.add_argument("--record", help="MCAP file to write (default runs/run_<time>.mcap)")
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
     p.set_defaults(func=cmd_launch)

@@ -8,29 +8,24 @@ nobody mistakes it for a working stage.
 
 from __future__ import annotations
 
-import importlib
-
+from ghv_ros.graph import CLOCK_MODES
 from ghv_ros.nodes.base import GhvNode
-from ghv_ros.nodes.runtime import qos_for, run
+from ghv_ros.nodes.runtime import message_class, qos_for, run
 from ghv_ros.topics import BY_NAME
-
-
-def message_class(msg_type: str):
-    """'pkg/msg/Type' -> the generated Python class."""
-    pkg, _, name = msg_type.split("/")
-    return getattr(importlib.import_module(f"{pkg}.msg"), name)
 
 
 class PendingComponentNode(GhvNode):
     def __init__(self, name: str, rate_hz: float, inputs: tuple[str, ...], outputs: tuple[str, ...]) -> None:
         super().__init__(name)
         rate = self.declare_float("rate_hz", rate_hz, "loop rate, Hz", 1.0, 10000.0)
+        mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode (sets the QoS)",
+                                   CLOCK_MODES)
         self.received = {t: 0 for t in inputs}
         for topic in inputs:
             cls = message_class(BY_NAME[topic].msg_type)
-            self.create_subscription(cls, topic, lambda _m, t=topic: self._count(t), qos_for(topic))
+            self.create_subscription(cls, topic, lambda _m, t=topic: self._count(t), qos_for(topic, mode))
         self.publishers_ = {
-            t: self.create_publisher(message_class(BY_NAME[t].msg_type), t, qos_for(t)) for t in outputs
+            t: self.create_publisher(message_class(BY_NAME[t].msg_type), t, qos_for(t, mode)) for t in outputs
         }
         self.create_timer(1.0 / rate, self._tick)
         self.get_logger().warning(

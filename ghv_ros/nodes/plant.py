@@ -1,17 +1,185 @@
-"""Plant node: integrates the vehicle model (GHV 6-DOF, GHV longitudinal, F-16) and owns /clock.
+"""Plant node: integrates the GHV 6-DOF truth plant and owns /clock.
 
-Not implemented yet: this executable starts a PendingComponentNode (see ghv_ros/nodes/pending.py)
-with the final name, rate parameter and topics, and publishes nothing.
+The plant is the only /clock publisher. At every output instant t_k = k·P (``graph.plant_rate_hz``,
+100 Hz by default) it publishes /clock, ``truth/state`` and ``truth/actuators`` stamped t_k; then it
+applies the velocity-level stage's latest command at or before t_k, holds it (zero-order hold)
+and integrates [t_k, t_k + P) with the fixed step ``dt_s`` (1 ms, RK4) — see
+``ghv_ros/components/schedule.py`` for the latency semantics.
+
+Clock modes (``graph.clock_mode``):
+* lockstep: the plant advances past t_k only when every topic of ``lockstep_wait_for`` has its
+  sample for t_k (by default the surface command): deterministic, as fast as the machine allows.
+  While it waits longer than ``stall_warning_s`` of wall time it says what it is waiting for.
+* realtime: simulated time is paced to the wall clock times ``rate_factor``, after
+  ``start_delay_s`` of wall time at t = 0 for discovery; an instant whose command had not arrived
+  is counted late (the last command is held), reported at shutdown.
+
+``duration_s`` > 0 ends the run: the plant exits with status 0 when simulated time reaches it.
 """
 
-from ghv_ros.nodes.pending import pending_main
+from __future__ import annotations
 
-INPUTS = ("control/surface_command", "disturbance")
-OUTPUTS = ("truth/state", "truth/actuators")
+import time
+
+from ghv_msgs.msg import ActuatorState, SurfaceCommand, VehicleState
+from rcl_interfaces.msg import ParameterDescriptor
+from rosgraph_msgs.msg import Clock
+from rclpy.clock import Clock as RclClock, ClockType
+from rclpy.time import Time
+
+from ghv_ros.components.plant import SURFACE_NAMES, PlantComponent, PlantConfig
+from ghv_ros.components.schedule import InputSpec, TickInputs
+from ghv_ros.graph import PRODUCER
+from ghv_ros.models.atmosphere import dynamic_pressure, us76
+from ghv_ros.nodes.convert import vehicle_state_from_ghv
+from ghv_ros.nodes.runtime import ConfigurationError, RunComplete, message_class, qos_for, run
+from ghv_ros.nodes.stage import StageNode, stamp_ns
+from ghv_ros.topics import BY_NAME
+
+
+class PlantNode(StageNode):
+    def __init__(self) -> None:
+        super().__init__("plant")
+        self.declare_choice("vehicle", "ghv6dof", "vehicle model", ("ghv6dof",))
+        cfg = PlantConfig(
+            mach=self.declare_float("mach", 6.0, "trim Mach number", 5.0, 8.0),
+            altitude_ft=self.declare_float("altitude_ft", 80_000.0, "trim altitude, ft", 70_000.0, 100_000.0),
+            dt_s=self.declare_float("dt_s", 0.001, "integration step, s", 1e-4, 0.01),
+            delay_s=self.declare_float("delay_s", 0.01, "input time delay, s", 0.0, 0.1),
+        )
+        self.rate_factor = self.declare_float("rate_factor", 1.0, "realtime: simulated s per wall s", 0.01, 100.0)
+        self.duration_ns = int(round(1e9 * self.declare_float(
+            "duration_s", 0.0, "simulated duration, s (0: until stopped)", 0.0, 1e6)))
+        self.start_delay_s = self.declare_float(
+            "start_delay_s", 3.0, "realtime: wall time given to discovery before t = 0 advances, s", 0.0, 600.0)
+        self.stall_warning_s = self.declare_float("stall_warning_s", 5.0, "lockstep: warn after waiting, s", 0.1, 3600.0)
+        wait_for = self.declare_parameter(
+            "lockstep_wait_for", ["control/surface_command"],
+            ParameterDescriptor(description="lockstep: topics whose sample for t_k the plant waits for")).value
+        unknown = [t for t in wait_for if t not in BY_NAME or t == "/clock"]
+        if unknown:
+            raise ConfigurationError(f"parameter 'lockstep_wait_for' of node 'plant' names unknown topics "
+                                     f"{unknown}; allowed: {sorted(set(BY_NAME) - {'/clock'})}")
+        steps = round(self.period_ns * 1e-9 / cfg.dt_s)
+        if steps < 1 or abs(steps * cfg.dt_s - self.period_ns * 1e-9) > 1e-12:
+            raise ConfigurationError(
+                f"parameter 'graph.plant_rate_hz' = {1e9 / self.period_ns:g} Hz must divide 1/dt_s = {1 / cfg.dt_s:g} Hz")
+        self.steps_per_output = steps
+        try:
+            self.plant = PlantComponent(cfg)
+        except ValueError as exc:
+            raise ConfigurationError(f"node 'plant': {exc}") from None
+
+        self.clock_pub = self.publisher(Clock, "/clock")
+        self.state_pub = self.publisher(VehicleState, "truth/state")
+        self.act_pub = self.publisher(ActuatorState, "truth/actuators")
+        # The plant's inputs: the command (applied) and whatever else lockstep waits for.
+        self.waits = TickInputs([])
+        topics = set(wait_for) | {"control/surface_command"}
+        for topic in sorted(topics):
+            spec = InputSpec(topic, self.stage_periods_ns[PRODUCER[topic]], required=topic in wait_for)
+            self.waits.add_spec(spec)
+            self.create_subscription(message_class(BY_NAME[topic].msg_type), topic,
+                                     lambda m, t=topic: self._on_input(t, m), self._qos(topic))
+        self.rejected_commands = 0
+        self.late_instants = 0
+        self.t_ns = 0
+        self._waiting_since = time.monotonic()
+        self._warned = False
+        self._publish()
+        if self.clock_mode == "lockstep":
+            self.create_timer(0.05, self._watchdog, clock=self._wall_clock())
+        else:
+            self._start_wall = time.monotonic() + self.start_delay_s
+            self.create_timer(self.period_ns * 1e-9 / self.rate_factor, self._realtime_tick,
+                              clock=self._wall_clock())
+
+    def _qos(self, topic):
+        return qos_for(topic, self.clock_mode)
+
+    @staticmethod
+    def _wall_clock():
+        # The plant paces (or watches) itself on the wall clock: it is the source of /clock.
+        return RclClock(clock_type=ClockType.STEADY_TIME)
+
+    # -- inputs --------------------------------------------------------------------------
+    def _on_input(self, topic: str, msg) -> None:
+        self.waits.add(topic, stamp_ns(msg.header.stamp), msg)
+        if self.clock_mode == "lockstep":
+            self._lockstep_advance()
+
+    def _apply_command(self, msg: SurfaceCommand | None) -> None:
+        if msg is None:
+            return
+        try:
+            if list(msg.names) and tuple(msg.names) != SURFACE_NAMES:
+                raise ValueError(f"surface names {list(msg.names)} != {list(SURFACE_NAMES)}")
+            self.plant.set_command(msg.deflection, msg.throttle)
+        except ValueError as exc:
+            self.rejected_commands += 1
+            self.get_logger().warning(f"rejected surface command ({self.rejected_commands}): {exc}")
+
+    # -- stepping ------------------------------------------------------------------------
+    def _advance_one(self) -> None:
+        self._apply_command(self.waits.get("control/surface_command", self.t_ns))
+        for _ in range(self.steps_per_output):
+            self.plant.step()
+        self.t_ns += self.period_ns
+        self._publish()
+        self._waiting_since = time.monotonic()
+        self._warned = False
+        if self.duration_ns and self.t_ns >= self.duration_ns:
+            raise RunComplete()
+
+    def _lockstep_advance(self) -> None:
+        while self.waits.ready(self.t_ns):
+            self._advance_one()
+
+    def _watchdog(self) -> None:
+        self._lockstep_advance()
+        waited = time.monotonic() - self._waiting_since
+        if waited > self.stall_warning_s and not self._warned:
+            self._warned = True
+            self.get_logger().warning(
+                f"lockstep: waited {waited:.1f} s at t = {self.t_ns * 1e-9:.3f} s for "
+                f"{self.waits.missing(self.t_ns)}")
+
+    def _realtime_tick(self) -> None:
+        if time.monotonic() < self._start_wall:
+            self._publish()  # keep t = 0 visible while the graph discovers itself
+            return
+        if not self.waits.ready(self.t_ns):
+            self.late_instants += 1
+        self._advance_one()
+
+    def _publish(self) -> None:
+        p = self.plant
+        stamp = Time(nanoseconds=self.t_ns).to_msg()
+        self.clock_pub.publish(Clock(clock=stamp))
+        atm = us76(float(p.x[11]))
+        state = vehicle_state_from_ghv(p.x, 0.0, p.mach, dynamic_pressure(atm.rho, float(p.x[0])), p.throttle)
+        state.header.stamp = stamp
+        self.state_pub.publish(state)
+        act = ActuatorState()
+        act.header.stamp = stamp
+        act.names = list(SURFACE_NAMES)
+        act.position = [float(v) for v in p.actuators.position]
+        act.rate = [float(v) for v in p.actuators.rate]
+        act.commanded = [float(v) for v in p.delayed_command]
+        lim_p, lim_r = p.actuators.position_limit, p.actuators.rate_limit
+        act.position_limited = [bool(abs(v) >= lim_p - 1e-12) for v in p.actuators.position]
+        act.rate_limited = [bool(abs(v) >= lim_r - 1e-12) for v in p.actuators.rate]
+        act.throttle = p.throttle
+        self.act_pub.publish(act)
+
+    def close(self) -> None:
+        # print, not the logger: after SIGINT the context (and /rosout) is already shut down.
+        print(f"[plant] stopped at t = {self.t_ns * 1e-9:.3f} s ({self.clock_mode}); late instants "
+              f"{self.late_instants}, rejected commands {self.rejected_commands}", flush=True)
 
 
 def main(args=None) -> int:
-    return pending_main("plant", 1000.0, INPUTS, OUTPUTS, args)
+    return run(PlantNode, args)
 
 
 if __name__ == "__main__":

@@ -10,13 +10,12 @@ Parameters:
 
 from __future__ import annotations
 
-import importlib
-
 from rcl_interfaces.msg import ParameterDescriptor
 
 from ghv_ros import __version__
 from ghv_ros.nodes.base import GhvNode
-from ghv_ros.nodes.runtime import ConfigurationError, qos_for, run
+from ghv_ros.graph import CLOCK_MODES
+from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run
 from ghv_ros.recording.mcap_writer import RunWriter
 from ghv_ros.topics import BY_NAME, TOPICS
 
@@ -46,13 +45,14 @@ class RecorderNode(GhvNode):
             raise ConfigurationError(
                 f"parameter 'topics' of node 'recorder' names unknown topics {unknown}; "
                 f"allowed: {sorted(BY_NAME)}")
+        self.clock_mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode (sets the QoS)",
+                                              CLOCK_MODES)
         self.writer = RunWriter(output, library=f"ghv_ros {__version__}")
         self.writer.add_metadata("ghv_ros", {"version": __version__})
         for name in topics:
             topic = BY_NAME[name]
-            pkg, _, typ = topic.msg_type.split("/")
-            cls = getattr(importlib.import_module(f"{pkg}.msg"), typ)
-            qos = qos_for(name)
+            cls = message_class(topic.msg_type)
+            qos = qos_for(name, self.clock_mode)
             resolved = self.resolve_topic_name(name)
             self.writer.add_channel(resolved, topic.msg_type, _qos_yaml(qos))
             self.create_subscription(cls, name, lambda data, n=resolved: self._on_message(n, data),

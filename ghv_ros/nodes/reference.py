@@ -1,14 +1,13 @@
 """Reference node: publishes the commanded trajectory (ReferenceCommand) at a fixed rate.
 
-Parameters (all in ``reference: ros__parameters:``):
-  rate_hz        publish rate, Hz (1-1000, default 50)
+Stage ``reference`` (rate ``graph.reference_rate_hz``). Parameters (``reference: ros__parameters:``):
   command_type   angles_aero (alpha, beta) | euler (phi, theta, psi) | body_rates (p, q, r)
   channel        which field carries the profile: alpha, beta, phi, theta, psi, p, q or r
   shape          doublet | ramp_hold_return | sinusoid | step | constant
   amplitude_deg  amplitude, deg (or deg/s for body rates)
   start_s, width_s, ramp_s, hold_s, period_s   profile timing, s
   airspeed_fps   VT command for the throttle PID, ft/s
-The timer runs on the node clock, so with use_sim_time it follows /clock.
+The stage runs on the node clock: with use_sim_time the profile's t is simulated time.
 """
 
 from __future__ import annotations
@@ -17,8 +16,8 @@ import math
 
 from ghv_msgs.msg import ReferenceCommand
 
-from ghv_ros.nodes.base import GhvNode
-from ghv_ros.nodes.runtime import ConfigurationError, qos_for, run
+from ghv_ros.nodes.runtime import ConfigurationError, run
+from ghv_ros.nodes.stage import StageNode
 from ghv_ros.scenarios.profiles import make_profile
 
 TOPIC = "reference/command"
@@ -36,10 +35,9 @@ PROFILE_FIELDS = {
 }
 
 
-class ReferenceNode(GhvNode):
+class ReferenceNode(StageNode):
     def __init__(self) -> None:
         super().__init__("reference")
-        rate = self.declare_float("rate_hz", 50.0, "publish rate, Hz", 1.0, 1000.0)
         kind = self.declare_choice("command_type", "angles_aero", "commanded quantities", tuple(COMMAND_TYPES))
         self._type, channels = COMMAND_TYPES[kind]
         self._channel = self.declare_choice("channel", channels[0], "field carrying the profile", channels)
@@ -61,17 +59,17 @@ class ReferenceNode(GhvNode):
         except ValueError as exc:
             raise ConfigurationError(f"node 'reference': {exc}") from None
         self._shape = shape
-        self._pub = self.create_publisher(ReferenceCommand, TOPIC, qos_for(TOPIC))
-        self._t0 = None
-        self.create_timer(1.0 / rate, self._tick)
+        self._pub = self.publisher(ReferenceCommand, TOPIC)
+        if not self.get_parameter("use_sim_time").value:
+            # On wall time the profile starts at the node's first instant.
+            self._next_ns = self.get_clock().now().nanoseconds
+        self._t0_ns = self._next_ns
+        self.start_timer()
 
-    def _tick(self) -> None:
-        now = self.get_clock().now()
-        if self._t0 is None:
-            self._t0 = now
-        t = (now - self._t0).nanoseconds * 1e-9
+    def compute(self, t_ns: int, inputs: dict) -> None:
+        t = (t_ns - self._t0_ns) * 1e-9
         msg = ReferenceCommand()
-        msg.header.stamp = now.to_msg()
+        self.stamp(msg, t_ns)
         msg.command_type = self._type
         msg.profile = self._shape
         for f in ("alpha", "beta", "phi", "theta", "psi", "p", "q", "r"):

@@ -15,25 +15,44 @@ from typing import Callable
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, QoSReliabilityPolicy, QoSHistoryPolicy, qos_profile_sensor_data
+from rclpy.qos import (QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy,
+                       qos_profile_sensor_data)
 
 from ghv_ros.topics import BY_NAME
+
+
+def message_class(msg_type: str):
+    """'pkg/msg/Type' -> the generated Python message class."""
+    import importlib
+
+    pkg, _, name = msg_type.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+class RunComplete(Exception):
+    """Raised inside a callback to end the node normally (exit status 0), e.g. at duration_s."""
 
 
 class ConfigurationError(ValueError):
     """A parameter value outside its allowed set; the message names parameter and range."""
 
 
-def qos_for(topic: str) -> QoSProfile:
-    """QoS of a graph topic by its class in ghv_ros.topics (sensor: best effort; command: reliable)."""
-    kind = BY_NAME[topic].qos
-    if kind == "sensor":
+def qos_for(topic: str, clock_mode: str = "realtime") -> QoSProfile:
+    """QoS of a graph topic (see README, "Nodes and topics").
+
+    realtime: sensor streams best effort, keep last 10 (a late sample is worth less than the next
+    one); commands reliable, keep last 10.
+    lockstep: every stream reliable and transient-local with a history of 100, so that no sample a
+    stage waits for is lost and a node that joins late still receives the samples it needs.
+    """
+    if clock_mode == "lockstep":
+        return QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
+                          durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+                          history=QoSHistoryPolicy.KEEP_LAST)
+    if BY_NAME[topic].qos == "sensor":
         return qos_profile_sensor_data
-    return QoSProfile(
-        depth=10,
-        reliability=QoSReliabilityPolicy.RELIABLE,
-        history=QoSHistoryPolicy.KEEP_LAST,
-    )
+    return QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE,
+                      history=QoSHistoryPolicy.KEEP_LAST)
 
 
 def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
@@ -46,8 +65,10 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RunComplete:
+        pass  # the plant reached its duration: a normal end
     except ConfigurationError as exc:
-        print(f"[{getattr(node, 'name', 'ghv_ros')}] configuration error: {exc}", file=sys.stderr)
+        print(f"[ghv_ros] configuration error: {exc}", file=sys.stderr)
         status = 2
     except Exception:  # noqa: BLE001 - reported, with traceback, and turned into exit status 1
         traceback.print_exc()

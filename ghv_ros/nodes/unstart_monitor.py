@@ -1,17 +1,64 @@
-"""Inlet unstart monitor node: hysteresis ellipses of section 3.7.1.
+"""Inlet unstart monitor node: the hysteresis of section 3.7.1 on the truth state.
 
-Not implemented yet: this executable starts a PendingComponentNode (see ghv_ros/nodes/pending.py)
-with the final name, rate parameter and topics, and publishes nothing.
+Stage ``unstart_monitor``: at each instant it updates the hysteresis with the latest truth sample and
+publishes ``inlet/status``: started/unstarted, the levels of
+(alpha, beta) with respect to the outer (unstart) and inner (restart) ellipses (< 1 inside),
+event counts and times. Ellipse sizes scale linearly with Mach (values at Mach 6 in parameters).
 """
 
-from ghv_ros.nodes.pending import pending_main
+from __future__ import annotations
 
-INPUTS = ("truth/state",)
-OUTPUTS = ("inlet/status",)
+import math
+
+from ghv_msgs.msg import InletStatus, VehicleState
+
+from ghv_ros.models.ghv.unstart import InletUnstartModel
+from ghv_ros.nodes.runtime import ConfigurationError, run
+from ghv_ros.nodes.stage import StageNode, stamp_ns
+
+
+class UnstartMonitorNode(StageNode):
+    def __init__(self) -> None:
+        super().__init__("unstart_monitor")
+        outer = (
+            self.declare_float("outer_alpha_max_deg", 14.5, "outer ellipse alpha max at Mach 6, deg", 0.1, 90.0),
+            self.declare_float("outer_alpha_min_deg", -5.7, "outer ellipse alpha min at Mach 6, deg", -90.0, -0.1),
+            self.declare_float("outer_beta_max_deg", 5.4, "outer ellipse beta limit at Mach 6, deg", 0.1, 90.0),
+        )
+        inner_scale = self.declare_float("inner_scale", 0.3, "inner ellipse as a fraction of the outer", 0.01, 0.99)
+        try:
+            self.model = InletUnstartModel(outer_deg=outer, inner_scale=inner_scale)
+        except ValueError as exc:
+            raise ConfigurationError(f"node 'unstart_monitor': {exc}") from None
+        self.status = InletStatus()
+        self.status.last_unstart_time = math.nan
+        self.status.last_restart_time = math.nan
+        self.add_input("truth/state", VehicleState)
+        self.pub = self.publisher(InletStatus, "inlet/status")
+        self.start_timer()
+
+    def compute(self, t_ns: int, inputs: dict) -> None:
+        m = inputs["truth/state"]
+        was = self.model.unstarted
+        now = self.model.update(m.mach, m.alpha, m.beta)
+        s = self.status
+        t = t_ns * 1e-9
+        if now and not was:
+            s.unstart_count += 1
+            s.last_unstart_time = t
+        elif was and not now:
+            s.restart_count += 1
+            s.last_restart_time = t
+        self.stamp(s, t_ns)
+        s.unstarted = now
+        s.mach = m.mach
+        s.outer_level = self.model.ellipse_value(m.mach, m.alpha, m.beta)
+        s.inner_level = self.model.ellipse_value(m.mach, m.alpha, m.beta, inner=True)
+        self.pub.publish(s)
 
 
 def main(args=None) -> int:
-    return pending_main("unstart_monitor", 100.0, INPUTS, OUTPUTS, args)
+    return run(UnstartMonitorNode, args)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,113 @@
+"""Plant component: the GHV 6-DOF truth plant as the plant node runs it (ROS-free).
+
+One ``step()`` advances simulated time by the fixed plant step ``dt`` (1 ms by default) with the
+last surface command held (zero-order hold: the controllers are sampled-data systems). Per step:
+
+1. the held command enters the input time delay (0.01 s by default, a FIFO of whole steps);
+2. the actuators (second order, position and rate limits) are advanced with the delayed command;
+   the equations of motion see the actuator positions at the start of the step, held over it;
+3. the inlet unstart model is updated from the state at the start of the step (section 3.7.1);
+   while unstarted the plant has no thrust and more drag;
+4. the equations of motion (1.30)-(1.36) are integrated by one RK4 step, with the disturbance
+   force and moment of the schedule (evaluated at mid-step) and the throttle held.
+
+Units: s, rad, ft, lbf. State layout: ``Ghv6Dof.state_names``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ghv_ros.models.actuators import SecondOrderActuators
+from ghv_ros.models.atmosphere import us76
+from ghv_ros.models.delay import InputDelay
+from ghv_ros.models.disturbances import DisturbanceSchedule
+from ghv_ros.models.ghv.six_dof import Ghv6Dof
+from ghv_ros.models.ghv.trim import trim_level
+from ghv_ros.models.ghv.unstart import InletUnstartModel
+
+SURFACE_NAMES = ("delta_f_r", "delta_f_l", "delta_t_r", "delta_t_l")
+
+
+@dataclass
+class PlantConfig:
+    """Plant settings. Ranges are checked in ``PlantComponent``.
+
+    mach, altitude_ft : trim condition of the initial state (Mach 5-8, 70,000-100,000 ft).
+    dt_s : fixed integration step, s (1e-4 to 0.01).
+    delay_s : input time delay, s (0 to 0.1, a whole number of steps).
+    actuator_zeta, actuator_wn_hz, position_limit_deg, rate_limit_dps : actuator model.
+    unstart_enabled : inlet unstart model on/off.
+    disturbance : schedule of exogenous force/moment pulses.
+    """
+
+    mach: float = 6.0
+    altitude_ft: float = 80_000.0
+    dt_s: float = 0.001
+    delay_s: float = 0.01
+    actuator_zeta: float = 0.7
+    actuator_wn_hz: float = 25.0
+    position_limit_deg: float = 30.0
+    rate_limit_dps: float = 100.0
+    unstart_enabled: bool = True
+    disturbance: DisturbanceSchedule = field(default_factory=DisturbanceSchedule)
+
+
+def _check_range(name: str, value: float, low: float, high: float) -> None:
+    if not (low <= value <= high):
+        raise ValueError(f"plant parameter '{name}' = {value!r} is outside [{low}, {high}]")
+
+
+class PlantComponent:
+    def __init__(self, config: PlantConfig | None = None) -> None:
+        c = PlantConfig() if config is None else config
+        _check_range("dt_s", c.dt_s, 1e-4, 0.01)
+        _check_range("delay_s", c.delay_s, 0.0, 0.1)
+        _check_range("actuator_wn_hz", c.actuator_wn_hz, 0.1, 1000.0)
+        self.config = c
+        self.model = Ghv6Dof()
+        self.model.disturbance = c.disturbance
+        self.trim = trim_level(c.mach, c.altitude_ft, self.model)
+        self.x = self.trim.x.copy()
+        self.t = 0.0
+        self.step_count = 0
+        self.command = self.trim.u[:4].copy()  # held surface command, rad
+        self.throttle = float(self.trim.u[4])
+        self.delay = InputDelay(c.delay_s, c.dt_s, initial=self.command)
+        self.actuators = SecondOrderActuators(
+            n=4, zeta=c.actuator_zeta, wn_rps=2.0 * np.pi * c.actuator_wn_hz,
+            position_limit_deg=c.position_limit_deg, rate_limit_dps=c.rate_limit_dps,
+            initial_position_rad=self.command)
+        self.inlet = InletUnstartModel() if c.unstart_enabled else None
+        self.delayed_command = self.command.copy()
+
+    def set_command(self, surfaces_rad, throttle: float | None = None) -> None:
+        """Hold a new surface command (rad, shape (4,)) and throttle (0-1; None keeps it)."""
+        cmd = np.asarray(surfaces_rad, dtype=float).reshape(4)
+        if not np.all(np.isfinite(cmd)):
+            raise ValueError(f"surface command must be finite, got {cmd}")
+        self.command = cmd
+        if throttle is not None and np.isfinite(throttle):
+            self.throttle = float(np.clip(throttle, 0.0, 1.0))
+
+    @property
+    def mach(self) -> float:
+        """Mach number of the current state (US76 speed of sound at the current altitude)."""
+        return float(self.x[0] / us76(float(self.x[11])).a)
+
+    def _input(self) -> np.ndarray:
+        return np.concatenate([self.actuators.position, [self.throttle]])
+
+    def step(self) -> None:
+        """Advance one fixed step dt with the held command."""
+        dt = self.config.dt_s
+        self.delayed_command = self.delay.push(self.command)
+        u = self._input()  # actuator positions at the start of the step, held over it
+        if self.inlet is not None:
+            self.model.inlet_unstarted = self.inlet.update(self.mach, self.x[5], self.x[4])
+        self.x = self.model.rk4_steps(self.t, self.x, u, dt)
+        self.actuators.step(self.delayed_command, dt)
+        self.step_count += 1
+        self.t = self.step_count * dt  # no accumulated round-off in simulated time

@@ -1,0 +1,118 @@
+"""The graph's sampling schedule and latency semantics, shared by the ROS nodes and `ghv sim`.
+
+Time is simulated time in integer nanoseconds (no floating-point drift over long runs). Every
+stage s runs at the instants t = k·P_s of its period P_s. The latency semantics of the graph:
+
+* A stage running at t consumes, from each producer p it reads, the output of the producer's
+  **latest sample at or before t**, i.e. stamped ``floor(t / P_p)·P_p``. A producer that also
+  runs at t therefore hands over its sample of the same instant: the chain plant -> sensors ->
+  estimator -> position-level NDI -> velocity-level NDI adds no sample delay of its own.
+* The plant publishes its state at every output instant, then holds the latest surface command
+  (the velocity-level stage's latest sample at or before t) over [t, t + P_plant) (zero-order
+  hold). The only delays in the loop are those modelled in the plant (the input time delay and
+  actuator dynamics) and the sample-and-hold of each stage.
+* Every output is stamped with the instant of the sample it belongs to.
+
+In lockstep mode a stage waits until every input it needs for t has arrived (exactly those
+stamps); the plant waits for the command it needs before advancing. In realtime mode stages use
+whatever arrived last and the lateness is counted (see ``ghv_ros/nodes``). The in-process runner
+(``ghv_ros.sim``) evaluates the same schedule directly, so both give the same numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+NS_PER_S = 1_000_000_000
+
+
+def seconds_to_ns(t: float) -> int:
+    return int(round(t * NS_PER_S))
+
+
+def period_ns(rate_hz: float | None = None, period_s: float | None = None) -> int:
+    """Period of a stage in ns, from its rate (Hz) or its period (s); must be a whole number of µs."""
+    if (rate_hz is None) == (period_s is None):
+        raise ValueError("give exactly one of rate_hz and period_s")
+    if rate_hz is not None and not (rate_hz > 0.0):
+        raise ValueError(f"rate must be > 0 Hz, got {rate_hz!r}")
+    p = period_s if period_s is not None else 1.0 / rate_hz
+    if not (p > 0.0):
+        raise ValueError(f"period must be > 0 s, got {p!r}")
+    ns = seconds_to_ns(p)
+    if ns % 1000:
+        raise ValueError(f"period {p!r} s must be a whole number of microseconds")
+    return ns
+
+
+def latest_sample(t_ns: int, producer_period_ns: int) -> int:
+    """Stamp (ns) of the producer's latest sample at or before t."""
+    return (t_ns // producer_period_ns) * producer_period_ns
+
+
+def is_due(t_ns: int, stage_period_ns: int) -> bool:
+    return t_ns % stage_period_ns == 0
+
+
+@dataclass(frozen=True)
+class InputSpec:
+    """An input of a stage: the topic and the period of the stage that produces it."""
+
+    topic: str
+    producer_period_ns: int
+    required: bool = True  # False: use the latest value, never wait (e.g. an optional disturbance)
+
+
+class TickInputs:
+    """Per-stage bookkeeping of received inputs by stamp, and the readiness rule of lockstep.
+
+    Keeps, per topic, the messages of the few most recent stamps; ``ready(t)`` is True when every
+    required input's latest sample at or before t has arrived; ``get(topic, t)`` returns it.
+    """
+
+    def __init__(self, inputs: list[InputSpec], keep: int = 64) -> None:
+        self.keep = keep
+        self.inputs: dict[str, InputSpec] = {}
+        self._by_topic: dict[str, dict[int, object]] = {}
+        self.latest: dict[str, tuple[int, object] | None] = {}
+        for spec in inputs:
+            self.add_spec(spec)
+
+    def add_spec(self, spec: InputSpec) -> None:
+        self.inputs[spec.topic] = spec
+        self._by_topic[spec.topic] = {}
+        self.latest[spec.topic] = None
+
+    def add(self, topic: str, stamp_ns: int, value: object) -> bool:
+        """Store a received value; returns False for a duplicate stamp (already stored)."""
+        store = self._by_topic[topic]
+        if stamp_ns in store:
+            return False
+        store[stamp_ns] = value
+        if len(store) > self.keep:
+            del store[min(store)]
+        if self.latest[topic] is None or stamp_ns >= self.latest[topic][0]:
+            self.latest[topic] = (stamp_ns, value)
+        return True
+
+    def needed_stamp(self, topic: str, t_ns: int) -> int:
+        return latest_sample(t_ns, self.inputs[topic].producer_period_ns)
+
+    def missing(self, t_ns: int) -> list[str]:
+        """Required inputs whose sample for t has not arrived."""
+        return [
+            topic for topic, spec in self.inputs.items()
+            if spec.required and self.needed_stamp(topic, t_ns) not in self._by_topic[topic]
+        ]
+
+    def ready(self, t_ns: int) -> bool:
+        return not self.missing(t_ns)
+
+    def get(self, topic: str, t_ns: int):
+        """The input for t: the exact latest sample if present, else the newest one not after t."""
+        store = self._by_topic[topic]
+        want = self.needed_stamp(topic, t_ns)
+        if want in store:
+            return store[want]
+        older = [s for s in store if s <= t_ns]
+        return store[max(older)] if older else None
