@@ -57,6 +57,38 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_trim(args: argparse.Namespace) -> int:
+    """Print a trim point of the GHV (level flight) or the F-16 (level, turn or pull-up)."""
+    try:
+        if args.vehicle == "ghv":
+            from ghv_ros.models.ghv.trim import trim_report
+
+            print(trim_report(args.mach, args.altitude_ft))
+            return 0
+        import math
+
+        from ghv_ros.models.f16 import F16Model
+        from ghv_ros.models.f16.trim import trim
+
+        model = F16Model(xcg=args.xcg)
+        kw = {"turn_rate": math.radians(args.rate_dps)} if args.kind == "coordinated_turn" else (
+            {"pitch_rate": math.radians(args.rate_dps)} if args.kind == "pull_up" else {})
+        res = trim(model, args.vt_fps, args.altitude_ft, args.kind, **kw)
+    except ValueError as exc:
+        print(f"ghv trim: {exc}", file=sys.stderr)
+        return 2
+    names = ("VT ft/s", "alpha rad", "beta rad", "phi rad", "theta rad", "psi rad", "P rad/s", "Q rad/s",
+             "R rad/s", "north ft", "east ft", "h ft", "power %")
+    print(f"F-16 {args.kind} trim at VT = {args.vt_fps} ft/s, h = {args.altitude_ft} ft, xcg = {args.xcg} cbar"
+          f" ({'converged' if res.success else 'NOT converged'})")
+    for n, v in zip(names, res.x):
+        print(f"  {n:10s} = {v:+.6g}")
+    print(f"  throttle = {res.u[0]:.6f}, elevator = {math.degrees(res.u[1]):+.5f} deg, "
+          f"aileron = {math.degrees(res.u[2]):+.5f} deg, rudder = {math.degrees(res.u[3]):+.5f} deg")
+    print(f"  max |residual| = {max(abs(r) for r in res.residual):.2e}")
+    return 0 if res.success else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ghv", description="ghv_ros: SIL runs of NDI adaptive flight control")
     sub = parser.add_subparsers(dest="verb", required=True)
@@ -71,6 +103,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
     p.set_defaults(func=cmd_launch)
 
+    p = sub.add_parser("trim", help="a trim point of the GHV or the F-16")
+    p.add_argument("--vehicle", choices=("ghv", "f16"), default="ghv")
+    p.add_argument("--mach", type=float, default=6.0, help="GHV: Mach number (5-8)")
+    p.add_argument("--altitude-ft", type=float, default=None,
+                   help="altitude, ft (GHV default 80,000, 70,000-100,000; F-16 default 20,000)")
+    p.add_argument("--vt-fps", type=float, default=750.0, help="F-16: true airspeed, ft/s")
+    p.add_argument("--xcg", type=float, default=0.25, help="F-16: c.g. position, fraction of the mean chord")
+    p.add_argument("--kind", choices=("wings_level", "coordinated_turn", "pull_up"), default="wings_level",
+                   help="F-16 trim kind")
+    p.add_argument("--rate-dps", type=float, default=0.0, help="F-16: turn or pitch rate, deg/s")
+    p.set_defaults(func=cmd_trim)
+
     p = sub.add_parser("info", help="summary of a recorded run (topics, counts, rates)")
     p.add_argument("run", help="MCAP file")
     p.set_defaults(func=cmd_info)
@@ -79,6 +123,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if getattr(args, "verb", None) == "trim" and args.altitude_ft is None:
+        args.altitude_ft = 80_000.0 if args.vehicle == "ghv" else 20_000.0
     return args.func(args)
 
 
