@@ -76,3 +76,33 @@ def test_bad_parameter_stops_node_with_a_message_naming_it(ros_env, node_process
     out = p.output()
     assert status == 2, out
     assert "graph.reference_rate_hz" in out and "0.1" in out and "10000.0" in out, out
+
+
+def _run_reference_with(ros_env, node_processes, tmp_path, yaml_text: str, name: str):
+    params = tmp_path / f"{name}.yaml"
+    params.write_text(yaml_text)
+    p = node_processes([str(ros2_run_path("ghv_ros", "reference")), "--ros-args", "--params-file", str(params)],
+                       ros_env, name)
+    status = p.proc.wait(timeout=30)
+    return status, p.output(), str(params)
+
+
+def test_unknown_parameter_key_stops_the_node_naming_key_and_file(ros_env, node_processes, tmp_path):
+    status, out, path = _run_reference_with(
+        ros_env, node_processes, tmp_path, "reference:\n  ros__parameters:\n    amplitud_deg: 3.0\n", "typo")
+    assert status == 2, out
+    assert "amplitud_deg" in out and path in out and "amplitude_deg" in out, out
+
+
+def test_wrong_parameter_type_stops_the_node_naming_parameter_and_file(ros_env, node_processes, tmp_path):
+    status, out, path = _run_reference_with(
+        ros_env, node_processes, tmp_path, "reference:\n  ros__parameters:\n    amplitude_deg: big\n", "type")
+    assert status == 2, out
+    assert "amplitude_deg" in out and path in out, out
+
+
+def test_out_of_range_value_in_a_file_names_the_file(ros_env, node_processes, tmp_path):
+    status, out, path = _run_reference_with(
+        ros_env, node_processes, tmp_path, "/**:\n  ros__parameters:\n    graph.reference_rate_hz: -5.0\n", "range")
+    assert status == 2, out
+    assert "graph.reference_rate_hz" in out and path in out and "10000.0" in out, out

@@ -96,8 +96,16 @@ class Launcher:
                 try:
                     p.wait(timeout=max(0.1, deadline - time.monotonic()))
                 except subprocess.TimeoutExpired:
-                    print(f"[ghv] node '{n}' ignored SIGINT for {timeout} s; SIGTERM", file=sys.stderr)
-                    p.terminate()
+                    # SIGABRT makes the node's faulthandler print where it hangs, then SIGTERM.
+                    print(f"[ghv] node '{n}' ignored SIGINT for {timeout} s; SIGABRT (traceback) "
+                          "then SIGTERM", file=sys.stderr)
+                    p.send_signal(signal.SIGABRT)
+                    try:
+                        p.wait(timeout=2.0)
+                    except subprocess.TimeoutExpired:
+                        pass
+                    if p.poll() is None:
+                        p.terminate()
                     try:
                         p.wait(timeout=5.0)
                     except subprocess.TimeoutExpired:

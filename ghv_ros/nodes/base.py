@@ -8,16 +8,60 @@ stops the node with a message naming the parameter and the allowed values.
 from __future__ import annotations
 
 import math
+import sys
 
+import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
+from ghv_ros.components.schedule import period_ns
+from ghv_ros.graph import CLOCK_MODES, DEFAULT_RATES_HZ
 from ghv_ros.nodes.runtime import ConfigurationError
+
+# Parameters rclpy itself may receive for any node.
+_ROS_OWN = {"use_sim_time", "start_type_description_service", "qos_overrides"}
+
+
+def params_files(argv: list[str] | None = None) -> list[str]:
+    """The --params-file arguments of this process's command line, in order."""
+    argv = sys.argv if argv is None else argv
+    return [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "--params-file"]
 
 
 class GhvNode(Node):
+    """Every ghv_ros node: declared parameters, the graph's clock mode and stage rates."""
+
     def __init__(self, name: str) -> None:
         super().__init__(name)
+        self.clock_mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode", CLOCK_MODES)
+        self.stage_periods_ns: dict[str, int] = {}
+        for stage, rate in DEFAULT_RATES_HZ.items():
+            hz = self.declare_float(f"graph.{stage}_rate_hz", rate, f"rate of the {stage} stage, Hz", 0.1, 10000.0)
+            self.stage_periods_ns[stage] = period_ns(rate_hz=hz)
+
+    def _where(self, key: str) -> str:
+        """Which parameter file sets this node's parameter ``key`` (for error messages)."""
+        files = []
+        for path in params_files():
+            try:
+                with open(path, encoding="utf-8") as f:
+                    doc = yaml.safe_load(f) or {}
+            except (OSError, yaml.YAMLError):
+                continue
+            for section in (self.get_name(), "/" + self.get_name(), "/**"):
+                if key in ((doc.get(section) or {}).get("ros__parameters") or {}):
+                    files.append(path)
+                    break
+        return f" (set in {', '.join(files)})" if files else ""
+
+    def check_unknown_parameters(self) -> None:
+        """Refuse parameters given for this node (in a file or on the command line) that it does not have."""
+        unknown = sorted(set(self._parameter_overrides) - set(self._parameters) - _ROS_OWN)
+        if unknown:
+            where = "; ".join(f"'{k}'{self._where(k)}" for k in unknown)
+            raise ConfigurationError(
+                f"node '{self.get_name()}' has no parameter {where}; its parameters are: "
+                f"{', '.join(sorted(set(self._parameters) - _ROS_OWN))}")
 
     def declare_float(self, name: str, default: float, description: str,
                       low: float = -math.inf, high: float = math.inf, allow_nan: bool = False) -> float:
@@ -29,13 +73,15 @@ class GhvNode(Node):
             value = float(self.declare_parameter(name, float(default), desc).value)
         except Exception as exc:  # rclpy raises several types for type/range violations
             raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}': {exc} (allowed: float in [{low}, {high}])"
+                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc} "
+                f"(allowed: float in [{low}, {high}])"
             ) from None
         if math.isnan(value) and allow_nan:
             return value
         if not (low <= value <= high):
             raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}' = {value!r} is outside [{low}, {high}]"
+                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)} = {value!r} "
+                f"is outside [{low}, {high}]"
             )
         return value
 
@@ -47,7 +93,8 @@ class GhvNode(Node):
             return int(self.declare_parameter(name, int(default), desc).value)
         except Exception as exc:
             raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}': {exc} (allowed: integer in [{low}, {high}])"
+                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc} "
+                f"(allowed: integer in [{low}, {high}])"
             ) from None
 
     def declare_choice(self, name: str, default: str, description: str, choices: tuple[str, ...]) -> str:
@@ -56,13 +103,20 @@ class GhvNode(Node):
             value = str(self.declare_parameter(name, default, desc).value)
         except Exception as exc:
             raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}': {exc} (allowed: {list(choices)})"
+                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc} "
+                f"(allowed: {list(choices)})"
             ) from None
         if value not in choices:
             raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}' = {value!r}; allowed: {list(choices)}"
+                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)} = {value!r}; "
+                f"allowed: {list(choices)}"
             )
         return value
 
-    def period_from_rate(self, rate_hz: float) -> float:
-        return 1.0 / rate_hz
+    def declare_list(self, name: str, default: list, description: str):
+        """Declare a list parameter (strings or numbers); its elements are checked by the caller."""
+        try:
+            return list(self.declare_parameter(name, default, ParameterDescriptor(description=description)).value)
+        except Exception as exc:
+            raise ConfigurationError(
+                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc}") from None

@@ -8,7 +8,6 @@ nobody mistakes it for a working stage.
 
 from __future__ import annotations
 
-from ghv_ros.graph import CLOCK_MODES
 from ghv_ros.nodes.base import GhvNode
 from ghv_ros.nodes.runtime import message_class, qos_for, run
 from ghv_ros.topics import BY_NAME
@@ -18,8 +17,7 @@ class PendingComponentNode(GhvNode):
     def __init__(self, name: str, rate_hz: float, inputs: tuple[str, ...], outputs: tuple[str, ...]) -> None:
         super().__init__(name)
         rate = self.declare_float("rate_hz", rate_hz, "loop rate, Hz", 1.0, 10000.0)
-        mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode (sets the QoS)",
-                                   CLOCK_MODES)
+        mode = self.clock_mode
         self.received = {t: 0 for t in inputs}
         for topic in inputs:
             cls = message_class(BY_NAME[topic].msg_type)

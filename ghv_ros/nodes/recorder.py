@@ -14,7 +14,6 @@ from rcl_interfaces.msg import ParameterDescriptor
 
 from ghv_ros import __version__
 from ghv_ros.nodes.base import GhvNode
-from ghv_ros.graph import CLOCK_MODES
 from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run
 from ghv_ros.recording.mcap_writer import RunWriter
 from ghv_ros.topics import BY_NAME, TOPICS
@@ -45,8 +44,6 @@ class RecorderNode(GhvNode):
             raise ConfigurationError(
                 f"parameter 'topics' of node 'recorder' names unknown topics {unknown}; "
                 f"allowed: {sorted(BY_NAME)}")
-        self.clock_mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode (sets the QoS)",
-                                              CLOCK_MODES)
         self.writer = RunWriter(output, library=f"ghv_ros {__version__}")
         self.writer.add_metadata("ghv_ros", {"version": __version__})
         for name in topics:

@@ -8,6 +8,7 @@ other failure is logged with its traceback and gives exit status 1, never silent
 
 from __future__ import annotations
 
+import faulthandler
 import sys
 import traceback
 from typing import Callable
@@ -57,11 +58,17 @@ def qos_for(topic: str, clock_mode: str = "realtime") -> QoSProfile:
 
 def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node, spin it until shutdown, and return the process exit status."""
+    # A node that hangs (e.g. in DDS teardown) can be asked where with SIGABRT: the launcher does
+    # so before it kills a node that ignored SIGINT, and the tracebacks land in the node's log.
+    faulthandler.enable()
     rclpy.init(args=args if args is not None else sys.argv)
     node = None
     status = 0
     try:
         node = node_factory()
+        check = getattr(node, "check_unknown_parameters", None)
+        if check is not None:
+            check()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -74,6 +81,8 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
         traceback.print_exc()
         status = 1
     finally:
+        # Teardown must not hang for ever: after 20 s, dump every thread's traceback and exit 1.
+        faulthandler.dump_traceback_later(20.0, exit=True)
         if node is not None:
             close = getattr(node, "close", None)
             if close is not None:
@@ -84,4 +93,5 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
                     status = status or 1
             node.destroy_node()
         rclpy.try_shutdown()
+        faulthandler.cancel_dump_traceback_later()
     return status

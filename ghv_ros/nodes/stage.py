@@ -18,8 +18,8 @@ from __future__ import annotations
 
 from rclpy.time import Time
 
-from ghv_ros.components.schedule import InputSpec, TickInputs, period_ns
-from ghv_ros.graph import CLOCK_MODES, DEFAULT_RATES_HZ, PRODUCER
+from ghv_ros.components.schedule import InputSpec, TickInputs
+from ghv_ros.graph import PRODUCER
 from ghv_ros.nodes.base import GhvNode
 from ghv_ros.nodes.runtime import qos_for
 
@@ -31,11 +31,6 @@ def stamp_ns(stamp) -> int:
 class StageNode(GhvNode):
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.clock_mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode", CLOCK_MODES)
-        self.stage_periods_ns: dict[str, int] = {}
-        for stage, rate in DEFAULT_RATES_HZ.items():
-            hz = self.declare_float(f"graph.{stage}_rate_hz", rate, f"rate of the {stage} stage, Hz", 0.1, 10000.0)
-            self.stage_periods_ns[stage] = period_ns(rate_hz=hz)
         self.period_ns = self.stage_periods_ns.get(name, 0)
         self.inputs = TickInputs([])
         self._next_ns = 0
