@@ -23,7 +23,7 @@ plant:
     dt_s: 0.001
     delay_s: 0.01
     rate_factor: 1.0
-    duration_s: 20.0
+    duration_s: 10.0
     # No controller in the graph yet: hold the trim command and keep the plant in step with the
     # estimator and the unstart monitor (the last stages that run).
     lockstep_wait_for: [estimate/state, inlet/status]

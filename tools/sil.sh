@@ -10,4 +10,4 @@ source "$root/.venv/setup.bash"
 # Local runs stay on this host unless the caller opened discovery (README, "Several hosts").
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 cd "$root"
-exec ghv launch --record "runs/default_$(date +%Y%m%d_%H%M%S).mcap" "$@"
+exec ghv launch --analyze --record "runs/default_$(date +%Y%m%d_%H%M%S).mcap" "$@"

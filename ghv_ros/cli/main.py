@@ -39,7 +39,8 @@ def cmd_launch(args: argparse.Namespace) -> int:
     if not args.no_record:
         record = Path(args.record or f"runs/run_{time.strftime('%Y%m%d_%H%M%S')}.mcap")
         record.parent.mkdir(parents=True, exist_ok=True)
-        specs.append(NodeSpec("recorder", ["-p", f"output:={record}"]))
+        files = "[" + ",".join(str(Path(f).resolve()) for f in params) + "]"
+        specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}"]))
     launcher = Launcher(specs, params)
     launcher.start()
     status = launcher.wait(args.duration)
@@ -47,7 +48,27 @@ def cmd_launch(args: argparse.Namespace) -> int:
         from ghv_ros.recording.summary import summarize
 
         print(summarize(str(record)))
+        if args.analyze:
+            from ghv_ros.analysis.report import analyze
+
+            report = analyze(str(record), str(record.with_suffix("")) + "_report")
+            print(f"[ghv] analysis report: {report}")
     return status
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from ghv_ros.analysis.report import analyze
+
+    out = args.out or str(Path(args.run).with_suffix("")) + "_report"
+    print(analyze(args.run, out))
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from ghv_ros.analysis.report import compare
+
+    print(compare(args.runs, args.out, args.labels))
+    return 0
 
 
 def cmd_info(args: argparse.Namespace) -> int:
@@ -101,7 +122,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help="wall-clock limit, s (default: until the plant reaches its duration_s)")
     p.add_argument("--record", help="MCAP file to write (default runs/run_<time>.mcap)")
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
+    p.add_argument("--analyze", action="store_true", help="write the analysis report of the recorded run")
     p.set_defaults(func=cmd_launch)
+
+    p = sub.add_parser("analyze", help="metrics, figures (PNG) and a Markdown report of a recorded run")
+    p.add_argument("run", help="MCAP file")
+    p.add_argument("--out", help="output folder (default: <run>_report)")
+    p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("compare", help="recorded runs overlaid: figures and a metrics table")
+    p.add_argument("runs", nargs="+", help="MCAP files")
+    p.add_argument("--out", default="compare_report", help="output folder")
+    p.add_argument("--labels", nargs="+", help="one label per run (default: file names)")
+    p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("trim", help="a trim point of the GHV or the F-16")
     p.add_argument("--vehicle", choices=("ghv", "f16"), default="ghv")

@@ -10,6 +10,9 @@ Parameters:
 
 from __future__ import annotations
 
+import json
+
+import yaml
 from rcl_interfaces.msg import ParameterDescriptor
 
 from ghv_ros import __version__
@@ -31,6 +34,27 @@ def _qos_yaml(profile) -> str:
     )
 
 
+def _merge(base: dict, top: dict) -> dict:
+    out = dict(base)
+    for k, v in top.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def run_parameters(files: list[str]) -> dict:
+    """The run's parameter files (text) and their resolution (later files win), and its seed."""
+    texts, resolved = {}, {}
+    for path in files:
+        try:
+            with open(path, encoding="utf-8") as f:
+                texts[path] = f.read()
+        except OSError as exc:
+            raise ConfigurationError(f"parameter 'run_parameter_files' of node 'recorder': {exc}") from None
+        resolved = _merge(resolved, yaml.safe_load(texts[path]) or {})
+    seed = ((resolved.get("sensors") or {}).get("ros__parameters") or {}).get("seed", 0)
+    return {"files": texts, "resolved": resolved, "seed": seed}
+
+
 class RecorderNode(GhvNode):
     def __init__(self) -> None:
         super().__init__("recorder")
@@ -44,8 +68,13 @@ class RecorderNode(GhvNode):
             raise ConfigurationError(
                 f"parameter 'topics' of node 'recorder' names unknown topics {unknown}; "
                 f"allowed: {sorted(BY_NAME)}")
+        files = self.declare_list("run_parameter_files", [""],
+                                  "parameter YAML files of the run, stored in the MCAP file")
         self.writer = RunWriter(output, library=f"ghv_ros {__version__}")
-        self.writer.add_metadata("ghv_ros", {"version": __version__})
+        params = run_parameters([f for f in files if f])
+        self.writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"])})
+        self.writer.add_metadata("ghv_ros.parameters", {
+            "files": json.dumps(params["files"]), "resolved": json.dumps(params["resolved"])})
         for name in topics:
             topic = BY_NAME[name]
             cls = message_class(topic.msg_type)
