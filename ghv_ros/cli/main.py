@@ -56,6 +56,18 @@ def cmd_launch(args: argparse.Namespace) -> int:
     return status
 
 
+def cmd_replay(args: argparse.Namespace) -> int:
+    from ghv_ros.nodes.replay import replay
+
+    try:
+        replay(args.run, rate=args.rate, topics=args.topics, start=args.start, end=args.end,
+               clock_mode=args.clock_mode, discovery_s=args.discovery_s)
+    except (ValueError, OSError) as exc:
+        print(f"ghv replay: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def cmd_analyze(args: argparse.Namespace) -> int:
     from ghv_ros.analysis.report import analyze
 
@@ -124,6 +136,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
     p.add_argument("--analyze", action="store_true", help="write the analysis report of the recorded run")
     p.set_defaults(func=cmd_launch)
+
+    p = sub.add_parser("replay", help="publish a recorded run back onto its topics, with /clock")
+    p.add_argument("run", help="MCAP file")
+    p.add_argument("--rate", type=float, default=1.0, help="recorded seconds per wall second (default 1)")
+    p.add_argument("--topics", nargs="+", help="topics to publish (default: all; /clock always)")
+    p.add_argument("--start", type=float, help="start of the window, recorded s")
+    p.add_argument("--end", type=float, help="end of the window, recorded s")
+    p.add_argument("--clock-mode", choices=("realtime", "lockstep"), default="realtime",
+                   help="QoS of the graph it feeds (default realtime)")
+    p.add_argument("--discovery-s", type=float, default=2.0, help="wait before publishing, s")
+    p.set_defaults(func=cmd_replay)
 
     p = sub.add_parser("analyze", help="metrics, figures (PNG) and a Markdown report of a recorded run")
     p.add_argument("run", help="MCAP file")
