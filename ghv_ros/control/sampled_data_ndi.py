@@ -112,6 +112,21 @@ class SampledDataNDI:
             theta[i] = np.concatenate([v_part, y_part, ge_part, b_part])
         return theta
 
+    def apply_realised_pseudo_control(self, v) -> None:
+        """Replace v_n of the last ``step`` by the pseudo-control the *applied* command realises.
+
+        When the command is limited (clipped to the surface stops), the data of the next update
+        (7.32) and of the next solve (7.31) must be what the plant received: v_n is row 0 of the
+        v history and the first p entries of each row of φ_n (7.18).
+        """
+        if self._hist is None:
+            raise RuntimeError("apply_realised_pseudo_control needs a previous step()")
+        v = np.asarray(v, dtype=float).reshape(self.p)
+        self._hist["v"][0] = v
+        self._phi_prev[:, :self.p] = v
+        self.last["v"] = v
+        self.last["phi"][:, :self.p] = v
+
     def reset_history(self) -> None:
         """Forget the past samples (the next ``step`` re-initialises them)."""
         self._hist = None
