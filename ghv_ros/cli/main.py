@@ -68,6 +68,19 @@ def cmd_replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_recover(args: argparse.Namespace) -> int:
+    from ghv_ros.recording.recover import recover
+
+    try:
+        counts = recover(args.broken, args.fixed)
+    except OSError as exc:
+        print(f"ghv recover: {exc}", file=sys.stderr)
+        return 2
+    tail = counts.pop("damaged_tail")
+    print(f"ghv recover: {args.fixed}: {counts}" + (f"; stopped at the damaged tail ({tail})" if tail else ""))
+    return 0
+
+
 def cmd_analyze(args: argparse.Namespace) -> int:
     from ghv_ros.analysis.report import analyze
 
@@ -147,6 +160,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="QoS of the graph it feeds (default realtime)")
     p.add_argument("--discovery-s", type=float, default=2.0, help="wait before publishing, s")
     p.set_defaults(func=cmd_replay)
+
+    p = sub.add_parser("recover", help="rewrite what is intact of an unfinished (killed) MCAP file")
+    p.add_argument("broken", help="MCAP file whose writer was killed")
+    p.add_argument("fixed", help="new, finished MCAP file")
+    p.set_defaults(func=cmd_recover)
 
     p = sub.add_parser("analyze", help="metrics, figures (PNG) and a Markdown report of a recorded run")
     p.add_argument("run", help="MCAP file")

@@ -70,7 +70,9 @@ class RecorderNode(GhvNode):
                 f"allowed: {sorted(BY_NAME)}")
         files = self.declare_list("run_parameter_files", [""],
                                   "parameter YAML files of the run, stored in the MCAP file")
-        self.writer = RunWriter(output, library=f"ghv_ros {__version__}")
+        chunk_kib = self.declare_int("chunk_size_kib", 256, "uncompressed MCAP chunk size, KiB (what a SIGKILL "
+                                     "can lose at most)", 1, 65536)
+        self.writer = RunWriter(output, library=f"ghv_ros {__version__}", chunk_size=chunk_kib * 1024)
         params = run_parameters([f for f in files if f])
         self.writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"])})
         self.writer.add_metadata("ghv_ros.parameters", {
