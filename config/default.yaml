@@ -1,6 +1,7 @@
-# Default parameters of the node graph (ROS format: node_name: ros__parameters: ...).
-# The /** section is read by every node: the clock mode and the rate of every stage, so that each
-# consumer knows its producers' periods (latency semantics: ghv_ros/components/schedule.py).
+# Base parameters of the node graph (ROS format: node_name: ros__parameters: ...). Experiment
+# files in config/experiments/ are layered on top of this one (later files win).
+# The /** section is read by every node: clock mode, stage rates (each consumer knows its
+# producers' periods: ghv_ros/components/schedule.py), flight condition, assumed-model seed.
 # Units: rates in Hz, times in s, angles in degrees only where the name says _deg.
 /**:
   ros__parameters:
@@ -13,35 +14,28 @@
     graph.velocity_ndi_rate_hz: 100.0
     graph.unstart_monitor_rate_hz: 100.0
     graph.reference_rate_hz: 100.0
+    flight.mach: 6.0
+    flight.altitude_ft: 80000.0
 
 plant:
   ros__parameters:
     use_sim_time: false          # the plant is the source of /clock
     vehicle: ghv6dof
-    mach: 6.0
-    altitude_ft: 80000.0
     dt_s: 0.001
     delay_s: 0.01
     rate_factor: 1.0
     duration_s: 10.0
-    # No controller in the graph yet: hold the trim command and keep the plant in step with the
-    # estimator and the unstart monitor (the last stages that run).
-    lockstep_wait_for: [estimate/state, inlet/status]
+    lockstep_wait_for: [control/surface_command]
 
 reference:
   ros__parameters:
     command_type: angles_aero
-    channel: alpha
-    shape: doublet
-    amplitude_deg: 4.0
-    start_s: 1.0
-    width_s: 2.0
+    add_trim_alpha: true
 
 sensors:
   ros__parameters:
     measured: [airspeed, attitude, rates]
     std_airspeed_fps: 7.07
-    std_attitude_deg: 0.0
     std_rates_dps: 0.1
     seed: 1
 

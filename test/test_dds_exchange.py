@@ -13,8 +13,8 @@ from ghv_ros.nodes.runtime import qos_for
 
 
 def test_reference_process_to_this_process(ros_env, node_processes):
-    node = node_processes(["reference", "--ros-args", "-p", "shape:=step", "-p", "amplitude_deg:=3.0",
-                           "-p", "start_s:=0.0", "-p", "graph.reference_rate_hz:=100.0"], ros_env, "reference")
+    node = node_processes(["reference", "--ros-args", "-p", "alpha.shape:=step", "-p", "alpha.amplitude_deg:=3.0",
+                           "-p", "alpha.start_s:=0.0", "-p", "graph.reference_rate_hz:=100.0"], ros_env, "reference")
     received: list[ReferenceCommand] = []
     rclpy.init()
     try:
@@ -44,8 +44,8 @@ def test_recorder_process_writes_what_reference_process_publishes(ros_env, node_
     out = tmp_path / "run.mcap"
     rec = node_processes(["recorder", "--ros-args", "-p", f"output:={out}",
                           "-p", "topics:=[reference/command]"], ros_env, "recorder")
-    ref = node_processes(["reference", "--ros-args", "-p", "shape:=doublet", "-p", "amplitude_deg:=4.0",
-                          "-p", "start_s:=0.0", "-p", "width_s:=0.5"], ros_env, "reference")
+    ref = node_processes(["reference", "--ros-args", "-p", "alpha.shape:=doublet", "-p", "alpha.amplitude_deg:=4.0",
+                          "-p", "alpha.start_s:=0.0", "-p", "alpha.width_s:=0.5"], ros_env, "reference")
     wait_for(lambda: rec.output().count("recording") and ref.proc.poll() is None, 30.0, what="start")
     # Wait until the recorder has matched the publisher and received a while (it logs nothing per
     # message; use the test's own subscriber as the witness that messages flow).

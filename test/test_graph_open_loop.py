@@ -1,5 +1,5 @@
-"""The node graph as it exists: plant, sensors, estimator (truth), unstart monitor, reference and
-recorder in separate processes on simulated time, recorded to MCAP and read back."""
+"""The node graph: plant, sensors, estimator (truth), unstart monitor, reference, both NDI levels and
+the recorder in separate processes on simulated time, recorded to MCAP and read back."""
 
 from __future__ import annotations
 
@@ -43,17 +43,25 @@ def test_lockstep_run_is_complete_consistent_and_deterministic(ros_env, tmp_path
     topics, result = launch(ros_env, tmp_path, "a", overrides)
     assert "run complete" in result.stdout
     # Lockstep: every stage computed every instant, nothing lost on the way to the recorder.
-    for t in ("/clock", "/truth/state", "/truth/actuators", "/sensors/measurement", "/estimate/state",
-              "/inlet/status", "/reference/command"):
+    for t in ("/truth/state", "/truth/actuators", "/sensors/measurement", "/estimate/state",
+              "/inlet/status", "/reference/command", "/control/body_rate_command", "/control/surface_command"):
         assert len(topics.get(t, [])) == 301, (t, len(topics.get(t, [])), result.stdout)
+    # /clock: every instant once, plus any re-announcement of an instant the plant waited at.
+    assert len({m.clock.sec * 10**9 + m.clock.nanosec for _, m in topics["/clock"]}) == 301
     t = stamps(topics["/truth/state"])
     assert np.allclose(np.diff(t), 0.01, atol=1e-9) and t[-1] == 3.0
     assert np.array_equal(stamps(topics["/sensors/measurement"]), t), "same-instant sampling"
 
     truth = [m for _, m in topics["/truth/state"]]
-    # Open loop at trim with the trim command held: level flight at Mach 6, 80,000 ft.
-    assert all(abs(m.mach - 6.0) < 1e-3 and abs(m.altitude - 80_000.0) < 1.0 for m in truth)
-    assert all(abs(m.beta) < 1e-9 and abs(m.phi) < 1e-9 for m in truth), "symmetric: no lateral motion"
+    # The base graph (no experiment file) holds the trim command through the NDI loops: level
+    # flight at Mach 6, 80,000 ft (the assumed model is perturbed, so it settles near trim).
+    mach = np.array([m.mach for m in truth])
+    h = np.array([m.altitude for m in truth])
+    assert np.max(np.abs(mach - 6.0)) < 0.02 and np.max(np.abs(h - 80_000.0)) < 200.0, (mach[-1], h[-1])
+    # The perturbed assumed model is not left/right symmetric (its Cl0, Cn0, CY0 are perturbed), so
+    # the loop holds beta near zero rather than exactly at zero.
+    beta_deg = np.degrees([m.beta for m in truth])
+    assert np.max(np.abs(beta_deg)) < 0.2, np.max(np.abs(beta_deg))
     # Measurements: the truth of the same instant plus seeded noise of the configured size.
     dv = np.array([mm.airspeed - mt.airspeed for (_, mm), mt in zip(topics["/sensors/measurement"], truth)])
     assert 5.5 < float(np.std(dv)) < 8.7  # sigma = 7.07 ft/s, 301 samples

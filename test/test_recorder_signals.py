@@ -19,7 +19,7 @@ def _record(ros_env, node_processes, tmp_path, name):
     out = tmp_path / f"{name}.mcap"
     rec = node_processes(["recorder", "--ros-args", "-p", f"output:={out}", "-p", "topics:=[reference/command]", "-p", "chunk_size_kib:=16",
                           "-p", "graph.clock_mode:=realtime"], ros_env, f"rec_{name}")
-    ref = node_processes(["reference", "--ros-args", "-p", "shape:=sinusoid", "-p", "amplitude_deg:=2.0",
+    ref = node_processes(["reference", "--ros-args", "-p", "alpha.shape:=sinusoid", "-p", "alpha.amplitude_deg:=2.0",
                           "-p", "graph.reference_rate_hz:=500.0", "-p", "graph.clock_mode:=realtime"],
                          ros_env, f"ref_{name}")
     # Enough messages for several 16 KiB chunks (~250 B per message): wait on the file's size.

@@ -96,9 +96,9 @@ def test_unknown_parameter_key_stops_the_node_naming_key_and_file(ros_env, node_
 
 def test_wrong_parameter_type_stops_the_node_naming_parameter_and_file(ros_env, node_processes, tmp_path):
     status, out, path = _run_reference_with(
-        ros_env, node_processes, tmp_path, "reference:\n  ros__parameters:\n    amplitude_deg: big\n", "type")
+        ros_env, node_processes, tmp_path, "reference:\n  ros__parameters:\n    alpha.amplitude_deg: big\n", "type")
     assert status == 2, out
-    assert "amplitude_deg" in out and path in out, out
+    assert "alpha.amplitude_deg" in out and path in out and "DOUBLE" in out, out
 
 
 def test_out_of_range_value_in_a_file_names_the_file(ros_env, node_processes, tmp_path):

@@ -29,7 +29,8 @@ def _default_params() -> str:
 def cmd_launch(args: argparse.Namespace) -> int:
     from ghv_ros.cli.launcher import Launcher, NodeSpec
 
-    params = args.params or [_default_params()]
+    # Experiment files are layered on the graph's base parameters (config/default.yaml).
+    params = [_default_params()] + [f for f in (args.params or []) if Path(f).resolve() != Path(_default_params()).resolve()]
     for f in params:
         if not Path(f).is_file():
             print(f"ghv launch: parameter file {f} does not exist", file=sys.stderr)
@@ -96,6 +97,40 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sim(args: argparse.Namespace) -> int:
+    """The experiment in one process (the graph's oracle); prints the run's key numbers."""
+    import math
+
+    import numpy as np
+
+    from ghv_ros.sim.runner import run
+
+    files = [_default_params()] + list(args.params)
+    for f in files:
+        if not Path(f).is_file():
+            print(f"ghv sim: parameter file {f} does not exist", file=sys.stderr)
+            return 2
+    t0 = time.monotonic()
+    try:
+        res = run(files, progress=(lambda t, T: print(f"\r[ghv sim] t = {t:6.1f} / {T:.1f} s", end="",
+                                                       file=sys.stderr, flush=True)))
+    except ValueError as exc:
+        print(f"\nghv sim: {exc}", file=sys.stderr)
+        return 2
+    wall = time.monotonic() - t0
+    x = res.streams["truth/state"]["x"]
+    t = res.streams["truth/state"]["t"]
+    d = 180.0 / math.pi
+    print(f"\n[ghv sim] {t[-1]:.2f} s simulated in {wall:.2f} s wall ({t[-1] / wall:.1f}x real time)")
+    print(f"  alpha {np.min(x[:, 5]) * d:+.3f} .. {np.max(x[:, 5]) * d:+.3f} deg, "
+          f"beta {np.min(x[:, 4]) * d:+.3f} .. {np.max(x[:, 4]) * d:+.3f} deg, "
+          f"VT {np.min(x[:, 0]):.1f} .. {np.max(x[:, 0]):.1f} ft/s")
+    if args.save:
+        np.savez_compressed(args.save, **{f"{s}/{k}": v for s, st in res.streams.items() for k, v in st.items()})
+        print(f"  arrays written to {args.save}")
+    return 0
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     from ghv_ros.recording.summary import summarize
 
@@ -141,8 +176,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("launch", help="start the node graph, each node its own process, and record it")
     p.add_argument("--params", action="append",
-                   help="ROS-format parameter YAML; repeat to layer files, later ones win "
-                        "(default: config/default.yaml)")
+                   help="ROS-format parameter YAML layered on config/default.yaml; repeat to layer "
+                        "more files, later ones win (e.g. config/experiments/e01_tracking.yaml)")
     p.add_argument("--duration", type=float, default=None,
                    help="wall-clock limit, s (default: until the plant reaches its duration_s)")
     p.add_argument("--record", help="MCAP file to write (default runs/run_<time>.mcap)")
@@ -176,6 +211,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="compare_report", help="output folder")
     p.add_argument("--labels", nargs="+", help="one label per run (default: file names)")
     p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("sim", help="the experiment in one process, with the graph's semantics (its oracle)")
+    p.add_argument("params", nargs="+", help="experiment parameter YAML file(s), layered on config/default.yaml")
+    p.add_argument("--save", help="write every stream's arrays to this .npz file")
+    p.set_defaults(func=cmd_sim)
 
     p = sub.add_parser("trim", help="a trim point of the GHV or the F-16")
     p.add_argument("--vehicle", choices=("ghv", "f16"), default="ghv")

@@ -54,9 +54,43 @@ class GhvNode(Node):
                     break
         return f" (set in {', '.join(files)})" if files else ""
 
+    def _wildcard_keys(self) -> set[str]:
+        """Keys set only for all nodes (``/**`` sections): each node takes the ones it has."""
+        keys: set[str] = set()
+        for path in params_files():
+            try:
+                with open(path, encoding="utf-8") as f:
+                    doc = yaml.safe_load(f) or {}
+            except (OSError, yaml.YAMLError):
+                continue
+            keys |= set(((doc.get("/**") or {}).get("ros__parameters") or {}))
+        return keys
+
+    def declare_config(self, cls, prefix: str = "", skip: tuple[str, ...] = (), fixed: dict | None = None):
+        """Declare every field of a component config dataclass as a parameter and build it."""
+        from ghv_ros.components.config_io import config_from_params, field_defaults
+
+        values = {}
+        for name, default in field_defaults(cls).items():
+            if name in skip:
+                continue
+            key = prefix + name
+            try:
+                values[name] = self.declare_parameter(
+                    key, default, ParameterDescriptor(description=f"{cls.__name__}.{name}")).value
+            except Exception as exc:
+                raise ConfigurationError(
+                    f"parameter '{key}' of node '{self.get_name()}'{self._where(key)}: {exc}") from None
+        try:
+            return config_from_params(cls, values, f" of node '{self.get_name()}'", fixed)
+        except ValueError as exc:
+            raise ConfigurationError(f"{exc}{'; files: ' + ', '.join(params_files()) if params_files() else ''}") from None
+
     def check_unknown_parameters(self) -> None:
-        """Refuse parameters given for this node (in a file or on the command line) that it does not have."""
-        unknown = sorted(set(self._parameter_overrides) - set(self._parameters) - _ROS_OWN)
+        """Refuse parameters given for this node (in its own file section or on the command line)
+        that it does not have."""
+        unknown = sorted(set(self._parameter_overrides) - set(self._parameters) - _ROS_OWN
+                         - self._wildcard_keys())
         if unknown:
             where = "; ".join(f"'{k}'{self._where(k)}" for k in unknown)
             raise ConfigurationError(

@@ -13,7 +13,7 @@ from ghv_msgs.msg import StateEstimate, VehicleState
 from ghv_ros.nodes.runtime import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
 
-FIELDS = ("airspeed", "alpha", "beta", "phi", "theta", "psi", "p", "q", "r")
+FIELDS = ("airspeed", "alpha", "beta", "phi", "theta", "psi", "p", "q", "r", "altitude")
 
 
 class EstimatorNode(StageNode):

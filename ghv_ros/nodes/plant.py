@@ -32,6 +32,7 @@ from ghv_ros.components.schedule import InputSpec, TickInputs
 from ghv_ros.graph import PRODUCER
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.nodes.convert import vehicle_state_from_ghv
+from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.runtime import ConfigurationError, RunComplete, message_class, qos_for, run
 from ghv_ros.nodes.stage import StageNode, stamp_ns
 from ghv_ros.topics import BY_NAME
@@ -41,9 +42,9 @@ class PlantNode(StageNode):
     def __init__(self) -> None:
         super().__init__("plant")
         self.declare_choice("vehicle", "ghv6dof", "vehicle model", ("ghv6dof",))
+        mach, altitude_ft = declare_flight_condition(self)
         cfg = PlantConfig(
-            mach=self.declare_float("mach", 6.0, "trim Mach number", 5.0, 8.0),
-            altitude_ft=self.declare_float("altitude_ft", 80_000.0, "trim altitude, ft", 70_000.0, 100_000.0),
+            mach=mach, altitude_ft=altitude_ft,
             dt_s=self.declare_float("dt_s", 0.001, "integration step, s", 1e-4, 0.01),
             delay_s=self.declare_float("delay_s", 0.01, "input time delay, s", 0.0, 0.1),
         )
@@ -85,6 +86,7 @@ class PlantNode(StageNode):
         self.late_instants = 0
         self.t_ns = 0
         self._waiting_since = time.monotonic()
+        self._last_reannounce = 0.0
         self._warned = False
         self._publish()
         if self.clock_mode == "lockstep":
@@ -138,6 +140,11 @@ class PlantNode(StageNode):
     def _watchdog(self) -> None:
         self._lockstep_advance()
         waited = time.monotonic() - self._waiting_since
+        if waited > 2.0 and time.monotonic() - self._last_reannounce > 2.0:
+            # Re-announce the current instant every 2 s while waiting: insurance against a stage
+            # that missed the clock sample (stages ignore repeated stamps; the recorder keeps them).
+            self._last_reannounce = time.monotonic()
+            self.clock_pub.publish(Clock(clock=Time(nanoseconds=self.t_ns).to_msg()))
         if waited > self.stall_warning_s and not self._warned:
             self._warned = True
             self.get_logger().warning(

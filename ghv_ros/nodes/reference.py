@@ -1,13 +1,13 @@
-"""Reference node: publishes the commanded trajectory (ReferenceCommand) at a fixed rate.
+"""Reference node: publishes the commanded trajectory (ReferenceCommand) at its instants.
 
-Stage ``reference`` (rate ``graph.reference_rate_hz``). Parameters (``reference: ros__parameters:``):
-  command_type   angles_aero (alpha, beta) | euler (phi, theta, psi) | body_rates (p, q, r)
-  channel        which field carries the profile: alpha, beta, phi, theta, psi, p, q or r
-  shape          doublet | ramp_hold_return | sinusoid | step | constant
-  amplitude_deg  amplitude, deg (or deg/s for body rates)
-  start_s, width_s, ramp_s, hold_s, period_s   profile timing, s
-  airspeed_fps   VT command for the throttle PID, ft/s
-The stage runs on the node clock: with use_sim_time the profile's t is simulated time.
+Stage ``reference`` (rate ``graph.reference_rate_hz``). ``command_type`` selects the commanded
+quantities: angles_aero (α, β: chapters 1-3, 6), euler (φ, θ, ψ: chapters 4-5) or body_rates
+(p, q, r: chapter 7). Each channel c has a profile (scenarios/profiles.py) set by the parameters
+``c.shape`` (constant | doublet | ramp_hold_return | sinusoid | step), ``c.amplitude_deg``,
+``c.offset_deg``, ``c.start_s``, ``c.width_s``, ``c.ramp_s``, ``c.hold_s``, ``c.period_s``
+(deg or deg/s, s). ``add_trim_alpha: true`` adds the trim α of ``flight.mach``,
+``flight.altitude_ft`` to the α command (the dissertation's doublets are about trim).
+With use_sim_time, t is simulated time; ``airspeed_fps`` (NaN: hold trim) goes to the VT loop.
 """
 
 from __future__ import annotations
@@ -16,9 +16,10 @@ import math
 
 from ghv_msgs.msg import ReferenceCommand
 
+from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.runtime import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
-from ghv_ros.scenarios.profiles import make_profile
+from ghv_ros.scenarios.profiles import CHANNEL_FIELDS, channel_commands
 
 TOPIC = "reference/command"
 COMMAND_TYPES = {
@@ -26,39 +27,39 @@ COMMAND_TYPES = {
     "euler": (ReferenceCommand.ANGLES_EULER, ("phi", "theta", "psi")),
     "body_rates": (ReferenceCommand.BODY_RATES, ("p", "q", "r")),
 }
-PROFILE_FIELDS = {
-    "doublet": ("start_s", "width_s"),
-    "ramp_hold_return": ("start_s", "ramp_s", "hold_s"),
-    "sinusoid": ("start_s", "period_s"),
-    "step": ("start_s",),
-    "constant": (),
-}
+ALL_CHANNELS = ("alpha", "beta", "phi", "theta", "psi", "p", "q", "r")
+
+
+def trim_alpha(mach: float, altitude_ft: float) -> float:
+    from ghv_ros.models.ghv.trim import trim_level
+
+    return float(trim_level(mach, altitude_ft).x[5])
 
 
 class ReferenceNode(StageNode):
     def __init__(self) -> None:
         super().__init__("reference")
         kind = self.declare_choice("command_type", "angles_aero", "commanded quantities", tuple(COMMAND_TYPES))
-        self._type, channels = COMMAND_TYPES[kind]
-        self._channel = self.declare_choice("channel", channels[0], "field carrying the profile", channels)
-        shape = self.declare_choice("shape", "doublet", "profile shape", tuple(PROFILE_FIELDS))
-        amp = math.radians(self.declare_float("amplitude_deg", 4.0, "amplitude, deg or deg/s", -90.0, 90.0))
-        timing = {
-            "start_s": self.declare_float("start_s", 1.0, "profile start, s", 0.0, 1e6),
-            "width_s": self.declare_float("width_s", 2.0, "doublet half-period, s", 1e-3, 1e6),
-            "ramp_s": self.declare_float("ramp_s", 2.0, "ramp duration, s", 1e-3, 1e6),
-            "hold_s": self.declare_float("hold_s", 20.0, "hold duration, s", 0.0, 1e6),
-            "period_s": self.declare_float("period_s", 10.0, "sinusoid period, s", 1e-3, 1e6),
-        }
-        self._airspeed = self.declare_float("airspeed_fps", math.nan, "VT command, ft/s (NaN: hold trim)",
-                                            0.0, 20000.0, allow_nan=True)
-        names = {"start_s": "start", "width_s": "width", "ramp_s": "ramp", "hold_s": "hold", "period_s": "period"}
+        self._type, self._channels = COMMAND_TYPES[kind]
+        mach, h = declare_flight_condition(self)
+        add_trim = bool(self.declare_parameter("add_trim_alpha", False).value)
+        params = {}
+        for ch in self._channels:
+            for f, default in CHANNEL_FIELDS.items():
+                key = f"{ch}.{f}"
+                if isinstance(default, str):
+                    params[key] = self.declare_choice(key, default, f"{ch} profile shape",
+                                                      ("constant", "doublet", "ramp_hold_return", "sinusoid", "step"))
+                else:
+                    params[key] = self.declare_float(key, default, f"{ch} profile {f}", -1e6, 1e6)
+        offsets = {"alpha": trim_alpha(mach, h)} if add_trim and "alpha" in self._channels else None
         try:
-            self._profile = make_profile(shape, amplitude=amp,
-                                         **{names[k]: timing[k] for k in PROFILE_FIELDS[shape]})
+            self._commands = channel_commands(params, self._channels, offsets)
         except ValueError as exc:
             raise ConfigurationError(f"node 'reference': {exc}") from None
-        self._shape = shape
+        self._profile_name = "+".join(f"{ch}:{params[ch + '.shape']}" for ch in self._channels)
+        self._airspeed = self.declare_float("airspeed_fps", math.nan, "VT command, ft/s (NaN: hold trim)",
+                                            0.0, 20000.0, allow_nan=True)
         self._pub = self.publisher(ReferenceCommand, TOPIC)
         if not self.get_parameter("use_sim_time").value:
             # On wall time the profile starts at the node's first instant.
@@ -71,17 +72,11 @@ class ReferenceNode(StageNode):
         msg = ReferenceCommand()
         self.stamp(msg, t_ns)
         msg.command_type = self._type
-        msg.profile = self._shape
-        for f in ("alpha", "beta", "phi", "theta", "psi", "p", "q", "r"):
-            setattr(msg, f, math.nan)
-        for f in COMMAND_TYPES_FIELDS[self._type]:
-            setattr(msg, f, 0.0)
-        setattr(msg, self._channel, self._profile(t))
+        msg.profile = self._profile_name
+        for f in ALL_CHANNELS:
+            setattr(msg, f, self._commands[f](t) if f in self._commands else math.nan)
         msg.airspeed = self._airspeed
         self._pub.publish(msg)
-
-
-COMMAND_TYPES_FIELDS = {code: fields for code, fields in COMMAND_TYPES.values()}
 
 
 def main(args=None) -> int:

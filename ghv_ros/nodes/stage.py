@@ -17,6 +17,7 @@ publishes. Messages are matched by ``header.stamp`` (the instant of the producer
 from __future__ import annotations
 
 from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
 
 from ghv_ros.components.schedule import InputSpec, TickInputs
 from ghv_ros.graph import PRODUCER
@@ -24,8 +25,12 @@ from ghv_ros.nodes.base import GhvNode
 from ghv_ros.nodes.runtime import qos_for
 
 
+def stamp_ns_of(t) -> int:
+    return t.sec * 1_000_000_000 + t.nanosec
+
+
 def stamp_ns(stamp) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
+    return stamp_ns_of(stamp)
 
 
 class StageNode(GhvNode):
@@ -51,6 +56,10 @@ class StageNode(GhvNode):
     def start_timer(self) -> None:
         """Start the stage's timer (call at the end of the subclass constructor)."""
         self.create_timer(self.period_ns * 1e-9, self._on_timer)
+        if self.clock_mode == "lockstep" and self.get_parameter("use_sim_time").value:
+            # Lockstep must not depend on when a sim-time timer notices a clock jump (a timer
+            # created before the first /clock may not): every /clock sample also advances.
+            self.create_subscription(Clock, "/clock", self._on_clock, qos_for("/clock", self.clock_mode))
         self._advance()  # instant 0 needs no timer tick
 
     # -- scheduling -----------------------------------------------------------------------
@@ -62,11 +71,15 @@ class StageNode(GhvNode):
     def _on_timer(self) -> None:
         self._advance()
 
+    def _on_clock(self, msg: Clock) -> None:
+        # This callback may run before the node's own time source has taken the sample.
+        self._advance(max(self._now_ns(), stamp_ns_of(msg.clock)))
+
     def _now_ns(self) -> int:
         return self.get_clock().now().nanoseconds
 
-    def _advance(self) -> None:
-        now = self._now_ns()
+    def _advance(self, now: int | None = None) -> None:
+        now = self._now_ns() if now is None else now
         while self._next_ns <= now:
             t = self._next_ns
             if self.clock_mode == "lockstep":

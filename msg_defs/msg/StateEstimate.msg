@@ -14,6 +14,7 @@ float64 psi                     # rad
 float64 p                       # rad/s
 float64 q                       # rad/s
 float64 r                       # rad/s
+float64 altitude                # ft (measured or assumed; the assumed model's dynamic pressure)
 
 # Diagnostics
 string[] state_names            # names of the estimator's own state vector, in order

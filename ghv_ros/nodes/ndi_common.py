@@ -1,0 +1,70 @@
+"""What the position- and velocity-level NDI nodes share: the flight condition, the controllers'
+assumed model (one seeded instance per process, identical in both nodes) and message helpers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from ghv_msgs.msg import AdaptiveDiagnostics, StateEstimate
+
+from ghv_ros.nodes.runtime import ConfigurationError
+
+STATE_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r")
+
+
+def declare_flight_condition(node) -> tuple[float, float]:
+    """flight.mach, flight.altitude_ft: the trim condition (normally in the /** section)."""
+    mach = node.declare_float("flight.mach", 6.0, "trim Mach number", 5.0, 8.0)
+    h = node.declare_float("flight.altitude_ft", 80_000.0, "trim altitude, ft", 70_000.0, 100_000.0)
+    return mach, h
+
+
+def declare_assumed_model(node):
+    """(trim, assumed model): the least-squares fit at trim perturbed per Table 5.1 with
+    ``assumed.uncertainty_seed`` (-1: unperturbed) and ``assumed.min_relative``."""
+    from ghv_ros.sim.closed_loop import controller_assumed_model
+
+    mach, h = declare_flight_condition(node)
+    seed = node.declare_int("assumed.uncertainty_seed", 1, "seed of the assumed-model perturbation (-1: none)",
+                            -1, 2**62)
+    rel = node.declare_float("assumed.min_relative", 0.2, "relative floor of the perturbation", 0.0, 1.0)
+    try:
+        return controller_assumed_model(mach, h, None if seed < 0 else seed, rel)
+    except ValueError as exc:
+        raise ConfigurationError(f"node '{node.get_name()}': {exc}") from None
+
+
+def state_vector(est: StateEstimate) -> np.ndarray:
+    """StateEstimate -> Ghv6Dof state (12,); north and east are not estimated (0)."""
+    x = np.zeros(12)
+    for i, f in enumerate(STATE_FIELDS):
+        x[i] = getattr(est, f)
+    x[11] = est.altitude
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"state estimate has non-finite fields: {dict(zip(STATE_FIELDS, x))}")
+    return x
+
+
+def diagnostics_msg(law: str, level: str, d: dict, t_ns: int, stamp_fn) -> AdaptiveDiagnostics:
+    msg = AdaptiveDiagnostics()
+    stamp_fn(msg, t_ns)
+    msg.law = law
+    msg.level = level
+
+    def vec(key):
+        v = d.get(key)
+        return [] if v is None else [float(a) for a in np.atleast_1d(v)]
+
+    msg.tracking_error = vec("tracking_error")
+    msg.pseudo_control = vec("nu")
+    msg.weight_column_norms = vec("weight_column_norms")
+    msg.lambda_hat = vec("lambda_hat_diag")
+    msg.lambda_shape = [len(msg.lambda_hat)] if msg.lambda_hat else []
+    msg.projection_active = bool(d.get("projection_active", 0.0))
+    msg.recovery_mode = bool(d.get("recovery_active", 0.0))
+    terms = [k for k in sorted(d) if k.startswith(("bounding", "f_prime", "modulation", "b_sc", "eth"))]
+    msg.constraint_terms = [float(a) for k in terms for a in np.atleast_1d(d[k])]
+    if any(not math.isfinite(v) for v in msg.tracking_error):
+        raise ValueError(f"{level}-level law produced a non-finite tracking error")
+    return msg

@@ -1,0 +1,176 @@
+"""`ghv sim`: the node graph's components in one process, with the graph's semantics.
+
+The oracle of the ROS graph and the fast runner for batch work. It reads the same ROS-format
+parameter files as ``ghv launch`` (``/**`` and per-node sections, later files win), builds the
+same components with the same validation (``components/config_io.py``) and evaluates the same
+schedule (``components/schedule.py``): at every instant t, in dependency order,
+
+    plant output x(t) -> sensors(t) -> estimator(t) -> unstart monitor(t) -> reference(t)
+    -> position-level NDI(t) -> velocity-level NDI(t) -> plant holds the command over [t, t + P)
+
+each stage stepping only at the instants of its own period and reading its producers' latest
+samples at or before t. A lockstep graph run with the same files gives the same numbers.
+
+Scope today: the GHV 6-DOF graph with the truth estimator and the two-loop NDI laws (tracking,
+SMSC, BFSC), i.e. experiments E1-E4. The observer/EnKF estimators and the observer-based and
+sampled-data laws have in-process loops of their own (``sim/sampled_data_loop.py``, tests).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ghv_ros.components.config_io import config_from_params, node_parameters
+from ghv_ros.components.plant import PlantComponent, PlantConfig
+from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
+from ghv_ros.components.schedule import is_due, latest_sample, period_ns
+from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
+from ghv_ros.graph import DEFAULT_RATES_HZ
+from ghv_ros.models.atmosphere import dynamic_pressure, us76
+from ghv_ros.models.ghv.unstart import InletUnstartModel
+from ghv_ros.models.sensors import SensorConfig, SensorModel
+from ghv_ros.scenarios.profiles import channel_commands
+
+GRAPH_KEYS = ("use_sim_time",)
+TRUTH_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
+
+
+def _strip(params: dict, prefixes=("graph.", "flight.", "assumed.")) -> dict:
+    return {k: v for k, v in params.items() if k not in GRAPH_KEYS and not k.startswith(prefixes)}
+
+
+@dataclass
+class SimResult:
+    """Arrays per stream, one row per sample of its stage (stamps in s)."""
+
+    streams: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+
+    def add(self, stream: str, t: float, **values) -> None:
+        s = self.streams.setdefault(stream, {"t": []})
+        s["t"].append(t)
+        for k, v in values.items():
+            s.setdefault(k, []).append(v)
+
+    def finish(self) -> "SimResult":
+        for s in self.streams.values():
+            for k in list(s):
+                s[k] = np.asarray(s[k])
+        return self
+
+
+def run(files: list[str], progress=None) -> SimResult:
+    """Run the experiment of the parameter ``files``; ``progress(t, t_end)`` is called each second."""
+    from ghv_ros.sim.closed_loop import controller_assumed_model
+
+    p_all = {n: node_parameters(files, n) for n in
+             ("plant", "sensors", "estimator", "reference", "position_ndi", "velocity_ndi", "unstart_monitor")}
+    g = p_all["plant"]
+    periods = {s: period_ns(rate_hz=float(g.get(f"graph.{s}_rate_hz", r))) for s, r in DEFAULT_RATES_HZ.items()}
+    mach = float(g.get("flight.mach", 6.0))
+    h = float(g.get("flight.altitude_ft", 80_000.0))
+
+    pp = _strip(p_all["plant"])
+    if pp.get("vehicle", "ghv6dof") != "ghv6dof":
+        raise ValueError(f"ghv sim runs vehicle ghv6dof only; got {pp.get('vehicle')!r}")
+    duration_ns = int(round(float(pp.get("duration_s", 10.0)) * 1e9))
+    plant = PlantComponent(PlantConfig(mach=mach, altitude_ft=h, dt_s=float(pp.get("dt_s", 0.001)),
+                                       delay_s=float(pp.get("delay_s", 0.01))))
+    steps = int(round(periods["plant"] * 1e-9 / plant.config.dt_s))
+
+    sp = _strip(p_all["sensors"])
+    std_v = float(sp.get("std_airspeed_fps", 0.0))
+    std_att = math.radians(float(sp.get("std_attitude_deg", 0.0)))
+    std_rate = math.radians(float(sp.get("std_rates_dps", 0.0)))
+    std_ab = math.radians(float(sp.get("std_alpha_beta_deg", 0.0)))
+    sensors = SensorModel(SensorConfig(
+        measured=tuple(sp.get("measured", ("airspeed", "attitude", "rates"))),
+        std={"airspeed": std_v, "phi": std_att, "theta": std_att, "psi": std_att, "p": std_rate,
+             "q": std_rate, "r": std_rate, "alpha": std_ab, "beta": std_ab}, seed=int(sp.get("seed", 0))))
+    if _strip(p_all["estimator"]).get("estimator", "truth") != "truth":
+        raise ValueError("ghv sim supports the truth estimator only (the observers run in their own loops)")
+
+    um = _strip(p_all["unstart_monitor"])
+    inlet = InletUnstartModel(outer_deg=(float(um.get("outer_alpha_max_deg", 14.5)),
+                                         float(um.get("outer_alpha_min_deg", -5.7)),
+                                         float(um.get("outer_beta_max_deg", 5.4))),
+                              inner_scale=float(um.get("inner_scale", 0.3)))
+
+    rp = _strip(p_all["reference"])
+    if rp.get("command_type", "angles_aero") != "angles_aero":
+        raise ValueError("ghv sim's two-loop graph needs command_type angles_aero")
+    offsets = {"alpha": plant.trim.x[5]} if rp.get("add_trim_alpha", False) else None
+    commands = channel_commands(rp, ("alpha", "beta"), offsets)
+
+    pn, vn = p_all["position_ndi"], p_all["velocity_ndi"]
+    seed = int(pn.get("assumed.uncertainty_seed", 1))
+    trim, assumed = controller_assumed_model(mach, h, None if seed < 0 else seed,
+                                             float(pn.get("assumed.min_relative", 0.2)))
+    pos = PositionNdiComponent(config_from_params(
+        PositionNdiConfig, _strip(pn), " (position_ndi)",
+        {"period_s": periods["position_ndi"] * 1e-9, "throttle_default": float(trim.u[4])}), assumed)
+    vel = VelocityNdiComponent(config_from_params(
+        VelocityNdiConfig, _strip(vn), " (velocity_ndi)",
+        {"period_s": periods["velocity_ndi"] * 1e-9, "vt_cmd_fps": float(trim.x[0]),
+         "throttle_trim": float(trim.u[4])}), assumed)
+
+    out = SimResult()
+    last: dict[str, object] = {}
+    t_ns = 0
+    next_report = 1_000_000_000
+    while True:
+        t = t_ns * 1e-9
+        if is_due(t_ns, periods["plant"]):
+            x = plant.x.copy()
+            truth = dict(zip(TRUTH_FIELDS, x))
+            truth["mach"] = plant.mach
+            last["truth"] = (t_ns, truth)
+            out.add("truth/state", t, x=x, mach=truth["mach"],
+                    qbar=dynamic_pressure(us76(float(x[11])).rho, float(x[0])), throttle=plant.throttle)
+            out.add("truth/actuators", t, position=plant.actuators.position.copy())
+        truth = last["truth"][1]
+        if is_due(t_ns, periods["sensors"]):
+            out.add("sensors/measurement", t, **sensors.measure(truth))
+        if is_due(t_ns, periods["estimator"]):
+            x_hat = np.array([truth[f] for f in TRUTH_FIELDS])
+            x_hat[9] = x_hat[10] = 0.0  # north, east are not part of the estimate
+            last["estimate"] = x_hat
+            out.add("estimate/state", t, x=x_hat)
+        if is_due(t_ns, periods["unstart_monitor"]):
+            last["unstarted"] = inlet.update(truth["mach"], truth["alpha"], truth["beta"])
+            out.add("inlet/status", t, unstarted=last["unstarted"])
+        if is_due(t_ns, periods["reference"]):
+            last["reference"] = (commands["alpha"](t), commands["beta"](t))
+            out.add("reference/command", t, alpha=last["reference"][0], beta=last["reference"][1])
+        if is_due(t_ns, periods["position_ndi"]):
+            po = pos.step(t, last["estimate"], list(last["reference"]), bool(last["unstarted"]))
+            last["rates"] = po.body_rate_cmd
+            out.add("control/body_rate_command", t, rates=po.body_rate_cmd.copy())
+        if is_due(t_ns, periods["velocity_ndi"]):
+            vo = vel.step(t, last["estimate"], last["rates"])
+            last["command"] = (vo.surfaces_rad.copy(), vo.throttle)
+            out.add("control/surface_command", t, deflection=vo.surfaces_rad.copy(), throttle=vo.throttle)
+        if t_ns >= duration_ns:
+            break
+        # The plant applies the velocity stage's latest command at or before t and integrates.
+        if is_due(t_ns, periods["plant"]):
+            if "command" in last and latest_sample(t_ns, periods["velocity_ndi"]) <= t_ns:
+                plant.set_command(*last["command"])
+            for _ in range(steps):
+                plant.step()
+            if not np.all(np.isfinite(plant.x)):
+                raise FloatingPointError(f"the closed loop diverged at t = {t:.3f} s")
+        t_ns += min(periods.values()) if len(set(periods.values())) == 1 else _gcd_step(periods)
+        if progress is not None and t_ns >= next_report:
+            progress(t_ns * 1e-9, duration_ns * 1e-9)
+            next_report += 1_000_000_000
+    return out.finish()
+
+
+def _gcd_step(periods: dict[str, int]) -> int:
+    step = 0
+    for p in periods.values():
+        step = math.gcd(step, p)
+    return step
