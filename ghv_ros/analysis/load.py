@@ -3,7 +3,8 @@
 ``load_run(path)`` decodes every message with ``mcap-ros2-support`` and returns a ``Run``:
 
 * ``run.topics["/truth/state"].t``  — header stamps, s (simulated time of each sample);
-* ``run.topics["/truth/state"].log_t`` — the recorder's receive times, s;
+* ``run.topics["/truth/state"].log_t`` — the recorder's receive times, s (MCAP publish_time;
+  the MCAP log_time is the sample's stamp);
 * ``run.topics["/truth/state"]["alpha"]`` — a field as an array: scalars give shape (n,),
   fixed-length arrays (n, k), strings a list;
 * ``run.metadata`` — the MCAP metadata records (run parameters, seed, software version).
@@ -94,7 +95,7 @@ def load_run(path: str, topics: list[str] | None = None) -> Run:
         for schema, channel, message, msg in reader.iter_decoded_messages(topics=topics):
             entry = per_topic.setdefault(channel.topic, (schema.name, [], [], []))
             entry[1].append(_stamp(msg))
-            entry[2].append(message.log_time * 1e-9)
+            entry[2].append(message.publish_time * 1e-9)
             entry[3].append(msg)
         f.seek(0)
         reader = make_reader(f)

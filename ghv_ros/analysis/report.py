@@ -98,7 +98,7 @@ def analyze(path: str, out_dir: str) -> Path:
         lines += [f"Software: ghv_ros {info.get('version', '?')}; seed {info.get('seed', '?')}.", ""]
     lines += ["## Metrics", "", "| metric | value |", "| --- | --- |"]
     lines += [f"| {k} | {v:.6g} |" for k, v in sorted(m.items())]
-    lines += ["", "## Timing (stamps on simulated time; latency = recorder receive time - stamp)", "",
+    lines += ["", "## Timing (stamps on simulated time; latency = recorder receive time - stamp, simulated s)", "",
               "| topic | samples | rate, Hz | jitter, s | missing instants | mean latency, s |",
               "| --- | --- | --- | --- | --- | --- |"]
     for topic, row in timing_table(run):

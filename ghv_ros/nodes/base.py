@@ -39,32 +39,27 @@ class GhvNode(Node):
             hz = self.declare_float(f"graph.{stage}_rate_hz", rate, f"rate of the {stage} stage, Hz", 0.1, 10000.0)
             self.stage_periods_ns[stage] = period_ns(rate_hz=hz)
 
-    def _where(self, key: str) -> str:
-        """Which parameter file sets this node's parameter ``key`` (for error messages)."""
-        files = []
+    @staticmethod
+    def _param_sections(section: str):
+        """(file, parameters of ``section``) for every --params-file of this process."""
         for path in params_files():
             try:
                 with open(path, encoding="utf-8") as f:
                     doc = yaml.safe_load(f) or {}
             except (OSError, yaml.YAMLError):
-                continue
-            for section in (self.get_name(), "/" + self.get_name(), "/**"):
-                if key in ((doc.get(section) or {}).get("ros__parameters") or {}):
-                    files.append(path)
-                    break
+                continue  # rclpy itself reports an unreadable file
+            yield path, ((doc.get(section) or {}).get("ros__parameters") or {})
+
+    def _where(self, key: str) -> str:
+        """Which parameter file sets this node's parameter ``key`` (for error messages)."""
+        files = []
+        for section in (self.get_name(), "/" + self.get_name(), "/**"):
+            files += [path for path, params in self._param_sections(section) if key in params and path not in files]
         return f" (set in {', '.join(files)})" if files else ""
 
     def _wildcard_keys(self) -> set[str]:
         """Keys set only for all nodes (``/**`` sections): each node takes the ones it has."""
-        keys: set[str] = set()
-        for path in params_files():
-            try:
-                with open(path, encoding="utf-8") as f:
-                    doc = yaml.safe_load(f) or {}
-            except (OSError, yaml.YAMLError):
-                continue
-            keys |= set(((doc.get("/**") or {}).get("ros__parameters") or {}))
-        return keys
+        return {k for _path, params in self._param_sections("/**") for k in params}
 
     def declare_config(self, cls, prefix: str = "", skip: tuple[str, ...] = (), fixed: dict | None = None):
         """Declare every field of a component config dataclass as a parameter and build it."""

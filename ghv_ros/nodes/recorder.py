@@ -1,7 +1,7 @@
 """Recorder node: subscribes to every topic of the graph, serialised, and writes one MCAP file.
 
-Messages are taken raw (``raw=True``: CDR bytes, never deserialised) and logged on the node clock
-(simulated time with use_sim_time). On SIGINT/SIGTERM the file is finished (summary, footer).
+Messages are taken raw (``raw=True``: CDR bytes, never deserialised). Each is logged at its
+sample's stamp (simulated time) with the recorder's receive time as publish time. On SIGINT/SIGTERM the file is finished (summary, footer).
 
 Parameters:
   output   path of the MCAP file (default run.mcap)
@@ -11,6 +11,7 @@ Parameters:
 from __future__ import annotations
 
 import json
+import struct
 
 import yaml
 from rcl_interfaces.msg import ParameterDescriptor
@@ -32,6 +33,15 @@ def _qos_yaml(profile) -> str:
         "  liveliness_lease_duration:\n    sec: 0\n    nsec: 0\n"
         "  avoid_ros_namespace_conventions: false\n"
     )
+
+
+def sample_stamp_ns(cdr: bytes, default: int) -> int:
+    """builtin_interfaces/Time at the start of a CDR message (after the 4-byte encapsulation)."""
+    if len(cdr) >= 12 and cdr[1] in (0, 1):  # CDR_BE = 0x0000, CDR_LE = 0x0001
+        sec, nsec = struct.unpack("<iI" if cdr[1] == 1 else ">iI", cdr[4:12])
+        if sec >= 0 and nsec < 1_000_000_000:
+            return sec * 1_000_000_000 + nsec
+    return default
 
 
 def _merge(base: dict, top: dict) -> dict:
@@ -88,7 +98,11 @@ class RecorderNode(GhvNode):
         self.get_logger().info(f"recording {len(topics)} topics to {output}")
 
     def _on_message(self, topic: str, data: bytes) -> None:
-        self.writer.write(topic, data, self.get_clock().now().nanoseconds)
+        # log_time: the sample's own stamp (every graph message starts with a Header or, for
+        # /clock, a Time: CDR bytes 4-12), so the file's time axis is the simulated time of the
+        # samples whatever the delivery order; publish_time: when the recorder received it.
+        received = self.get_clock().now().nanoseconds
+        self.writer.write(topic, data, sample_stamp_ns(data, received), received)
 
     def close(self) -> None:
         self.writer.finish()
