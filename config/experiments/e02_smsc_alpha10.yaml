@@ -1,0 +1,30 @@
+# E02 (sections 2.5 and 3.6): 10 deg alpha doublet about trim (+10 on [1, 6) s, -10 on [6, 11) s,
+# 16 s; the timing is our choice) with the smsc position-level law and the tracking velocity-level
+# law; constraint set [alpha_max alpha_min delta_alpha beta_max beta_min delta_beta] =
+# [13 -4 0.5 4 -4 0.5] deg. The tracking case is the unconstrained comparison. Full state feedback,
+# assumed model perturbed per Table 5.1 (seed 1). Layer on config/default.yaml.
+/**:
+  ros__parameters:
+    assumed.uncertainty_seed: 1
+    assumed.min_relative: 0.2
+
+plant:
+  ros__parameters:
+    duration_s: 16.0
+
+reference:
+  ros__parameters:
+    alpha.shape: doublet
+    alpha.amplitude_deg: 10.0
+    alpha.start_s: 1.0
+    alpha.width_s: 5.0
+
+position_ndi:
+  ros__parameters:
+    law: smsc
+    k_diag: [1.0, 4.0]
+    gamma_w: 1.0e-4
+    k2_diag: [1.0, 4.0]
+    constraints_deg: [13.0, -4.0, 0.5, 4.0, -4.0, 0.5]
+    eps_th_deg: 0.05
+    eps_m: 0.2
