@@ -85,6 +85,12 @@ else
   rm -rf "$root/build"
   "${pip[@]}" install --no-build-isolation --no-deps --use-pep517 --force-reinstall "$root"
   rm -rf "$root/build" "$root"/*.egg-info
+  # Compile the numba kernels once now (cached on disk, keyed by the model sources), so the
+  # first run does not have every node process compile them at once.
+  log "compiling the plant kernels (numba cache)"
+  "$vpy" -c 'from ghv_ros.models.ghv.trim import trim_level; trim_level(6.0, 80000.0)
+from ghv_ros.models.f16 import F16Model; F16Model(backend="auto")' \
+    || die "the installed ghv_ros does not import or its plant kernels do not compile"
   mark pkg "$h"
 fi
 
