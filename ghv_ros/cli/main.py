@@ -82,6 +82,17 @@ def cmd_recover(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bag(args: argparse.Namespace) -> int:
+    from ghv_ros.recording.rosbag2 import export_bag
+
+    try:
+        print(f"ghv bag: {export_bag(args.run, args.folder)}")
+    except (ValueError, OSError) as exc:
+        print(f"ghv bag: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def cmd_analyze(args: argparse.Namespace) -> int:
     from ghv_ros.analysis.report import analyze
 
@@ -200,6 +211,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("broken", help="MCAP file whose writer was killed")
     p.add_argument("fixed", help="new, finished MCAP file")
     p.set_defaults(func=cmd_recover)
+
+    p = sub.add_parser("bag", help="a rosbag2 bag folder (MCAP + metadata.yaml) of a recorded run")
+    p.add_argument("run", help="MCAP file")
+    p.add_argument("folder", help="new bag folder")
+    p.set_defaults(func=cmd_bag)
 
     p = sub.add_parser("analyze", help="metrics, figures (PNG) and a Markdown report of a recorded run")
     p.add_argument("run", help="MCAP file")
