@@ -30,3 +30,33 @@ def test_unknown_component_parameter_in_an_experiment_file_is_refused(tmp_path):
     bad.write_text("position_ndi:\n  ros__parameters:\n    k_diagonal: [1.0, 2.0]\n")
     with pytest.raises(ValueError, match="k_diagonal"):
         run([BASE, str(bad)])
+
+
+def _inlet(name):
+    res = run([BASE, str(REPO / "config/experiments" / f"{name}.yaml")])
+    s = res.streams["inlet/status"]
+    return s["t"], s["unstarted"].astype(bool), res
+
+
+def test_e4_prevention_never_unstarts_and_recovery_unstarts_then_restarts():
+    t, u, _ = _inlet("e04_bfsc_unstart_prevention")
+    assert not u.any()
+    t, u, res = _inlet("e04_bfsc_unstart_recovery")
+    edges = np.flatnonzero(np.diff(u.astype(int)))
+    assert len(edges) == 2 and u[edges[0] + 1] and not u[edges[1] + 1]  # one unstart, one restart
+    t_unstart, t_restart = t[edges[0] + 1], t[edges[1] + 1]
+    assert 10.8 <= t_unstart < 12.0 and 0.1 < t_restart - t_unstart < 3.0
+    a = np.degrees(res.streams["truth/state"]["x"][:, 5])
+    tt = res.streams["truth/state"]["t"]
+    assert np.all(np.abs(np.diff(a[tt > t_restart + 2.0])) < 0.1)  # settled: tracking again
+
+
+def test_disturbance_pulse_text_is_parsed_or_refused_with_the_format():
+    from ghv_ros.models.disturbances import parse_pulses
+
+    f, m = parse_pulses("z force 17 1 1250; y moment 1 2 -3")(17.5)
+    assert f.tolist() == [0.0, 0.0, 1250.0] and m.tolist() == [0.0, 0.0, 0.0]
+    with pytest.raises(ValueError, match="axis kind start_s"):
+        parse_pulses("z force 17 1")
+    with pytest.raises(ValueError, match="axis"):
+        parse_pulses("w force 17 1 2")

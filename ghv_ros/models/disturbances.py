@@ -98,3 +98,26 @@ def pulses_at(pulses, t, exo):
         start = pulses[i, 1]
         if start <= t < start + pulses[i, 2]:
             exo[int(pulses[i, 0])] += pulses[i, 3]
+
+
+def parse_pulses(spec: str) -> DisturbanceSchedule:
+    """A schedule from its text form, as the plant's ``disturbance_pulses`` parameter gives it.
+
+    ``"z force 10.8 1.0 500; y force 20 1 -2000"``: pulses separated by ``;``, each
+    ``axis kind start_s duration_s magnitude`` (axis x|y|z, kind force|moment, magnitude in lbf
+    or lbf·ft, signed). An empty string is no disturbance.
+    """
+    pulses = []
+    for i, item in enumerate(p for p in spec.split(";") if p.strip()):
+        fields = item.split()
+        if len(fields) != 5:
+            raise ValueError(f"disturbance pulse {i + 1} {item.strip()!r}: expected 'axis kind start_s "
+                             f"duration_s magnitude', e.g. 'z force 10.8 1.0 500'")
+        axis, kind = fields[0], fields[1]
+        try:
+            start, duration, magnitude = (float(v) for v in fields[2:])
+        except ValueError:
+            raise ValueError(f"disturbance pulse {i + 1} {item.strip()!r}: start_s, duration_s and "
+                             "magnitude must be numbers") from None
+        pulses.append(DisturbancePulse(axis, start, duration, magnitude, kind))
+    return DisturbanceSchedule(pulses)

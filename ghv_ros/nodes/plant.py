@@ -30,6 +30,7 @@ from rclpy.time import Time
 from ghv_ros.components.plant import SURFACE_NAMES, PlantComponent, PlantConfig
 from ghv_ros.components.schedule import InputSpec, TickInputs
 from ghv_ros.graph import PRODUCER
+from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.nodes.convert import vehicle_state_from_ghv
 from ghv_ros.nodes.ndi_common import declare_flight_condition
@@ -43,8 +44,18 @@ class PlantNode(StageNode):
         super().__init__("plant")
         self.declare_choice("vehicle", "ghv6dof", "vehicle model", ("ghv6dof",))
         mach, altitude_ft = declare_flight_condition(self)
+        spec = self.declare_parameter(
+            "disturbance_pulses", "", ParameterDescriptor(
+                description="exogenous force/moment pulses at the c.g., body axes: 'axis kind start_s "
+                            "duration_s magnitude; ...' (lbf, lbf*ft), e.g. 'z force 10.8 1.0 500'")).value
+        try:
+            disturbance = parse_pulses(str(spec))
+        except ValueError as exc:
+            raise ConfigurationError(f"parameter 'disturbance_pulses' of node 'plant'{self._where('disturbance_pulses')}: {exc}") from None
+        unstart = bool(self.declare_parameter(
+            "unstart_enabled", True, ParameterDescriptor(description="inlet unstart model on/off")).value)
         cfg = PlantConfig(
-            mach=mach, altitude_ft=altitude_ft,
+            mach=mach, altitude_ft=altitude_ft, disturbance=disturbance, unstart_enabled=unstart,
             dt_s=self.declare_float("dt_s", 0.001, "integration step, s", 1e-4, 0.01),
             delay_s=self.declare_float("delay_s", 0.01, "input time delay, s", 0.0, 0.1),
         )

@@ -30,6 +30,7 @@ from ghv_ros.components.schedule import is_due, latest_sample, period_ns
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
+from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.models.ghv.unstart import InletUnstartModel
 from ghv_ros.models.sensors import SensorConfig, SensorModel
 from ghv_ros.scenarios.profiles import channel_commands
@@ -77,7 +78,9 @@ def run(files: list[str], progress=None) -> SimResult:
         raise ValueError(f"ghv sim runs vehicle ghv6dof only; got {pp.get('vehicle')!r}")
     duration_ns = int(round(float(pp.get("duration_s", 10.0)) * 1e9))
     plant = PlantComponent(PlantConfig(mach=mach, altitude_ft=h, dt_s=float(pp.get("dt_s", 0.001)),
-                                       delay_s=float(pp.get("delay_s", 0.01))))
+                                       delay_s=float(pp.get("delay_s", 0.01)),
+                                       unstart_enabled=bool(pp.get("unstart_enabled", True)),
+                                       disturbance=parse_pulses(str(pp.get("disturbance_pulses", "")))))
     steps = int(round(periods["plant"] * 1e-9 / plant.config.dt_s))
 
     sp = _strip(p_all["sensors"])
