@@ -35,7 +35,19 @@ def cmd_launch(args: argparse.Namespace) -> int:
         if not Path(f).is_file():
             print(f"ghv launch: parameter file {f} does not exist", file=sys.stderr)
             return 2
-    specs = [NodeSpec(n) for n in NODES]
+    from ghv_ros.components.config_io import node_parameters
+
+    try:
+        chosen = node_parameters(params, "launcher").get("nodes", NODES)
+    except ValueError as exc:
+        print(f"ghv launch: {exc}", file=sys.stderr)
+        return 2
+    unknown = [n for n in chosen if n not in NODES]
+    if unknown or "plant" not in chosen:
+        print(f"ghv launch: 'launcher: nodes' must name the plant and only nodes of {NODES}; got {chosen}",
+              file=sys.stderr)
+        return 2
+    specs = [NodeSpec(n) for n in NODES if n in chosen]
     record = None
     if not args.no_record:
         record = Path(args.record or f"runs/run_{time.strftime('%Y%m%d_%H%M%S')}.mcap")

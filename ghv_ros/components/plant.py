@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ghv_ros.models.actuators import SecondOrderActuators
-from ghv_ros.models.atmosphere import us76
+from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.models.delay import InputDelay
 from ghv_ros.models.disturbances import DisturbanceSchedule
 from ghv_ros.models.ghv.six_dof import Ghv6Dof
@@ -61,6 +61,11 @@ def _check_range(name: str, value: float, low: float, high: float) -> None:
 
 
 class PlantComponent:
+    """GHV 6-DOF plant: input delay -> actuators -> RK4 of (1.30)-(1.36), unstart, disturbances."""
+
+    surface_names = SURFACE_NAMES
+    vehicle = "ghv6dof"
+
     def __init__(self, config: PlantConfig | None = None) -> None:
         c = PlantConfig() if config is None else config
         _check_range("dt_s", c.dt_s, 1e-4, 0.01)
@@ -96,6 +101,20 @@ class PlantComponent:
     def mach(self) -> float:
         """Mach number of the current state (US76 speed of sound at the current altitude)."""
         return float(self.x[0] / us76(float(self.x[11])).a)
+
+    def truth_fields(self) -> dict[str, float]:
+        """The VehicleState fields of the current state (ft/s, rad, rad/s, ft, lbf/ft^2)."""
+        names = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
+        out = dict(zip(names, (float(v) for v in self.x)))
+        out.update(mach=self.mach, dynamic_pressure=dynamic_pressure(us76(float(self.x[11])).rho, float(self.x[0])),
+                   engine_power=float("nan"), throttle=self.throttle)
+        return out
+
+    def actuator_state(self):
+        """(position, rate, command after the delay, position-limited, rate-limited), rad and rad/s."""
+        a = self.actuators
+        return (a.position.copy(), a.rate.copy(), self.delayed_command.copy(),
+                np.abs(a.position) >= a.position_limit - 1e-12, np.abs(a.rate) >= a.rate_limit - 1e-12)
 
     def _input(self) -> np.ndarray:
         return np.concatenate([self.actuators.position, [self.throttle]])

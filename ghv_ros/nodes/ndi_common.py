@@ -54,7 +54,7 @@ def diagnostics_msg(law: str, level: str, d: dict, t_ns: int, stamp_fn) -> Adapt
 
     def vec(key):
         v = d.get(key)
-        return [] if v is None else [float(a) for a in np.atleast_1d(v)]
+        return [] if v is None else [float(a) for a in np.atleast_1d(v).ravel()]
 
     msg.tracking_error = vec("tracking_error")
     msg.pseudo_control = vec("nu")

@@ -1,4 +1,4 @@
-"""Plant node: integrates the GHV 6-DOF truth plant and owns /clock.
+"""Plant node: integrates the truth plant (GHV 6-DOF or F-16) and owns /clock.
 
 The plant is the only /clock publisher. At every output instant t_k = k·P (``graph.plant_rate_hz``,
 100 Hz by default) it publishes /clock, ``truth/state`` and ``truth/actuators`` stamped t_k; then it
@@ -27,12 +27,11 @@ from rosgraph_msgs.msg import Clock
 from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.time import Time
 
-from ghv_ros.components.plant import SURFACE_NAMES, PlantComponent, PlantConfig
+from ghv_ros.components.f16_plant import F16PlantComponent, F16PlantConfig
+from ghv_ros.components.plant import PlantComponent, PlantConfig
 from ghv_ros.components.schedule import InputSpec, TickInputs
 from ghv_ros.graph import PRODUCER
 from ghv_ros.models.disturbances import parse_pulses
-from ghv_ros.models.atmosphere import dynamic_pressure, us76
-from ghv_ros.nodes.convert import vehicle_state_from_ghv
 from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.runtime import ConfigurationError, RunComplete, message_class, qos_for, run
 from ghv_ros.nodes.stage import StageNode, stamp_ns
@@ -42,7 +41,10 @@ from ghv_ros.topics import BY_NAME
 class PlantNode(StageNode):
     def __init__(self) -> None:
         super().__init__("plant")
-        self.declare_choice("vehicle", "ghv6dof", "vehicle model", ("ghv6dof",))
+        vehicle = self.declare_choice("vehicle", "ghv6dof", "vehicle model", ("ghv6dof", "f16"))
+        f16 = (self.declare_float("f16.vt_fps", 750.0, "F-16 trim airspeed, ft/s", 300.0, 1000.0),
+               self.declare_float("f16.altitude_ft", 20_000.0, "F-16 trim altitude, ft", 0.0, 40_000.0),
+               self.declare_float("f16.xcg", 0.25, "F-16 c.g., fraction of the mean chord", 0.1, 0.5))
         mach, altitude_ft = declare_flight_condition(self)
         spec = self.declare_parameter(
             "disturbance_pulses", "", ParameterDescriptor(
@@ -78,7 +80,8 @@ class PlantNode(StageNode):
                 f"parameter 'graph.plant_rate_hz' = {1e9 / self.period_ns:g} Hz must divide 1/dt_s = {1 / cfg.dt_s:g} Hz")
         self.steps_per_output = steps
         try:
-            self.plant = PlantComponent(cfg)
+            self.plant = PlantComponent(cfg) if vehicle == "ghv6dof" else F16PlantComponent(
+                F16PlantConfig(*f16, dt_s=cfg.dt_s))
         except ValueError as exc:
             raise ConfigurationError(f"node 'plant': {exc}") from None
 
@@ -125,8 +128,9 @@ class PlantNode(StageNode):
         if msg is None:
             return
         try:
-            if list(msg.names) and tuple(msg.names) != SURFACE_NAMES:
-                raise ValueError(f"surface names {list(msg.names)} != {list(SURFACE_NAMES)}")
+            names = tuple(self.plant.surface_names)
+            if list(msg.names) and tuple(msg.names) != names:
+                raise ValueError(f"surface names {list(msg.names)} != {list(names)}")
             self.plant.set_command(msg.deflection, msg.throttle)
         except ValueError as exc:
             self.rejected_commands += 1
@@ -135,8 +139,14 @@ class PlantNode(StageNode):
     # -- stepping ------------------------------------------------------------------------
     def _advance_one(self) -> None:
         self._apply_command(self.waits.get("control/surface_command", self.t_ns))
-        for _ in range(self.steps_per_output):
-            self.plant.step()
+        try:
+            for _ in range(self.steps_per_output):
+                self.plant.step()
+        except (FloatingPointError, ValueError) as exc:
+            # A closed loop that diverges is a result, not a software fault: end the run here,
+            # say so, and leave everything recorded up to now.
+            print(f"[plant] DIVERGED at t = {self.t_ns * 1e-9:.3f} s: {exc}; the run ends", flush=True)
+            raise RunComplete() from None
         self.t_ns += self.period_ns
         self._publish()
         self._waiting_since = time.monotonic()
@@ -174,20 +184,23 @@ class PlantNode(StageNode):
         p = self.plant
         stamp = Time(nanoseconds=self.t_ns).to_msg()
         self.clock_pub.publish(Clock(clock=stamp))
-        atm = us76(float(p.x[11]))
-        state = vehicle_state_from_ghv(p.x, 0.0, p.mach, dynamic_pressure(atm.rho, float(p.x[0])), p.throttle)
+        state = VehicleState()
         state.header.stamp = stamp
+        state.header.frame_id = "body"
+        state.vehicle = p.vehicle
+        for name, value in p.truth_fields().items():
+            setattr(state, name, float(value))
         self.state_pub.publish(state)
+        position, rate, commanded, pos_lim, rate_lim = p.actuator_state()
         act = ActuatorState()
         act.header.stamp = stamp
-        act.names = list(SURFACE_NAMES)
-        act.position = [float(v) for v in p.actuators.position]
-        act.rate = [float(v) for v in p.actuators.rate]
-        act.commanded = [float(v) for v in p.delayed_command]
-        lim_p, lim_r = p.actuators.position_limit, p.actuators.rate_limit
-        act.position_limited = [bool(abs(v) >= lim_p - 1e-12) for v in p.actuators.position]
-        act.rate_limited = [bool(abs(v) >= lim_r - 1e-12) for v in p.actuators.rate]
-        act.throttle = p.throttle
+        act.names = list(p.surface_names)
+        act.position = [float(v) for v in position]
+        act.rate = [float(v) for v in rate]
+        act.commanded = [float(v) for v in commanded]
+        act.position_limited = [bool(v) for v in pos_lim]
+        act.rate_limited = [bool(v) for v in rate_lim]
+        act.throttle = float(p.throttle)
         self.act_pub.publish(act)
 
     def close(self) -> None:

@@ -11,18 +11,26 @@ vt_cmd_fps/throttle_trim (from the trim of the flight condition).
 
 from __future__ import annotations
 
-from ghv_msgs.msg import AdaptiveDiagnostics, BodyRateCommand, StateEstimate, SurfaceCommand
+import numpy as np
+from ghv_msgs.msg import AdaptiveDiagnostics, BodyRateCommand, ReferenceCommand, StateEstimate, SurfaceCommand
 
 from ghv_ros.components.plant import SURFACE_NAMES
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.nodes.ndi_common import declare_assumed_model, diagnostics_msg, state_vector
-from ghv_ros.nodes.runtime import run
+from ghv_ros.nodes.runtime import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
+
+
+LAWS = ("tracking", "sampled_data", "continuous_zoh")
 
 
 class VelocityNdiNode(StageNode):
     def __init__(self) -> None:
         super().__init__("velocity_ndi")
+        self.law = self.declare_choice("law", "tracking", "velocity-level law", LAWS)
+        if self.law != "tracking":
+            self._init_sampled_data()
+            return
         trim, assumed = declare_assumed_model(self)
         self.config = self.declare_config(
             VelocityNdiConfig, skip=("period_s", "vt_cmd_fps", "throttle_trim"),
@@ -35,7 +43,54 @@ class VelocityNdiNode(StageNode):
         self.diag_pub = self.publisher(AdaptiveDiagnostics, "control/velocity_diagnostics")
         self.start_timer()
 
+    def _init_sampled_data(self) -> None:
+        from ghv_ros.components.sampled_data_velocity_ndi import (SampledDataVelocityNdi, e10_config,
+                                                                  make_f16_adapter)
+
+        preset = self.declare_choice("preset", "e10", "chapter-7 settings", ("e10",))
+        vt = self.declare_float("f16.vt_fps", 750.0, "F-16 trim airspeed, ft/s", 300.0, 1000.0)
+        h = self.declare_float("f16.altitude_ft", 20_000.0, "F-16 trim altitude, ft", 0.0, 40_000.0)
+        xcg = self.declare_float("f16.xcg", 0.25, "F-16 c.g., fraction of the mean chord", 0.1, 0.5)
+        from ghv_ros.components.f16_plant import SURFACE_NAMES as F16_SURFACES, f16_trim
+
+        try:
+            model, trim = f16_trim(vt, h, xcg)
+            adapter = make_f16_adapter(model)
+            cfg = e10_config(self.period_ns * 1e-9, self.law, throttle_trim=float(trim.u[0]))
+        except ValueError as exc:
+            raise ConfigurationError(f"node 'velocity_ndi' ({preset}): {exc}") from None
+        self.surface_names = F16_SURFACES
+        self.component = SampledDataVelocityNdi(cfg, adapter, u_trim=adapter.controls(trim.u[1:4]))
+        self.add_input("estimate/state", StateEstimate)
+        self.add_input("reference/command", ReferenceCommand)
+        self.pub = self.publisher(SurfaceCommand, "control/surface_command")
+        self.diag_pub = self.publisher(AdaptiveDiagnostics, "control/velocity_diagnostics")
+        self.start_timer()
+
+    def _compute_sampled_data(self, t_ns: int, inputs: dict) -> None:
+        est = inputs["estimate/state"]
+        x = np.array([est.airspeed, est.alpha, est.beta, est.phi, est.theta, est.psi, est.p, est.q, est.r,
+                      0.0, 0.0, est.altitude, 0.0])  # north, east and engine power are not used by the law
+        ref = inputs["reference/command"]
+        if ref.command_type != ReferenceCommand.BODY_RATES:
+            raise ValueError(f"law {self.law!r} needs BODY_RATES reference commands, got type {ref.command_type}")
+        out = self.component.step(t_ns * 1e-9, x, [ref.p, ref.q, ref.r])
+        msg = SurfaceCommand()
+        self.stamp(msg, t_ns)
+        msg.names = list(self.surface_names)
+        msg.deflection = [float(v) for v in out.surfaces_rad]
+        msg.throttle = float(out.throttle)
+        self.pub.publish(msg)
+        d = dict(out.diagnostics)
+        d["tracking_error"] = d.get("e_rad_s")
+        d["nu"] = d.get("v", d.get("nu"))
+        d["weight_column_norms"] = d.get("theta_norm", d.get("w_col_norm"))
+        self.diag_pub.publish(diagnostics_msg(self.law, "velocity", d, t_ns, self.stamp))
+
     def compute(self, t_ns: int, inputs: dict) -> None:
+        if self.law != "tracking":
+            self._compute_sampled_data(t_ns, inputs)
+            return
         x = state_vector(inputs["estimate/state"])
         rates = inputs["control/body_rate_command"]
         out = self.component.step(t_ns * 1e-9, x, [rates.p, rates.q, rates.r])

@@ -126,12 +126,12 @@ def make_profile(shape: str, **kwargs: float):
 
 #: Fields of one channel's profile as parameters (``<channel>.<field>``), with defaults.
 CHANNEL_FIELDS = {"shape": "constant", "amplitude_deg": 0.0, "offset_deg": 0.0, "start_s": 1.0,
-                  "width_s": 2.0, "ramp_s": 2.0, "hold_s": 20.0, "period_s": 10.0}
+                  "width_s": 2.0, "ramp_s": 2.0, "hold_s": 20.0, "period_s": 10.0, "end_s": 1.0e6}
 _PROFILE_ARGS = {
     "doublet": {"start_s": "start", "width_s": "width"},
     "ramp_hold_return": {"start_s": "start", "ramp_s": "ramp", "hold_s": "hold"},
     "sinusoid": {"start_s": "start", "period_s": "period"},
-    "step": {"start_s": "start"},
+    "step": {"start_s": "start", "end_s": "end"},
     "constant": {},
 }
 
