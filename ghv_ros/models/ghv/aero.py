@@ -48,37 +48,16 @@ aft of the c.g., nose left, as a +RUD deflection: TM-102610 p.6-7, −Cn). With 
 
 * pitch/horizontal part: the elevon increment of the same side, evaluated at the projected
   deflection ``εr·cosΓ`` (``εl·cosΓ``) minus its value at zero deflection, so the
-  δ-independent part of the elevon polynomials is counted once only; its CL, CD, Cm are
-  taken as they are, its lateral-directional coefficients CY, Cl, Cn are multiplied by
-  the rolling-arm ratio ``k_arm`` (``ruddervator_arm_ratio``, default 0.5);
+  δ-independent part of the elevon polynomials is counted once only;
 * lateral part: the database rudder evaluated at the combined projected deflection
-  ``δRUD,eq = sinΓ·(εr − εl)``, its increment over the value at zero deflection multiplied
-  by the area ratio ``k_v`` (``ruddervator_lateral_scale``, default 2.0; the δ⁰ term is
-  kept once, unscaled), so a symmetric ruddervator deflection gives exactly no rudder input
-  (no lateral force) and an antisymmetric one acts as a rudder.
+  ``δRUD,eq = sinΓ·(εr − εl)``, so a symmetric ruddervator deflection gives exactly no
+  rudder input (no lateral force) and an antisymmetric one acts as a rudder.
 
-There is no published ruddervator data for this vehicle; the two factors carry the V-tail's
-geometry, which the database surfaces do not have (TM-102610 Table I, copied in
-``ghv_ros/data/ghv_winged_cone/vehicle.json``):
-
-* ``k_v``: the database rudder is a 161.4 ft² flap (25 % chord, 22.8 ft span) on a
-  645.7 ft² exposed vertical tail. A V-tail replacing that fin with two all-moving panels of
-  half its exposed area each has 322.85 ft² of moving surface per panel, so per unit
-  (projected) deflection each panel produces about 322.85/161.4 ≈ 2.0 times the rudder's
-  increment. With ``k_v = 1`` (the previous model) a ±30° ruddervator pair had at most the
-  yaw of a 161 ft² flap, and a steady sideslip beyond ≈ 4.5 deg could not be held at
-  Mach 6, 80,000 ft, while the dissertation flies 5-10 deg β doublets (sections 2.5, 3.6).
-* ``k_arm``: the elevon data's roll and yaw come from the elevon centroid at the middle of
-  its 15.0-27.78 ft span, ≈ 21.4 ft from the centreline; a 45° V-panel of the fin's
-  32.5 ft span has its centroid at ≈ 14 ft along the panel, ≈ 10 ft out, so the rolling
-  (and differential-drag yawing) arm of its vertical force is ≈ 10/21.4 ≈ 0.47, taken as
-  0.5. With ``k_arm = 1`` each ruddervator rolled ≈ 2.2× too much per unit yaw.
-
-Longitudinal trim is unchanged by both factors (symmetric deflections give no rudder input
-and the elevon parts' CL, CD, Cm are not scaled); ``k_v = k_arm = 1`` recovers the previous
-model. With this geometry the moment effectiveness H = ∂[Cl, Cm, Cn]/∂δ (eq. (1.42)) has
-full row rank (elevons: roll and pitch; ruddervators: pitch and yaw), checked in
-``test/test_ghv_aero.py`` near Mach 6, 80,000 ft, α = 1-3 deg.
+Each panel is thus given the effectiveness of the database surfaces for its projected
+deflection; there is no published ruddervator data for this vehicle. With this geometry the
+moment effectiveness H = ∂[Cl, Cm, Cn]/∂δ (eq. (1.42)) has full row rank (elevons: roll and
+pitch; ruddervators: pitch and yaw), checked in ``test/test_ghv_aero.py`` near Mach 6,
+80,000 ft, α = 1-3 deg.
 
 Moment reference
 ----------------
@@ -456,42 +435,36 @@ _D = 5  # offset of the derivative tables
 
 
 @njit_inline
-def _surface_total(S, c_re, c_le, c_rud, work, cos_g, sin_g, k_h, k_v, jrow, want_jac):
+def _surface_total(S, c_re, c_le, c_rud, work, cos_g, sin_g, jrow, want_jac):
     """Surface part of one total and its 4 derivatives (per rad, TED δ) into ``jrow``.
 
-    c_rud < 0 means the total has no rudder component (CL). ``k_h`` scales the
-    ruddervators' horizontal (elevon-increment) part of this total (1, or the rolling-arm
-    ratio for CY, Cl, Cn), ``k_v`` the increment of their lateral (rudder) part; the
-    rudder's δ⁰ term is kept unscaled (module docstring).
+    c_rud < 0 means the total has no rudder component (CL).
     """
     v = (_dot(S, c_re, work, _P_RE) + _dot(S, c_le, work, _P_LE)
-         + k_h * (_dot(S, c_re, work, _P_HR) - S[c_re * N_DPOW]
-                  + _dot(S, c_le, work, _P_HL) - S[c_le * N_DPOW]))
+         + _dot(S, c_re, work, _P_HR) - S[c_re * N_DPOW]
+         + _dot(S, c_le, work, _P_HL) - S[c_le * N_DPOW])
     if c_rud >= 0:
-        s0 = S[c_rud * N_DPOW]
-        v += s0 + k_v * (_dot(S, c_rud, work, _P_RUD) - s0)
+        v += _dot(S, c_rud, work, _P_RUD)
     if not want_jac:
         return v
     drud = 0.0
     if c_rud >= 0:
-        drud = k_v * _dot(S, c_rud, work, _D + _P_RUD)
+        drud = _dot(S, c_rud, work, _D + _P_RUD)
     # Chain rule: database deflections are TEU degrees, δ are TED radians.
     jrow[0] = -_DEG * _dot(S, c_re, work, _D + _P_RE)
     jrow[1] = -_DEG * _dot(S, c_le, work, _D + _P_LE)
-    jrow[2] = -_DEG * (k_h * _dot(S, c_re, work, _D + _P_HR) * cos_g + drud * sin_g)
-    jrow[3] = -_DEG * (k_h * _dot(S, c_le, work, _D + _P_HL) * cos_g - drud * sin_g)
+    jrow[2] = -_DEG * (_dot(S, c_re, work, _D + _P_HR) * cos_g + drud * sin_g)
+    jrow[3] = -_DEG * (_dot(S, c_le, work, _D + _P_HL) * cos_g - drud * sin_g)
     return v
 
 
 @njit_inline
 def aero_kernel(coef, slot, p_alpha, p_mach, p_clbv, bounds, mach, alpha_rad, beta_rad,
                 p_rps, q_rps, r_rps, V_fps, d_fr, d_fl, d_tr, d_tl, cos_g, sin_g,
-                k_v, k_arm, x_cg_ft, want_jac, use_generated, out, jac, S, work):
+                x_cg_ft, want_jac, use_generated, out, jac, S, work):
     """Total coefficients ``out`` (6,) = [CL, CD, CY, Cl, Cm, Cn] and ``jac`` (6, 4) =
     ∂out/∂δ (per rad) at one flight condition; moments about the point ``x_cg_ft`` aft
-    of the moment reference centre. Arguments as :meth:`GhvAero.coefficients`; ``cos_g``,
-    ``sin_g`` of the ruddervator dihedral Γ, ``k_v`` and ``k_arm`` the ruddervator
-    lateral scale and rolling-arm ratio (module docstring); ``S``
+    of the moment reference centre. Arguments as :meth:`GhvAero.coefficients`; ``S``
     (N_SLOTS,) and ``work`` (N_WORK,) are scratch buffers; ``jac`` is only filled when
     ``want_jac`` is true. ``use_generated`` selects the generated code of the ``paper``
     variant instead of the term arrays (same polynomials, faster)."""
@@ -518,20 +491,20 @@ def aero_kernel(coef, slot, p_alpha, p_mach, p_clbv, bounds, mach, alpha_rad, be
     q_hat = q_rps * C_REF_FT * half_v
     r_hat = r_rps * B_REF_FT * half_v
     out[0] = S[_CL_BV * N_DPOW] + _surface_total(
-        S, _CL_RE, _CL_LE, -1, work, cos_g, sin_g, 1.0, k_v, jac[0], want_jac)
+        S, _CL_RE, _CL_LE, -1, work, cos_g, sin_g, jac[0], want_jac)
     out[1] = S[_CD_BV * N_DPOW] + _surface_total(
-        S, _CD_RE, _CD_LE, _CD_RUD, work, cos_g, sin_g, 1.0, k_v, jac[1], want_jac)
+        S, _CD_RE, _CD_LE, _CD_RUD, work, cos_g, sin_g, jac[1], want_jac)
     out[2] = S[_CY_B * N_DPOW] * beta_rad + _surface_total(
-        S, _CY_RE, _CY_LE, _CY_RUD, work, cos_g, sin_g, k_arm, k_v, jac[2], want_jac)
+        S, _CY_RE, _CY_LE, _CY_RUD, work, cos_g, sin_g, jac[2], want_jac)
     out[3] = (S[_CLL_B * N_DPOW] * beta_rad + S[_CLL_P * N_DPOW] * p_hat
               + S[_CLL_R * N_DPOW] * r_hat + _surface_total(
-                  S, _CLL_RE, _CLL_LE, _CLL_RUD, work, cos_g, sin_g, k_arm, k_v,
+                  S, _CLL_RE, _CLL_LE, _CLL_RUD, work, cos_g, sin_g,
                   jac[3], want_jac))
     out[4] = S[_CM_BV * N_DPOW] + S[_CM_Q * N_DPOW] * q_hat + _surface_total(
-        S, _CM_RE, _CM_LE, _CM_RUD, work, cos_g, sin_g, 1.0, k_v, jac[4], want_jac)
+        S, _CM_RE, _CM_LE, _CM_RUD, work, cos_g, sin_g, jac[4], want_jac)
     out[5] = (S[_CN_B * N_DPOW] * beta_rad + S[_CN_P * N_DPOW] * p_hat
               + S[_CN_R * N_DPOW] * r_hat + _surface_total(
-                  S, _CN_RE, _CN_LE, _CN_RUD, work, cos_g, sin_g, k_arm, k_v,
+                  S, _CN_RE, _CN_LE, _CN_RUD, work, cos_g, sin_g,
                   jac[5], want_jac))
     if x_cg_ft != 0.0:
         # Published transfer to the c.g. (TM-102610 p.9-10), applied to the derivatives too.
@@ -567,26 +540,13 @@ class GhvAero:
     use_generated : bool or None
         Evaluate with the generated straight-line code (only for ``variant="paper"``);
         None (default) uses it whenever the variant is ``"paper"``.
-    ruddervator_lateral_scale : float
-        k_v, scale of the ruddervators' lateral (database-rudder) increment: the area of
-        one all-moving V-panel over the rudder's, default 2.0 (module docstring); in (0, 5].
-    ruddervator_arm_ratio : float
-        k_arm, rolling arm of a ruddervator over the elevon's, scaling the CY, Cl, Cn of the
-        ruddervators' horizontal (elevon-increment) part, default 0.5; in [0, 1].
     """
 
     def __init__(self, variant: str = "paper", ruddervator_dihedral_deg: float = 45.0,
-                 x_cg_ft: float = 0.0, use_generated: bool | None = None,
-                 ruddervator_lateral_scale: float = 2.0, ruddervator_arm_ratio: float = 0.5):
+                 x_cg_ft: float = 0.0, use_generated: bool | None = None):
         if not (0.0 < ruddervator_dihedral_deg < 90.0):
             raise ValueError(
                 f"ruddervator_dihedral_deg = {ruddervator_dihedral_deg!r} must be in (0, 90)")
-        if not (0.0 < ruddervator_lateral_scale <= 5.0):
-            raise ValueError(f"ruddervator_lateral_scale = {ruddervator_lateral_scale!r}"
-                             " must be in (0, 5]")
-        if not (0.0 <= ruddervator_arm_ratio <= 1.0):
-            raise ValueError(f"ruddervator_arm_ratio = {ruddervator_arm_ratio!r}"
-                             " must be in [0, 1]")
         if not (-60.0 <= x_cg_ft <= 60.0):
             raise ValueError(f"x_cg_ft = {x_cg_ft!r} must be in [-60, 60] ft")
         self.variant = variant
@@ -601,8 +561,6 @@ class GhvAero:
         g = math.radians(ruddervator_dihedral_deg)
         self.cos_g = math.cos(g)
         self.sin_g = math.sin(g)
-        self.k_v = float(ruddervator_lateral_scale)
-        self.k_arm = float(ruddervator_arm_ratio)
         self.x_cg_ft = float(x_cg_ft)
         self._out = np.empty(6)
         self._jac = np.empty((6, 4))
@@ -626,7 +584,7 @@ class GhvAero:
         aero_kernel(t.coef, t.slot, t.p_alpha, t.p_mach, t.p_clbv, t.bounds, float(mach),
                     float(alpha_rad), float(beta_rad), float(p_rps), float(q_rps),
                     float(r_rps), float(V_fps), d[0], d[1], d[2], d[3], self.cos_g,
-                    self.sin_g, self.k_v, self.k_arm, self.x_cg_ft, True, self.use_generated, self._out, self._jac, self._S, self._work)
+                    self.sin_g, self.x_cg_ft, True, self.use_generated, self._out, self._jac, self._S, self._work)
 
     def coefficients(self, mach: float, alpha_rad: float, beta_rad: float, p_rps: float,
                      q_rps: float, r_rps: float, V_fps: float,

@@ -269,9 +269,7 @@ def fit_assumed_coefficients(
     """
     vehicle = GhvVehicle() if vehicle is None else vehicle
     if aero is None:
-        aero = GhvAero("paper", vehicle.ruddervator_dihedral_deg, vehicle.x_cg_ft,
-                       ruddervator_lateral_scale=vehicle.ruddervator_lateral_scale,
-                       ruddervator_arm_ratio=vehicle.ruddervator_arm_ratio)
+        aero = GhvAero("paper", vehicle.ruddervator_dihedral_deg, vehicle.x_cg_ft)
     if not alpha_range_deg[0] < alpha_range_deg[1]:
         raise ValueError(f"alpha_range_deg = {alpha_range_deg!r} must have lower < upper")
     if not beta_range_deg[0] <= beta_range_deg[1]:

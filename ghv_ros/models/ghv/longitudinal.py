@@ -56,8 +56,7 @@ class GhvLongitudinal:
         Mass, inertia, c.g., geometry and thrust model; default ``GhvVehicle()``.
     aero : GhvAero, optional
         Aerodynamic evaluator; default ``GhvAero(variant, vehicle.ruddervator_dihedral_deg,
-        vehicle.x_cg_ft)`` with the vehicle's ruddervator lateral scale and arm ratio
-        (moments about the c.g.).
+        vehicle.x_cg_ft)`` (moments about the c.g.).
     variant : str
         Aero database variant when ``aero`` is not given.
     """
@@ -72,9 +71,7 @@ class GhvLongitudinal:
         if aero is None:
             aero = GhvAero(variant=variant,
                            ruddervator_dihedral_deg=self.vehicle.ruddervator_dihedral_deg,
-                           x_cg_ft=self.vehicle.x_cg_ft,
-                           ruddervator_lateral_scale=self.vehicle.ruddervator_lateral_scale,
-                           ruddervator_arm_ratio=self.vehicle.ruddervator_arm_ratio)
+                           x_cg_ft=self.vehicle.x_cg_ft)
         self.aero = aero
 
     # -- pieces ---------------------------------------------------------------------------

@@ -73,8 +73,8 @@ INPUT_NAMES = ("delta_fr_rad", "delta_fl_rad", "delta_tr_rad", "delta_tl_rad", "
 _P_MASS, _P_IXX, _P_IYY, _P_IZZ, _P_IXZ = 0, 1, 2, 3, 4
 _P_S, _P_B, _P_C, _P_XCG, _P_COSG, _P_SING = 5, 6, 7, 8, 9, 10
 _P_CT, _P_TMAX, _P_RTX, _P_RTY, _P_RTZ, _P_KD = 11, 12, 13, 14, 15, 16
-_P_G0, _P_RE, _P_GEN, _P_KV, _P_KARM = 17, 18, 19, 20, 21
-N_PARAMS = 22
+_P_G0, _P_RE, _P_GEN = 17, 18, 19
+N_PARAMS = 20
 
 # Layout of the diagnostic vector filled by the kernel.
 DIAG_NAMES = (
@@ -116,8 +116,7 @@ def ghv_rhs(coef, slot, p_alpha, p_mach, p_clbv, bounds, prm, x, u, f_ext, m_ext
     out = buf[0:6]
     jac = buf[6:30].reshape((6, 4))
     aero_kernel(coef, slot, p_alpha, p_mach, p_clbv, bounds, mach, alpha, beta, p, q, r, vt,
-                u[0], u[1], u[2], u[3], prm[_P_COSG], prm[_P_SING], prm[_P_KV], prm[_P_KARM],
-                prm[_P_XCG], False, prm[_P_GEN] > 0.5, out, jac,
+                u[0], u[1], u[2], u[3], prm[_P_COSG], prm[_P_SING], prm[_P_XCG], False, prm[_P_GEN] > 0.5, out, jac,
                 buf[30:30 + N_SLOTS], buf[30 + N_SLOTS:30 + N_SLOTS + N_WORK])
     qs = qbar * prm[_P_S]
     lift = qs * out[0]
@@ -329,9 +328,7 @@ class Ghv6Dof:
     def __init__(self, vehicle: GhvVehicle | None = None, aero_variant: str = "paper"):
         self.vehicle = GhvVehicle() if vehicle is None else vehicle
         self.aero = GhvAero(aero_variant, self.vehicle.ruddervator_dihedral_deg,
-                            self.vehicle.x_cg_ft,
-                            ruddervator_lateral_scale=self.vehicle.ruddervator_lateral_scale,
-                            ruddervator_arm_ratio=self.vehicle.ruddervator_arm_ratio)
+                            self.vehicle.x_cg_ft)
         self._exo = np.zeros(6)  # [force_ext_lbf, moment_ext_lbf_ft], one array for speed
         self._exo_tmp = np.zeros(6)
         self.disturbance = None
@@ -369,7 +366,6 @@ class Ghv6Dof:
         prm[_P_S], prm[_P_B], prm[_P_C] = v.S_ft2, v.b_ft, v.c_ft
         prm[_P_XCG] = v.x_cg_ft
         prm[_P_COSG], prm[_P_SING] = self.aero.cos_g, self.aero.sin_g
-        prm[_P_KV], prm[_P_KARM] = self.aero.k_v, self.aero.k_arm
         prm[_P_CT], prm[_P_TMAX] = v.ct_max_ft2, v.thrust_max_lbf
         prm[_P_RTX], prm[_P_RTY], prm[_P_RTZ] = v.thrust_point_ft
         prm[_P_KD] = v.unstart_drag_factor

@@ -104,15 +104,6 @@ class GhvVehicle:
         Thrust application point relative to the c.g., body axes, ft.
     ruddervator_dihedral_deg : float
         V-tail panel dihedral used by the aero model, deg, in (0, 90).
-    ruddervator_lateral_scale : float
-        k_v of the aero model (``GhvAero``, module docstring of ``aero``): scale of the
-        ruddervators' lateral (database-rudder) increment, the area of one all-moving
-        V-panel (half the 645.7 ft² exposed vertical tail) over the 161.4 ft² rudder
-        (TM-102610 Table I), default 2.0; in (0, 5].
-    ruddervator_arm_ratio : float
-        k_arm of the aero model: rolling arm of a ruddervator's horizontal part over the
-        elevon's (panel centroid ≈ 10 ft from the centreline against the elevon's 21.4 ft),
-        scaling its CY, Cl, Cn, default 0.5; in [0, 1].
     unstart_drag_factor : float
         Drag multiplier while the inlet is unstarted, in [1, 3] (default 1.25: spilled
         inlet flow; section 3.7.1 gives no value, only "an increase in the magnitude of
@@ -129,8 +120,6 @@ class GhvVehicle:
     thrust_max_lbf: float = 330_000.0
     thrust_point_ft: np.ndarray = field(default_factory=lambda: np.zeros(3))
     ruddervator_dihedral_deg: float = 45.0
-    ruddervator_lateral_scale: float = 2.0
-    ruddervator_arm_ratio: float = 0.5
     unstart_drag_factor: float = 1.25
     S_ft2: float = S_REF_FT2
     b_ft: float = B_REF_FT
@@ -159,12 +148,6 @@ class GhvVehicle:
         if not (0.0 < self.ruddervator_dihedral_deg < 90.0):
             raise ValueError(f"ruddervator_dihedral_deg = {self.ruddervator_dihedral_deg!r}"
                              " must be in (0, 90)")
-        if not (0.0 < self.ruddervator_lateral_scale <= 5.0):
-            raise ValueError(f"ruddervator_lateral_scale = {self.ruddervator_lateral_scale!r}"
-                             " must be in (0, 5]")
-        if not (0.0 <= self.ruddervator_arm_ratio <= 1.0):
-            raise ValueError(f"ruddervator_arm_ratio = {self.ruddervator_arm_ratio!r}"
-                             " must be in [0, 1]")
         if not (1.0 <= self.unstart_drag_factor <= 3.0):
             raise ValueError(
                 f"unstart_drag_factor = {self.unstart_drag_factor!r} must be in [1, 3]")
