@@ -23,5 +23,8 @@ DEFAULT_RATES_HZ: dict[str, float] = {
 
 CLOCK_MODES = ("lockstep", "realtime")
 
+#: Nodes that subscribe to truth/state: the plant starts once all of those launched are there.
+TRUTH_SUBSCRIBERS = ("sensors", "estimator", "unstart_monitor", "recorder")
+
 #: topic -> stage that produces it
 PRODUCER: dict[str, str] = {t.name: t.publisher for t in TOPICS}

@@ -47,6 +47,8 @@ def cmd_launch(args: argparse.Namespace) -> int:
         print(f"ghv launch: 'launcher: nodes' must name the plant and only nodes of {NODES}; got {chosen}",
               file=sys.stderr)
         return 2
+    from ghv_ros.graph import TRUTH_SUBSCRIBERS
+
     specs = [NodeSpec(n) for n in NODES if n in chosen]
     record = None
     if not args.no_record:
@@ -54,6 +56,10 @@ def cmd_launch(args: argparse.Namespace) -> int:
         record.parent.mkdir(parents=True, exist_ok=True)
         files = "[" + ",".join(str(Path(f).resolve()) for f in params) + "]"
         specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}"]))
+    # Lockstep or realtime, t = 0 waits until every launched truth subscriber (the recorder
+    # included) has matched, so that no node misses the start of the run.
+    n_truth = sum(1 for s in specs if s.executable in TRUTH_SUBSCRIBERS)
+    specs[0].args += ["-p", f"start_when_subscribed:={n_truth}"]
     launcher = Launcher(specs, params)
     launcher.start()
     status = launcher.wait(args.duration)

@@ -66,6 +66,9 @@ class PlantNode(StageNode):
             "duration_s", 0.0, "simulated duration, s (0: until stopped)", 0.0, 1e6)))
         self.start_delay_s = self.declare_float(
             "start_delay_s", 3.0, "realtime: wall time given to discovery before t = 0 advances, s", 0.0, 600.0)
+        self.start_subscribers = self.declare_int(
+            "start_when_subscribed", 0, "t = 0 does not advance until truth/state has this many subscribers "
+            "(the launcher sets it, so that no node, the recorder included, misses the start)", 0, 1000)
         self.stall_warning_s = self.declare_float("stall_warning_s", 5.0, "lockstep: warn after waiting, s", 0.1, 3600.0)
         wait_for = self.declare_parameter(
             "lockstep_wait_for", ["control/surface_command"],
@@ -154,8 +157,13 @@ class PlantNode(StageNode):
         if self.duration_ns and self.t_ns >= self.duration_ns:
             raise RunComplete()
 
+    def _graph_ready(self) -> bool:
+        if self.t_ns > 0 or self.start_subscribers == 0:
+            return True
+        return self.state_pub.get_subscription_count() >= self.start_subscribers
+
     def _lockstep_advance(self) -> None:
-        while self.waits.ready(self.t_ns):
+        while self._graph_ready() and self.waits.ready(self.t_ns):
             self._advance_one()
 
     def _watchdog(self) -> None:
@@ -173,7 +181,7 @@ class PlantNode(StageNode):
                 f"{self.waits.missing(self.t_ns)}")
 
     def _realtime_tick(self) -> None:
-        if time.monotonic() < self._start_wall:
+        if time.monotonic() < self._start_wall or not self._graph_ready():
             self._publish()  # keep t = 0 visible while the graph discovers itself
             return
         if not self.waits.ready(self.t_ns):
