@@ -14,7 +14,8 @@ import traceback
 from typing import Callable
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.node import Node
 from rclpy.qos import (QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy,
                        qos_profile_sensor_data)
@@ -62,6 +63,10 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
     # so before it kills a node that ignored SIGINT, and the tracebacks land in the node's log.
     faulthandler.enable()
     rclpy.init(args=args if args is not None else sys.argv)
+    # Our own executor, shut down before the node is destroyed: the executor's callback generator
+    # holds the node's handles, and destroying a node whose handles are still held blocks
+    # (seen as a rare hang in destroy_node after SIGINT).
+    executor = SingleThreadedExecutor()
     node = None
     status = 0
     try:
@@ -69,7 +74,8 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
         check = getattr(node, "check_unknown_parameters", None)
         if check is not None:
             check()
-        rclpy.spin(node)
+        executor.add_node(node)
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RunComplete:
@@ -77,12 +83,16 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
     except ConfigurationError as exc:
         print(f"[ghv_ros] configuration error: {exc}", file=sys.stderr)
         status = 2
-    except Exception:  # noqa: BLE001 - reported, with traceback, and turned into exit status 1
-        traceback.print_exc()
-        status = 1
+    except Exception as exc:  # noqa: BLE001 - reported, with traceback, and turned into exit status 1
+        if isinstance(exc, RCLError) and not rclpy.ok():
+            pass  # SIGINT/SIGTERM shut the context down while the executor was building a wait set
+        else:
+            traceback.print_exc()
+            status = 1
     finally:
-        # Teardown must not hang for ever: after 20 s, dump every thread's traceback and exit 1.
-        faulthandler.dump_traceback_later(20.0, exit=True)
+        # Teardown must not hang for ever: after 8 s (before the launcher's 10 s SIGINT timeout),
+        # dump every thread's traceback and exit 1, so the hang is reported by the node itself.
+        faulthandler.dump_traceback_later(8.0, exit=True)
         if node is not None:
             close = getattr(node, "close", None)
             if close is not None:
@@ -91,6 +101,7 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
                 except Exception:  # noqa: BLE001 - reported, and the exit status says so
                     traceback.print_exc()
                     status = status or 1
+            executor.shutdown(timeout_sec=2.0)
             node.destroy_node()
         rclpy.try_shutdown()
         faulthandler.cancel_dump_traceback_later()
