@@ -57,7 +57,7 @@ import numpy as np
 from ghv_ros.estimation.batch_model import LongitudinalBatch
 from ghv_ros.estimation.interface import (EstimateOutput, altitude_for_qbar, fill_full_state,
                                           measured_vector, split_input)
-from ghv_ros.estimation.observer_gains import (D1_GAINS, adapt_coupling_signs,
+from ghv_ros.estimation.observer_gains import (D1_GAINS, adapt_coupling_signs, validate_gain_choice,
                                                hurwitz_diagnostics, n_rk4_substeps as _n_substeps)
 from ghv_ros.models.ghv.assumed_model import (TABLE_4_1, AssumedModelLongitudinal,
                                               perturbation_bounds)
@@ -126,16 +126,7 @@ class LongitudinalObserverConfig:
     h_ft: float = 80_000.0
 
     def validate(self) -> None:
-        if isinstance(self.gains, str):
-            if self.gains not in ("D1", "D1_sign_adapted"):
-                raise ValueError(f"gains = {self.gains!r} must be 'D1', 'D1_sign_adapted' "
-                                 "or a (4, 3) array")
-        else:
-            g = np.asarray(self.gains, dtype=float)
-            if g.shape != (4, 3) or not np.all(np.isfinite(g)):
-                raise ValueError(f"gains must be a finite (4, 3) array, got shape {g.shape}")
-        if not (self.gamma >= 0.0 and math.isfinite(self.gamma)):
-            raise ValueError(f"gamma = {self.gamma!r} must be finite and >= 0")
+        validate_gain_choice(self.gains, ("D1", "D1_sign_adapted"), (4, 3), self.gamma)
         if not math.isfinite(self.alpha0_rad) or abs(self.alpha0_rad) > math.radians(30):
             raise ValueError(f"alpha0_rad = {self.alpha0_rad!r} must be in [-30, 30] deg")
         if not (0.0 < self.alpha_tilde0_max_rad < math.radians(30)):

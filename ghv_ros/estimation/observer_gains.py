@@ -90,6 +90,20 @@ def adapt_coupling_signs_6dof(gains: np.ndarray, cm1_hat: float, cn1_hat: float,
     return g
 
 
+def validate_gain_choice(gains, presets: tuple[str, str], shape: tuple[int, int], gamma: float) -> None:
+    """Check an observer's ``gains`` (a preset name or a finite array of ``shape``) and ``gamma``."""
+    if isinstance(gains, str):
+        if gains not in presets:
+            raise ValueError(f"gains = {gains!r} must be '{presets[0]}', '{presets[1]}' "
+                             f"or a ({shape[0]}, {shape[1]}) array")
+    else:
+        g = np.asarray(gains, dtype=float)
+        if g.shape != shape or not np.all(np.isfinite(g)):
+            raise ValueError(f"gains must be a finite ({shape[0]}, {shape[1]}) array, got shape {g.shape}")
+    if not (gamma >= 0.0 and math.isfinite(gamma)):
+        raise ValueError(f"gamma = {gamma!r} must be finite and >= 0")
+
+
 def hurwitz_diagnostics(ho: np.ndarray, prefix: str = "HO") -> dict:
     """Run-time check of the observer error matrix.
 

@@ -47,7 +47,7 @@ import numpy as np
 from ghv_ros.estimation.batch_model import SixDofBatch
 from ghv_ros.estimation.interface import (EstimateOutput, altitude_for_qbar, fill_full_state,
                                           measured_vector, split_input)
-from ghv_ros.estimation.observer_gains import (adapt_coupling_signs_6dof, d2_gains,
+from ghv_ros.estimation.observer_gains import (adapt_coupling_signs_6dof, d2_gains, validate_gain_choice,
                                                hurwitz_diagnostics, n_rk4_substeps as _n_substeps)
 from ghv_ros.models.ghv.assumed_model import TABLE_5_1, AssumedModel6Dof, perturbation_bounds
 
@@ -118,16 +118,7 @@ class SixDofObserverConfig:
     h_ft: float = 80_000.0
 
     def validate(self) -> None:
-        if isinstance(self.gains, str):
-            if self.gains not in ("D2", "D2_sign_adapted"):
-                raise ValueError(f"gains = {self.gains!r} must be 'D2', 'D2_sign_adapted' "
-                                 "or a (9, 7) array")
-        else:
-            g = np.asarray(self.gains, dtype=float)
-            if g.shape != (9, 7) or not np.all(np.isfinite(g)):
-                raise ValueError(f"gains must be a finite (9, 7) array, got shape {g.shape}")
-        if not (self.gamma >= 0.0 and math.isfinite(self.gamma)):
-            raise ValueError(f"gamma = {self.gamma!r} must be finite and >= 0")
+        validate_gain_choice(self.gains, ("D2", "D2_sign_adapted"), (9, 7), self.gamma)
         xa0 = np.asarray(self.xa0_rad, dtype=float)
         if xa0.shape != (2,) or not np.all(np.abs(xa0) <= math.radians(30)):
             raise ValueError(f"xa0_rad = {self.xa0_rad!r} must be 2 angles within ±30 deg")
