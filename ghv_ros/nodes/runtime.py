@@ -9,6 +9,7 @@ other failure is logged with its traceback and gives exit status 1, never silent
 from __future__ import annotations
 
 import faulthandler
+import os
 import sys
 import traceback
 from typing import Callable
@@ -101,8 +102,11 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
                 except Exception:  # noqa: BLE001 - reported, and the exit status says so
                     traceback.print_exc()
                     status = status or 1
-            executor.shutdown(timeout_sec=2.0)
-            node.destroy_node()
-        rclpy.try_shutdown()
-        faulthandler.cancel_dump_traceback_later()
-    return status
+        # Leave without tearing the node and its DDS entities down one by one: that teardown has
+        # hung (destroy_node) and crashed (SIGSEGV) in rare runs here, after every result was
+        # already out (the recorder's file is finished in close()). The process exit releases
+        # everything; peers see the participant leave.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    return status  # pragma: no cover - os._exit above
