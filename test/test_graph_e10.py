@@ -28,9 +28,12 @@ def test_e10_sampled_data_tracks_at_0p4_s_where_continuous_law_with_zoh_does_not
         cmd = run["control/surface_command"]
         assert len(cmd) == 26 and np.allclose(np.diff(cmd.t), 0.4)   # one command per 0.4 s, held
         assert cmd["names"][0] == ["elevator", "aileron", "rudder"]
-    p_sd = np.degrees(sd["truth/state"]["p"])
-    p_cz = np.degrees(cz["truth/state"]["p"])
-    t = sd["truth/state"].t
-    assert np.max(np.abs(p_sd[t > 8.0])) < 5.0        # the roll doublet is over: back near 0
-    assert np.max(np.abs(p_cz[t > 8.0])) > 20.0       # growing oscillation
-    assert np.max(np.abs(p_sd[(t > 1.5) & (t < 3.0)])) > 10.0   # the +20 deg/s half is flown
+    p_sd, t_sd = np.degrees(sd["truth/state"]["p"]), sd["truth/state"].t
+    p_cz, t_cz = np.degrees(cz["truth/state"]["p"]), cz["truth/state"].t
+    assert t_sd[-1] == 10.0                                # flown to the end
+    assert np.max(np.abs(p_sd[t_sd > 8.0])) < 5.0         # the roll doublet is over: back near 0
+    assert np.max(np.abs(p_sd[(t_sd > 1.5) & (t_sd < 3.0)])) > 10.0   # the +20 deg/s half is flown
+    # The continuous law with ZOH oscillates with growing amplitude. Where the model leaves its
+    # tables before 10 s the plant ends the run (DIVERGED): on another CPU the last digits of
+    # BLAS/numba arithmetic differ, and so may the instant it leaves them. Both are divergence.
+    assert t_cz[-1] > 8.0 and np.max(np.abs(p_cz[t_cz > 7.0])) > 20.0
