@@ -10,7 +10,7 @@ def ghv(*args):
 def test_trim_ghv_prints_the_trim_and_its_residual():
     r = ghv("trim", "--vehicle", "ghv", "--mach", "6", "--altitude-ft", "80000")
     assert r.returncode == 0, r.stderr
-    assert "alpha = theta      = 1.8" in r.stdout
+    assert "alpha = theta      = 2.39" in r.stdout
     residual = float(r.stdout.split("max |residual|     =")[1].split()[0])
     assert residual < 1e-6
 

@@ -86,16 +86,19 @@ def test_trajectory_agrees_with_six_dof(models, trim):
     six, lon = models
     x6, x5 = trim.x.copy(), lon.from_six_dof_state(trim.x)
     dt = 0.01
+    alpha_dev = 0.0
     for k in range(300):
         t = k * dt
         u = trim.u.copy()
         if 0.5 <= t < 1.0:
-            u[:2] += math.radians(0.5)
+            u[:2] += math.radians(2.0)
         u[4] += 0.05
         x6 = rk4_step(six.derivatives, t, x6, u, dt)
         x5 = rk4_step(lon.derivatives, t, x5, u, dt)
-    # The motion is real (open-loop unstable pitch), and both models follow it identically.
-    assert abs(x5[2] - trim.x[5]) > math.radians(0.5)
+        alpha_dev = max(alpha_dev, abs(x5[2] - trim.x[5]))
+    # The motion is real (a lightly damped short period is excited), and both models follow
+    # it identically.
+    assert alpha_dev > math.radians(0.5)
     np.testing.assert_allclose(x5, x6[LONG_IN_6DOF], rtol=1e-9, atol=1e-9)
     assert np.max(np.abs(x6[[1, 3, 4, 6, 8]])) < 1e-9
 

@@ -12,7 +12,7 @@ from ghv_ros.models.disturbances import DisturbancePulse, DisturbanceSchedule
 from ghv_ros.models.ghv import six_dof
 from ghv_ros.models.ghv.aero import load_terms
 from ghv_ros.models.ghv.six_dof import Ghv6Dof
-from ghv_ros.models.ghv.vehicle import GhvVehicle
+from ghv_ros.models.ghv.vehicle import GhvVehicle, x_cg_from_weight
 from ghv_ros.models.integrators import rk4_step
 
 H0 = 80_000.0
@@ -211,7 +211,8 @@ def test_unstart_removes_thrust_and_raises_drag(trimmed):
     assert unstarted.lift_drag_side_lbf[1] == pytest.approx(
         plant.vehicle.unstart_drag_factor * started.lift_drag_side_lbf[1])
     plant.inlet_unstarted = True
-    assert plant.derivatives(0, x, u)[0] < -10.0  # strong deceleration (ft/s²)
+    # thrust (about 55,000 lbf at trim) lost and 25 % more drag on a 6,216 slug vehicle
+    assert plant.derivatives(0, x, u)[0] < -9.0   # strong deceleration (ft/s²)
 
 
 def test_unstart_model_drives_the_flag(trimmed):
@@ -240,7 +241,8 @@ def test_vehicle_validation():
         GhvVehicle(Ixz=1e7)
     v = GhvVehicle()
     assert v.Ixx == pytest.approx(5.887e5, rel=1e-3) and v.Iyy == pytest.approx(5.787e6, rel=1e-3)
-    assert v.x_cg_ft == pytest.approx(12.06, abs=0.01)
+    assert v.x_cg_ft == 0.0                                   # at the moment reference centre
+    assert x_cg_from_weight(200_000.0) == pytest.approx(12.06, abs=0.01)   # the winged cone
 
 
 def test_fused_plant_loop_equals_the_composed_python_objects(trimmed):
@@ -254,9 +256,9 @@ def test_fused_plant_loop_equals_the_composed_python_objects(trimmed):
     x0, u0 = trimmed
     dt = 1e-3
     # pitch-moment pulses drive α past the outer ellipse (unstart at ~0.3 s), back inside
-    # the inner one (restart at ~0.65 s); a +z force and a −y force on top
+    # the inner one (restart at ~0.6 s); a +z force and a −y force on top
     sched = DisturbanceSchedule([DisturbancePulse("y", 0.05, 0.2, 4.0e7, kind="moment"),
-                                 DisturbancePulse("y", 0.3, 0.3, -6.0e7, kind="moment"),
+                                 DisturbancePulse("y", 0.3, 0.2, -6.0e7, kind="moment"),
                                  DisturbancePulse("z", 0.1, 0.1, 2500.0),
                                  DisturbancePulse("y", 0.2, 0.1, -2000.0)])
     fused = FusedGhvPlant(x0, u0[:4], u0[4], dt, disturbance=sched)

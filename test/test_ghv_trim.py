@@ -148,10 +148,23 @@ def test_ghv_modes_at_trim_are_eigenvalues_of_a(trim, model):
     for name in ("short_period", "dutch_roll"):
         for lam in md[name]["full"].eigenvalues:
             assert np.min(np.abs(eig - lam)) < 1e-9
-    # The winged cone at Mach 6 with the c.g. 12 ft aft of the moment reference is
-    # statically unstable in pitch (Cmα > 0): one real short-period root is positive.
-    sp = md["short_period"]["full"].eigenvalues
-    assert max(z.real for z in sp) > 0
+    # With the c.g. at the moment reference (GhvVehicle's default) the vehicle is statically
+    # stable in pitch and yaw: both modes oscillatory, lightly damped (module notes of vehicle.py).
+    sp, dr = md["short_period"]["full"], md["dutch_roll"]["full"]
+    assert sp.oscillatory and dr.oscillatory
+    assert -0.2 < max(z.real for z in sp.eigenvalues) < 0 and 1.5 < sp.wn_rad_s < 3.0
+    assert -0.3 < max(z.real for z in dr.eigenvalues) < 0 and 1.0 < dr.wn_rad_s < 2.5
+
+
+def test_winged_cone_cg_is_unstable_in_pitch(trim):
+    """The c.g. of the winged cone itself (12.06 ft aft) gives a real positive short-period
+    root: the reason the default moved the c.g. (vehicle.py)."""
+    from ghv_ros.models.ghv.six_dof import Ghv6Dof
+    from ghv_ros.models.ghv.vehicle import GhvVehicle, x_cg_from_weight
+    aft = Ghv6Dof(GhvVehicle(x_cg_ft=x_cg_from_weight(200_000.0)))
+    tr = trim_level(6.0, 80_000.0, aft)
+    sp = modes(linearize(aft, tr.x, tr.u)[0])["short_period"]["full"].eigenvalues
+    assert max(z.real for z in sp) > 1.0
 
 
 def test_trim_report_text(model):

@@ -7,19 +7,31 @@ Mass properties (choice and source)
 -----------------------------------
 The dissertation gives no mass data for its (AFRL) GHV. The winged cone weighs 300,000 lb
 at take-off and 140,000 lb at engine shut-down (TM-102610 p.6, p.11). The default here is a
-mid-mission weight of **200,000 lb** (6,216 slug), which trims level at α ≈ 1.8 deg at
+mid-mission weight of **200,000 lb** (6,216 slug), which trims level at α ≈ 2.4 deg at
 Mach 6, 80,000 ft (the dissertation's condition; α ≈ 1-3 deg is the range its constraints
-are built around), with δth ≈ 0.38 and, if the elevons alone trim, δf ≈ 8.5 deg TED (the
-c.g. lies 12 ft aft of the moment reference centre, so the vehicle is statically unstable
-in pitch there and needs nose-down trim). The data README (``ghv_ros/data/ghv_winged_cone``) notes that the GHV_open inertia
-fits are 17-60 % above TM-102610 Fig. 33, so they are not used: the moments of inertia are
-interpolated linearly in weight between the Fig. 33 values read at 140,000 lb
-(Ixx = 4.3e5, Iyy = Izz = 4.2e6 slug·ft²) and at 295,000 lb (8.4e5, 8.3e6 slug·ft²), giving
-Ixx ≈ 5.89e5 and Iyy = Izz ≈ 5.79e6 slug·ft² at 200,000 lb. Products of inertia are
-neglected as in TM-102610 (Ixz = 0, configurable). The c.g. position uses the GHV_open fit
-``x_cg(m) = 1.65e-10·m² − 5.57e-5·m + 7.37`` (m, kg; agrees with Fig. 33): 12.06 ft aft of
-the moment reference centre at 200,000 lb. Mass is held constant during a run (runs are
-≤ 40 s; the fuel burnt, a few hundred lb, changes the dynamics negligibly).
+are built around), with δth ≈ 0.33. The data README (``ghv_ros/data/ghv_winged_cone``)
+notes that the GHV_open inertia fits are 17-60 % above TM-102610 Fig. 33, so they are not
+used: the moments of inertia are interpolated linearly in weight between the Fig. 33 values
+read at 140,000 lb (Ixx = 4.3e5, Iyy = Izz = 4.2e6 slug·ft²) and at 295,000 lb (8.4e5,
+8.3e6 slug·ft²), giving Ixx ≈ 5.89e5 and Iyy = Izz ≈ 5.79e6 slug·ft² at 200,000 lb.
+Products of inertia are neglected as in TM-102610 (Ixz = 0, configurable). Mass is held
+constant during a run (runs are ≤ 40 s; the fuel burnt, a few hundred lb, changes the
+dynamics negligibly).
+
+c.g. position (a stated departure from the winged cone): **at the moment reference centre**
+(``x_cg_ft = 0``, 124.01 ft aft of the nose), so the database moments are the moments about
+the c.g. The winged cone's own c.g. (the GHV_open fit ``x_cg(m) = 1.65e-10·m² − 5.57e-5·m +
+7.37``, m in kg, :func:`x_cg_from_weight`: 12.06 ft aft of the reference at 200,000 lb)
+makes the vehicle directionally unstable (Cn_β about the c.g. −0.066/rad against +0.040
+about the reference) and leaves the two elevons and two ruddervators too little authority
+for the dissertation's β manoeuvres: holding β = 4 deg takes 29 deg of surface and 6 deg is
+out of reach within ±30 deg, whereas the dissertation flies 10 deg β doublets "without
+violating actuator limitations" (section 2.5.1). With the c.g. at the reference, the moment
+balance at β = 4, 6, 10 and 12 deg needs 7.3, 9.5, 16.0 and 18.7 deg of surface, and the
+vehicle is statically stable in pitch and yaw (short period −0.147 ± 2.15j 1/s, Dutch roll
+−0.205 ± 1.75j 1/s, :func:`ghv_ros.models.ghv.trim.modes`). The dissertation publishes no
+c.g., so this is a modelling choice; ``x_cg_ft = x_cg_from_weight(weight_lb)`` restores the
+winged cone's.
 
 Propulsion (choice and source)
 ------------------------------
@@ -95,7 +107,8 @@ class GhvVehicle:
         Moments/product of inertia, slug·ft²; None takes the TM Fig. 33 interpolation
         (Ixz = 0).
     x_cg_ft : float or None
-        c.g. aft of the moment reference centre, ft; None takes the GHV_open fit.
+        c.g. aft of the moment reference centre, ft, in [-60, 60]; default 0 (at the
+        reference, see the module notes); None takes the winged cone's GHV_open fit.
     ct_max_ft2 : float
         Full-throttle thrust coefficient C_T,max = T/q̄, ft², in (0, 1000].
     thrust_max_lbf : float
@@ -115,7 +128,7 @@ class GhvVehicle:
     Iyy: float | None = None
     Izz: float | None = None
     Ixz: float = 0.0
-    x_cg_ft: float | None = None
+    x_cg_ft: float | None = 0.0
     ct_max_ft2: float = 100.0
     thrust_max_lbf: float = 330_000.0
     thrust_point_ft: np.ndarray = field(default_factory=lambda: np.zeros(3))
