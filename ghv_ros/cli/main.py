@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -160,6 +161,38 @@ def cmd_sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _floats(text: str) -> tuple[float, ...]:
+    return tuple(float(v) for v in text.split(",") if v.strip())
+
+
+def cmd_montecarlo(args: argparse.Namespace) -> int:
+    """Run (or resume) a Monte Carlo study and print its tables (sections 4.7, 5.7)."""
+    from ghv_ros.sim.montecarlo import format_tables, run_study, write_table_csvs
+    from ghv_ros.sim.montecarlo_studies import study
+
+    try:
+        st = study(args.study, episodes=args.episodes, tf_s=args.tf,
+                   rows=_floats(args.rows) if args.rows else None,
+                   cols=_floats(args.cols) if args.cols else None, estimator=args.estimator)
+        out = Path(args.out or f"runs/montecarlo_{st.name}.csv")
+        if not args.tables_only:
+            print(f"[montecarlo] {st.name}: {st.n_episodes} episodes of {st.tf_s:g} s "
+                  f"({len(st.rows.values)}x{len(st.cols.values)} cells x {st.episodes_per_cell}), "
+                  f"engine {args.engine}, {args.workers} worker(s), results in {out}", file=sys.stderr)
+            run_study(st, out, seed=args.seed, workers=args.workers, engine=args.engine,
+                      scheduler=args.scheduler, progress=not args.quiet)
+        elif not out.is_file():
+            print(f"ghv montecarlo: {out} does not exist", file=sys.stderr)
+            return 2
+    except ValueError as exc:
+        print(f"ghv montecarlo: {exc}", file=sys.stderr)
+        return 2
+    print(format_tables(st, out))
+    for p in write_table_csvs(st, out):
+        print(f"[montecarlo] table written: {p}")
+    return 0
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     from ghv_ros.recording.summary import summarize
 
@@ -262,6 +295,27 @@ def build_parser() -> argparse.ArgumentParser:
                    help="F-16 trim kind")
     p.add_argument("--rate-dps", type=float, default=0.0, help="F-16: turn or pitch rate, deg/s")
     p.set_defaults(func=cmd_trim)
+
+    p = sub.add_parser("montecarlo", help="a Monte Carlo robustness study (E6: Tables 4.2-4.4, E8: 5.2-5.9)")
+    p.add_argument("study", choices=("e6", "e8"), help="e6 (longitudinal) or e8 (6-DOF)")
+    p.add_argument("--out", help="result CSV, one row per episode; resumed when it exists "
+                                 "(default runs/montecarlo_<study>.csv)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="processes (local) or local Dask workers (default: every core)")
+    p.add_argument("--engine", choices=("local", "dask"), default="local",
+                   help="local process pool, or Dask distributed (default local)")
+    p.add_argument("--scheduler", help="dask: address of a running scheduler, e.g. tcp://host:8786 "
+                                       "(default: start a LocalCluster)")
+    p.add_argument("--seed", type=int, default=1, help="base seed of the study (default 1)")
+    p.add_argument("--episodes", type=int, help="episodes per cell (default: the dissertation's 30 / 60)")
+    p.add_argument("--tf", type=float, help="simulated seconds per episode (default 40)")
+    p.add_argument("--rows", help="row values, comma-separated (default -0.25,-0.125,0,0.125,0.25)")
+    p.add_argument("--cols", help="column values (Delta L1), comma-separated")
+    p.add_argument("--estimator", choices=("observer", "enkf", "truth"),
+                   help="estimator in the loop (default: the nonlinear observer)")
+    p.add_argument("--tables-only", action="store_true", help="print the tables of an existing CSV")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.set_defaults(func=cmd_montecarlo)
 
     p = sub.add_parser("info", help="summary of a recorded run (topics, counts, rates)")
     p.add_argument("run", help="MCAP file")

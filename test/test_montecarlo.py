@@ -1,0 +1,87 @@
+"""Monte Carlo engine (ghv_ros/sim/montecarlo.py) and the E6/E8 study definitions."""
+
+import csv
+import math
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from ghv_ros.sim.montecarlo import format_tables, load_results, plan
+from ghv_ros.sim.montecarlo_studies import E6, E8, GRID, study
+
+
+def test_e6_and_e8_are_the_dissertations_grids():
+    assert GRID == (-0.25, -0.125, 0.0, 0.125, 0.25)
+    assert (E6.episodes_per_cell, E6.tf_s, E6.n_episodes) == (30, 40.0, 750)
+    assert (E8.episodes_per_cell, E8.tf_s, E8.n_episodes) == (60, 40.0, 1500)
+    assert (E6.rows.name, E6.cols.name, E8.rows.name, E8.cols.name) == \
+        ("delta_mq", "delta_L1", "delta_Y1", "delta_L1")
+    assert [m.key for m in E8.metrics] == ["ise_alpha_tilde", "ise_beta_tilde", "ise_e_phi",
+                                           "ise_e_theta", "ise_e_psi", "ise_e_p", "ise_e_q", "ise_e_r"]
+
+
+def test_plan_draws_within_the_stated_ranges_with_common_random_numbers():
+    specs = plan(E6, seed=7)
+    assert len(specs) == 750
+    by_k = {}
+    for s in specs:
+        p = s.params
+        assert 1.0 <= p["doublet_deg"] <= 6.0 and 50.0 <= p["var_vt_fps2"] <= 100.0
+        assert 0.01 <= p["var_q_deg2ps2"] <= 0.25 and p["tf_s"] == 40.0
+        assert p["delta_mq"] == GRID[s.row] and p["delta_L1"] == GRID[s.col]
+        draws = {k: v for k, v in p.items() if k not in ("delta_mq", "delta_L1")}
+        # episode k is the same doublet, noise variances and seed in every cell
+        assert by_k.setdefault(s.k, draws) == draws
+    assert len({d["seed"] for d in by_k.values()}) == 30
+    assert len({round(d["doublet_deg"], 9) for d in by_k.values()}) == 30
+    # the same seed plans the same study; another seed another one
+    assert [s.params for s in plan(E6, seed=7)] == [s.params for s in specs]
+    assert plan(E6, seed=8)[0].params["doublet_deg"] != specs[0].params["doublet_deg"]
+
+
+def test_e8_splits_its_60_episodes_evenly_over_roll_pitch_yaw():
+    specs = [s for s in plan(E8, seed=1) if (s.row, s.col) == (0, 0)]
+    axes = Counter(s.params["doublet_axis"] for s in specs)
+    assert axes == {"phi": 20, "theta": 20, "psi": 20}
+    for s in specs:
+        hi = 3.0 if s.params["doublet_axis"] == "psi" else 6.0
+        assert 1.0 <= s.params["doublet_deg"] <= hi
+        for r in ("p", "q", "r"):
+            assert 0.01 <= s.params[f"var_{r}_deg2ps2"] <= 0.25
+
+
+def test_reduced_study_and_bad_names():
+    s = study("e6", episodes=2, tf_s=3.0, rows=(0.0,), cols=(-0.25, 0.25), estimator="enkf")
+    assert s.n_episodes == 4 and s.fixed["estimator"] == "enkf" and s.cols.values == (-0.25, 0.25)
+    with pytest.raises(ValueError, match="e7"):
+        study("e7")
+    with pytest.raises(ValueError, match="estimator"):
+        study("e6", estimator="kalman")
+
+
+def test_tables_average_per_cell_and_mark_failed_episodes(tmp_path):
+    s = study("e6", episodes=3, rows=(0.0, 0.25), cols=(0.0,))
+    path = tmp_path / "r.csv"
+    rows = []
+    for i in range(2):
+        for k in range(3):
+            ok = not (i == 1 and k == 2)
+            rows.append({"row": i, "col": 0, "k": k, "delta_mq": s.rows.values[i], "delta_L1": 0.0,
+                         "ise_alpha_tilde": (i + 1) * (k + 1) if ok else "",
+                         "ise_e_theta": 1.0, "ise_e_q": 2.0,
+                         "status": "ok" if ok else "error",
+                         "message": "" if ok else "DivergedError: test", "wall_s": 0.1})
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    res = load_results(s, path)
+    assert res["ise_alpha_tilde"][0, 0] == pytest.approx((1 + 2 + 3) / 3)     # (4.139)
+    assert res["ise_alpha_tilde"][1, 0] == pytest.approx((2 + 4) / 2)         # failure left out
+    assert res["n_error"].tolist() == [[0], [1]] and res["n_ok"].tolist() == [[3], [2]]
+    text = format_tables(s, path)
+    assert "ΔL1 = +0" in text and "Δmq = +0.25" in text
+    assert "3.00*" in text and "1 failed" in text
+    assert not math.isnan(res["ise_e_q"][1, 0])
+    assert np.all(res["ise_e_q"] == 2.0)
