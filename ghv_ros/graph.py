@@ -26,5 +26,20 @@ CLOCK_MODES = ("lockstep", "realtime")
 #: Nodes that subscribe to truth/state: the plant starts once all of those launched are there.
 TRUTH_SUBSCRIBERS = ("sensors", "estimator", "unstart_monitor", "recorder")
 
+#: Every node of the graph (``ghv launch`` starts a selection of them) and the other sections a
+#: parameter file may hold.
+NODES = ("plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor",
+         "reference", "recorder")
+FILE_SECTIONS = ("/**", "launcher") + NODES
+
+#: The parameters a ``/**`` section may set: those that more than one node declares (the graph's
+#: rates and clock mode, the flight condition, the assumed-model perturbation, the F-16 trim) and
+#: the ROS ones every node has. Anything else there is a typo that no node would read.
+GLOBAL_PARAMETERS = frozenset(
+    {"use_sim_time", "graph.clock_mode"}
+    | {f"graph.{stage}_rate_hz" for stage in DEFAULT_RATES_HZ}
+    | {"flight.mach", "flight.altitude_ft", "assumed.uncertainty_seed", "assumed.min_relative",
+       "f16.vt_fps", "f16.altitude_ft", "f16.xcg"})
+
 #: topic -> stage that produces it
 PRODUCER: dict[str, str] = {t.name: t.publisher for t in TOPICS}

@@ -30,3 +30,21 @@ def test_out_of_range_trim_is_refused_with_the_range():
 def test_launch_refuses_a_missing_parameter_file(tmp_path):
     r = ghv("launch", "--params", str(tmp_path / "nope.yaml"))
     assert r.returncode == 2 and "nope.yaml" in r.stderr
+
+
+def test_a_typo_in_a_section_name_or_in_the_global_section_is_refused(tmp_path):
+    """Every node ignores /** keys it does not declare, so the launcher checks them against the
+    graph's global parameters, and the section names against the graph's nodes (exit 2, the
+    file, the key and what is allowed)."""
+    bad_key = tmp_path / "bad_key.yaml"
+    bad_key.write_text("/**:\n  ros__parameters:\n    graph.velocity_ndi_rate_hzz: 2.5\n")
+    bad_node = tmp_path / "bad_node.yaml"
+    bad_node.write_text("velocity_nd:\n  ros__parameters:\n    law: tracking\n")
+    for path, words in ((bad_key, ("graph.velocity_ndi_rate_hzz", "allowed there", "graph.velocity_ndi_rate_hz")),
+                        (bad_node, ("velocity_nd", "not a node of the graph", "velocity_ndi"))):
+        for verb in ("launch", "sim"):
+            args = ("launch", "--params", str(path), "--no-record") if verb == "launch" else ("sim", str(path))
+            r = ghv(*args)
+            assert r.returncode == 2, (verb, r.stdout, r.stderr)
+            assert str(path) in r.stderr and all(w in r.stderr for w in words), r.stderr
+            assert "started" not in r.stdout

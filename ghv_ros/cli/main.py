@@ -36,9 +36,10 @@ def cmd_launch(args: argparse.Namespace) -> int:
         if not Path(f).is_file():
             print(f"ghv launch: parameter file {f} does not exist", file=sys.stderr)
             return 2
-    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.components.config_io import check_parameter_files, node_parameters
 
     try:
+        check_parameter_files(params)
         chosen = node_parameters(params, "launcher").get("nodes", NODES)
     except ValueError as exc:
         print(f"ghv launch: {exc}", file=sys.stderr)
@@ -142,6 +143,9 @@ def cmd_sim(args: argparse.Namespace) -> int:
             return 2
     t0 = time.monotonic()
     try:
+        from ghv_ros.components.config_io import check_parameter_files
+
+        check_parameter_files(files)
         res = run(files, progress=(lambda t, T: print(f"\r[ghv sim] t = {t:6.1f} / {T:.1f} s", end="",
                                                        file=sys.stderr, flush=True)))
     except ValueError as exc:

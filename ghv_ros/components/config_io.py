@@ -50,19 +50,51 @@ def config_from_params(cls, params: dict[str, Any], where: str = "", fixed: dict
         raise ValueError(f"{cls.__name__}{where}: {exc}") from None
 
 
+def check_parameter_files(files: list[str]) -> None:
+    """Refuse what no node would read: a top-level section that is not ``/**``, ``launcher`` or
+    a node of the graph, and a ``/**`` key outside ``graph.GLOBAL_PARAMETERS``.
+
+    The nodes check their own sections themselves (unknown keys, types, ranges); a typo in a
+    section name or in ``/**`` would otherwise pass silently, since every node ignores the
+    ``/**`` keys it does not declare.
+    """
+    from ghv_ros.graph import FILE_SECTIONS, GLOBAL_PARAMETERS
+
+    for path in files:
+        doc = _load(path)
+        for section, block in doc.items():
+            name = section[1:] if section.startswith("/") and section != "/**" else section
+            if name not in FILE_SECTIONS:
+                raise ValueError(f"{path}: section '{section}' is not a node of the graph; allowed: "
+                                 f"{list(FILE_SECTIONS)}")
+            if section == "/**" and isinstance(block, dict):
+                keys = set((block.get("ros__parameters") or {}))
+                unknown = sorted(keys - GLOBAL_PARAMETERS)
+                if unknown:
+                    raise ValueError(
+                        f"{path}: section '/**' sets {unknown}, which no node reads for the whole "
+                        f"graph; allowed there: {sorted(GLOBAL_PARAMETERS)} (node-specific "
+                        "parameters go in the node's own section)")
+
+
+def _load(path: str) -> dict:
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = yaml.safe_load(f) or {}
+    except OSError as exc:
+        raise ValueError(f"cannot read parameter file {path}: {exc}") from None
+    except yaml.YAMLError as exc:
+        raise ValueError(f"parameter file {path} is not valid YAML: {exc}") from None
+    if not isinstance(doc, dict):
+        raise ValueError(f"parameter file {path} must map node names to 'ros__parameters'")
+    return doc
+
+
 def node_parameters(files: list[str], node: str) -> dict[str, Any]:
     """A node's parameters from ROS-format YAML files: ``/**`` then ``node`` sections, later files win."""
     out: dict[str, Any] = {}
     for path in files:
-        try:
-            with open(path, encoding="utf-8") as f:
-                doc = yaml.safe_load(f) or {}
-        except OSError as exc:
-            raise ValueError(f"cannot read parameter file {path}: {exc}") from None
-        except yaml.YAMLError as exc:
-            raise ValueError(f"parameter file {path} is not valid YAML: {exc}") from None
-        if not isinstance(doc, dict):
-            raise ValueError(f"parameter file {path} must map node names to 'ros__parameters'")
+        doc = _load(path)
         for section in ("/**", node, "/" + node):
             block = doc.get(section)
             if block is None:
