@@ -21,8 +21,12 @@ from pathlib import Path
 
 @dataclass
 class NodeSpec:
+    """A node to start: its executable, extra ``--ros-args`` and, optionally, the network
+    namespace (``ip netns``) to start it in, to spread the graph over hosts on one machine."""
+
     executable: str
     args: list[str] = field(default_factory=list)
+    netns: str | None = None
 
 
 def _describe(status: int) -> str:
@@ -49,6 +53,9 @@ class Launcher:
                 ros_args = ["--params-file", f] + ros_args
             if ros_args:
                 argv += ["--ros-args"] + ros_args
+            if spec.netns:
+                # `ip netns exec` enters the namespace and execs the node: same PID, same signals.
+                argv = ["ip", "netns", "exec", spec.netns] + argv
             self.procs[spec.executable] = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL)
         print(f"[ghv] started {len(self.procs)} nodes: {', '.join(self.procs)}", flush=True)
 

@@ -51,13 +51,23 @@ def cmd_launch(args: argparse.Namespace) -> int:
         return 2
     from ghv_ros.graph import TRUTH_SUBSCRIBERS
 
-    specs = [NodeSpec(n) for n in NODES if n in chosen]
+    try:
+        netns = _netns_map(args.netns or [], chosen + ([] if args.no_record else ["recorder"]))
+    except ValueError as exc:
+        print(f"ghv launch: {exc}", file=sys.stderr)
+        return 2
+    if netns and os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "") in ("", "LOCALHOST", "OFF"):
+        # Nodes in other network namespaces are other hosts to DDS.
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SUBNET"
+        print("[ghv] --netns: ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET for the nodes", flush=True)
+    specs = [NodeSpec(n, netns=netns.get(n)) for n in NODES if n in chosen]
     record = None
     if not args.no_record:
         record = Path(args.record or f"runs/run_{time.strftime('%Y%m%d_%H%M%S')}.mcap")
         record.parent.mkdir(parents=True, exist_ok=True)
         files = "[" + ",".join(str(Path(f).resolve()) for f in params) + "]"
-        specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}"]))
+        specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}"],
+                              netns=netns.get("recorder")))
     # Lockstep or realtime, t = 0 waits until every launched truth subscriber (the recorder
     # included) has matched, so that no node misses the start of the run.
     n_truth = sum(1 for s in specs if s.executable in TRUTH_SUBSCRIBERS)
@@ -75,6 +85,23 @@ def cmd_launch(args: argparse.Namespace) -> int:
             report = analyze(str(record), str(record.with_suffix("")) + "_report")
             print(f"[ghv] analysis report: {report}")
     return status
+
+
+def _netns_map(items: list[str], nodes: list[str]) -> dict[str, str]:
+    """``NODE=NAMESPACE`` options -> {node: namespace}; the node must be launched and the
+    namespace exist (``ip netns add``)."""
+    out = {}
+    for item in items:
+        node, sep, ns = item.partition("=")
+        if not sep or not node or not ns:
+            raise ValueError(f"--netns {item!r} must be NODE=NAMESPACE")
+        if node not in nodes:
+            raise ValueError(f"--netns {item!r}: node {node!r} is not launched; launched: {nodes}")
+        if not Path("/run/netns", ns).exists():
+            raise ValueError(f"--netns {item!r}: network namespace {ns!r} does not exist "
+                             f"(create it with `ip netns add {ns}`)")
+        out[node] = ns
+    return out
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
@@ -249,6 +276,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--record", help="MCAP file to write (default runs/run_<time>.mcap)")
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
     p.add_argument("--analyze", action="store_true", help="write the analysis report of the recorded run")
+    p.add_argument("--netns", action="append", metavar="NODE=NAMESPACE",
+                   help="start NODE in network namespace NAMESPACE (ip netns; root), e.g. to put the plant "
+                        "and the controllers on different hosts of one machine; repeat per node")
     p.set_defaults(func=cmd_launch)
 
     p = sub.add_parser("replay", help="publish a recorded run back onto its topics, with /clock")
