@@ -60,6 +60,11 @@ def cmd_launch(args: argparse.Namespace) -> int:
         # Nodes in other network namespaces are other hosts to DDS.
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SUBNET"
         print("[ghv] --netns: ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET for the nodes", flush=True)
+    # A local run stays on this host unless the environment says otherwise (README, "Isolation").
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    if args.print_env:
+        for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_STATIC_PEERS", "RMW_IMPLEMENTATION"):
+            print(f"{k}={os.environ.get(k, '')}")
     specs = [NodeSpec(n, netns=netns.get(n)) for n in NODES if n in chosen]
     record = None
     if not args.no_record:
@@ -276,6 +281,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--record", help="MCAP file to write (default runs/run_<time>.mcap)")
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
     p.add_argument("--analyze", action="store_true", help="write the analysis report of the recorded run")
+    p.add_argument("--print-env", action="store_true",
+                   help="print the DDS environment the nodes get (domain, discovery range) first")
     p.add_argument("--netns", action="append", metavar="NODE=NAMESPACE",
                    help="start NODE in network namespace NAMESPACE (ip netns; root), e.g. to put the plant "
                         "and the controllers on different hosts of one machine; repeat per node")
