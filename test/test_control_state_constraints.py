@@ -12,7 +12,8 @@ from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bfsc import BFSC
 from ghv_ros.control.bounding_function import BoundingFunctionSet
 from ghv_ros.control.reference_model import ReferenceModel
-from ghv_ros.control.smsc import SMSC, b_sc, ksc_diagonal, modulation, sat, threshold_output
+from ghv_ros.control.smsc import (SMSC, b_sc, ksc_diagonal, modulation, sat, threshold_output,
+                                  threshold_output_of_mode)
 from ghv_ros.control.tracking_ndi import TrackingNDI
 from ghv_ros.models.integrators import rk4_step
 
@@ -114,6 +115,23 @@ def test_threshold_sat_ksc_bsc():
     b0 = b_sc(e0, eth, m, k2, ksc, 0.2, 1e-3)
     g0 = e0 * (1 - m) * (-m * (k2 * eth - ksc * np.sign(eth)))
     assert np.all(np.abs(b0) <= np.abs(g0) / 1e-3 + 1e-15)
+
+
+def test_threshold_of_the_mode_follows_the_side_that_sets_the_modulation():
+    """(2.8) picks the limit nearer to y; the law uses the side whose condition in (2.9) is
+    active, which differs only when y and ym are on opposite halves of the box."""
+    ymax, ymin, d = 1.0, -1.0, 0.2
+    # y and ym on the same side: the printed (2.8)
+    for ym, y in ((1.1, 0.8), (-1.3, -0.9), (0.0, 0.5), (0.0, -0.5), (1.5, 1.3)):
+        assert threshold_output_of_mode(ym, y, ymax, ymin, d) == pytest.approx(
+            threshold_output(y, ymax, ymin, d))
+    # ym beyond ymin (m = 1 by ym) while y still lags near ymax: the min side, not (2.8)'s max
+    assert threshold_output(0.6, ymax, ymin, d) == pytest.approx(1.2)
+    assert threshold_output_of_mode(-1.3, 0.6, ymax, ymin, d) == pytest.approx(-1.2)
+    assert threshold_output_of_mode(1.05, -0.6, ymax, ymin, d) == pytest.approx(1.2)
+    # y itself outside Y (disturbance case) decides, whatever ym does
+    assert threshold_output_of_mode(-1.3, 1.25, ymax, ymin, d) == pytest.approx(1.2)
+    assert threshold_output_of_mode(1.3, -1.25, ymax, ymin, d) == pytest.approx(-1.2)
 
 
 # -- reduction to the tracking law ------------------------------------------------------------

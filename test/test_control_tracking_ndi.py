@@ -166,3 +166,28 @@ def test_euler_loop_gain_predicts_discrete_instability():
     E, _ = simulate(bad, square, 40.0, T)
     good, _ = simulate(make_law(T, gamma_w=20.0, gamma_l=2.0), square, 40.0, T)
     assert np.abs(E[3000:]).max() > 10 * np.abs(good[3000:]).max()
+
+
+def test_output_rate_limit_clips_the_desired_output_rate_only_where_it_is_exceeded():
+    """``set_output_rate_limit``: the desired ẏd = v + C f̂ is clipped per output before the
+    inversion (our addition, off by default); inside the limit the command is the law's."""
+    x = np.array([0.02, -0.01])
+    a, b = make_law(0.01), make_law(0.01)
+    b.set_output_rate_limit([0.0, 0.05])          # output 1 unlimited, output 2 at 0.05 1/s
+    r = np.deg2rad([10.0, 10.0])                  # large steps: ẏd ≈ r − ym + K e
+    lam_hat = b.estimates.Lambda_hat.copy()       # the Λ̂ the command is computed with
+    ua = a.step(r, x, f_hat(x), G, basis(x))
+    ub = b.step(r, x, f_hat(x), G, basis(x))
+    ydot_a = G @ lam_hat @ ua + f_hat(x)          # the rates the command asks for (C = I)
+    ydot_b = G @ lam_hat @ ub + f_hat(x)
+    assert ydot_a[1] > 0.05
+    assert ydot_b[1] == pytest.approx(0.05)
+    assert ydot_b[0] == pytest.approx(ydot_a[0])
+    c = make_law(0.01)
+    c.set_output_rate_limit([1.0, 1.0])           # far above the demand: unchanged
+    np.testing.assert_allclose(c.step(r, x, f_hat(x), G, basis(x)), ua, rtol=1e-12)
+    c.set_output_rate_limit(None)
+    assert c.output_rate_limit is None
+    for bad in ([0.1], [-0.1, 0.1], [np.nan, 0.1]):
+        with pytest.raises(ValueError, match="output rate limit"):
+            c.set_output_rate_limit(bad)

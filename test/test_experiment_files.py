@@ -9,20 +9,115 @@ from ghv_ros.sim.runner import run
 BASE = str(REPO / "config/default.yaml")
 
 
+def sim(name):
+    """``ghv sim`` of config/default.yaml + config/experiments/<name>.yaml."""
+    return run([BASE, str(REPO / "config/experiments" / f"{name}.yaml")])
+
+
+def angles_deg(res):
+    x = res.streams["truth/state"]["x"]
+    return np.degrees(x[:, 5]), np.degrees(x[:, 4])
+
+
 def alpha_range_deg(name):
-    res = run([BASE, str(REPO / "config/experiments" / f"{name}.yaml")])
-    a = np.degrees(res.streams["truth/state"]["x"][:, 5])
+    a, _ = angles_deg(sim(name))
     return a.min(), a.max()
 
 
-def test_e2_e3_alpha10_constraint_laws_stay_in_the_box_where_tracking_leaves_it():
+def surface_activity_deg(res):
+    """Total variation of the four surface commands, deg (sum over samples and surfaces)."""
+    d = np.degrees(res.streams["control/surface_command"]["deflection"])
+    return float(np.abs(np.diff(d, axis=0)).sum())
+
+
+def test_e2_e3_alpha10_constraint_laws_hold_alpha_where_tracking_is_stopped_by_authority():
+    """Changed expectation (c.g. at the moment reference, measured with these files): the
+    tracking law's α no longer passes αmin − δα = −4.5 deg: at α ≈ −4.47 deg the moment
+    balance takes +30 deg of surface, so it stops at −4.47 deg with saturated surfaces. It
+    still violates αmin = −4 deg; SMSC stays within 2 εth of −4.5 (−4.42), BFSC keeps the most
+    margin (−4.23 deg)."""
     lo_track, hi_track = alpha_range_deg("e02_tracking_alpha10")
     lo_smsc, _ = alpha_range_deg("e02_smsc_alpha10")
     lo_bfsc, hi_bfsc = alpha_range_deg("e03_bfsc_alpha10")
-    assert lo_track < -4.5          # the unconstrained law leaves [-4.5, 13.5] deg
+    assert -4.55 < lo_track < -4.4  # violates alpha_min = -4, stopped by the surfaces
     assert lo_bfsc >= -4.5 and hi_bfsc <= 13.5
-    assert lo_smsc > lo_track and lo_smsc > -4.5 - 2 * 0.05  # SMSC: within 2 eps_th of the box
+    assert lo_smsc > -4.5 - 2 * 0.05  # SMSC: within 2 eps_th of the box
+    assert lo_bfsc > lo_smsc + 0.1 and lo_bfsc > lo_track + 0.2
     assert hi_track > 11.0 and hi_bfsc > 11.0  # the +10 deg half is flown (it is inside the box)
+
+
+@pytest.fixture(scope="module")
+def beta_doublets():
+    return {(law, amp): sim(f"{'e03' if law == 'bfsc' else 'e02'}_{law}_beta{amp}")
+            for amp in (6, 10) for law in ("tracking", "smsc", "bfsc")}
+
+
+@pytest.mark.parametrize("amp", [6, 10])
+def test_e2_e3_beta_doublets_constraint_laws_hold_beta_where_tracking_leaves(beta_doublets, amp):
+    """Sections 2.5.1 / 3.6.1 on this vehicle (measured with these files, seed 1):
+    tracking flies the doublet (|β| 6.0 / 10.0 deg); SMSC aims at ±(βmax + δ) = ±4.5 deg and its
+    inner-loop lag carries it 0.1-0.2 deg beyond (max |β| 4.61 / 4.68 deg); BFSC stays inside
+    with margin (4.35 / 4.45 deg); α stays within [−4.5, 13.5] deg with every law."""
+    runs = {law: angles_deg(beta_doublets[(law, amp)]) for law in ("tracking", "smsc", "bfsc")}
+    b_max = {law: np.abs(b).max() for law, (_, b) in runs.items()}
+    _, b_trk = runs["tracking"]
+    assert b_trk.max() > amp - 0.1                 # the + half is flown
+    assert b_trk.min() < -5.9                      # far out of the box on the − half
+    assert b_max["smsc"] < 4.5 + 0.25
+    assert b_max["bfsc"] < 4.5
+    assert b_max["bfsc"] < b_max["smsc"]           # BFSC keeps more separation (3.6.2)
+    for law, (a, b) in runs.items():
+        assert a.min() > -4.5 and a.max() < 13.5, law
+        assert b.min() < -4.0 and b.max() > 4.0, law      # the constraint laws go to the limits
+    for res in beta_doublets.values():
+        d = np.degrees(res.streams["control/surface_command"]["deflection"])
+        assert np.abs(d).max() <= 30.0 + 1e-9
+        assert np.abs(d[:, 2] - d[:, 3]).max() <= 28.28 + 1e-9
+
+
+def test_e3_bfsc_limit_cycles_in_its_transition_band_on_this_vehicle(beta_doublets):
+    """Not as in section 3.6.1 ("less chattering"): measured surface activity (total variation
+    of the four commands) of BFSC is 3-4 times SMSC's (about 4150 vs 1020 / 1310 deg) because it
+    limit-cycles (about 1.4 Hz, 0.5 deg peak to peak) while β sits in its transition band
+    [4, 4.5] deg, where the slope of F′*(y)(ẏm + K ym) in (3.16) is 30-50 1/s against the
+    velocity level's 10 rad/s reference model. Asserted so that a change shows up."""
+    for amp in (6, 10):
+        tv_smsc = surface_activity_deg(beta_doublets[("smsc", amp)])
+        tv_bfsc = surface_activity_deg(beta_doublets[("bfsc", amp)])
+        assert tv_bfsc > 2.0 * tv_smsc
+        _, b = angles_deg(beta_doublets[("bfsc", amp)])
+        t = beta_doublets[("bfsc", amp)].streams["truth/state"]["t"]
+        hold = (t > 5.0) & (t < 9.0)                      # β held at the + limit
+        assert 0.3 < np.ptp(b[hold]) < 1.0 and b[hold].min() > 3.5
+
+
+@pytest.fixture(scope="module")
+def disturbance_cases():
+    return {(law, ch): sim(f"{'e03' if law == 'bfsc' else 'e02'}_{law}_{ch}5_disturbance")
+            for ch in ("alpha", "beta") for law in ("tracking", "smsc", "bfsc")}
+
+
+def test_e2_e3_disturbance_cases(disturbance_cases):
+    """Section 2.5.2 / 3.6.2 with the equivalent force pulses (sim/closed_loop.py), measured:
+    α case (+z at 17 s, positive half): tracking 13.86 deg > αmax + δ; BFSC 13.46 deg, inside;
+    SMSC 14.00 deg: as printed, once y passes ymax + δ its mode M = I tracks yth = 13.5 deg
+    instead of ym = 7.4 deg with K2 = K1, which pulls back less than the tracking law (no
+    benefit over tracking here, the toy-plant test of test_control_state_constraints shows
+    the same). β case (−y at 20 s, negative half): tracking −5.44 deg (past the unstart value
+    −5.4); SMSC −4.94, BFSC −4.48 deg."""
+    a = {law: angles_deg(disturbance_cases[(law, "alpha")])[0] for law in ("tracking", "smsc", "bfsc")}
+    b = {law: angles_deg(disturbance_cases[(law, "beta")])[1] for law in ("tracking", "smsc", "bfsc")}
+    assert a["tracking"].max() > 13.5 + 0.2
+    assert a["bfsc"].max() < 13.5
+    assert a["smsc"].max() > a["tracking"].max()     # SMSC's M = I mode, see the docstring
+    assert b["tracking"].min() < -5.4
+    assert -4.5 < b["bfsc"].min()
+    assert b["tracking"].min() < b["smsc"].min() < b["bfsc"].min()
+    # the pulse made the difference: before it the laws were at their usual places
+    t_a = disturbance_cases[("tracking", "alpha")].streams["truth/state"]["t"]
+    assert a["tracking"][t_a < 17.0].max() < 8.0
+    t_b = disturbance_cases[("tracking", "beta")].streams["truth/state"]["t"]
+    assert b["tracking"][t_b < 20.0].min() > -5.1
 
 
 def test_unknown_component_parameter_in_an_experiment_file_is_refused(tmp_path):
@@ -33,22 +128,32 @@ def test_unknown_component_parameter_in_an_experiment_file_is_refused(tmp_path):
 
 
 def _inlet(name):
-    res = run([BASE, str(REPO / "config/experiments" / f"{name}.yaml")])
+    res = sim(name)
     s = res.streams["inlet/status"]
     return s["t"], s["unstarted"].astype(bool), res
 
 
 def test_e4_prevention_never_unstarts_and_recovery_unstarts_then_restarts():
-    t, u, _ = _inlet("e04_bfsc_unstart_prevention")
+    """Measured with these files: prevention (−5e6 lbf·ft pitch pulse) reaches outer-ellipse
+    value 0.94 without unstart; recovery (−1e7 lbf·ft) unstarts at 11.00 s and restarts at
+    12.08 s (1.08 s; the text: 0.83 s), then holds the command again."""
+    from ghv_ros.models.ghv.unstart import InletUnstartModel
+
+    t, u, res = _inlet("e04_bfsc_unstart_prevention")
     assert not u.any()
+    x = res.streams["truth/state"]["x"]
+    ell = max(InletUnstartModel().ellipse_value(6.0, a, b) for a, b in zip(x[:, 5], x[:, 4]))
+    assert 0.9 < ell < 1.0
     t, u, res = _inlet("e04_bfsc_unstart_recovery")
     edges = np.flatnonzero(np.diff(u.astype(int)))
     assert len(edges) == 2 and u[edges[0] + 1] and not u[edges[1] + 1]  # one unstart, one restart
     t_unstart, t_restart = t[edges[0] + 1], t[edges[1] + 1]
-    assert 10.8 <= t_unstart < 12.0 and 0.1 < t_restart - t_unstart < 3.0
-    a = np.degrees(res.streams["truth/state"]["x"][:, 5])
+    assert 10.8 <= t_unstart < 11.5 and 0.5 < t_restart - t_unstart < 1.5
+    a, b = angles_deg(res)
     tt = res.streams["truth/state"]["t"]
     assert np.all(np.abs(np.diff(a[tt > t_restart + 2.0])) < 0.1)  # settled: tracking again
+    k = np.searchsorted(tt, 16.9)
+    assert abs(b[k] - 2.5) < 0.1 and abs(a[k] - (-3.4)) < 0.5     # back at the held point
 
 
 def test_disturbance_pulse_text_is_parsed_or_refused_with_the_format():

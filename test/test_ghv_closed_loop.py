@@ -17,7 +17,8 @@ from ghv_ros.components.velocity_ndi import VelocityNdiConfig, DirectionPreservi
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.reference_model import ReferenceModel
 from ghv_ros.models.ghv.unstart import InletUnstartModel
-from ghv_ros.sim.closed_loop import build_assumed, e1_config, e2_config, e3_config, e4_config, run
+from ghv_ros.sim.closed_loop import (DivergedError, build_assumed, e1_config, e2_config, e3_config,
+                                     e4_config, run)
 
 D2R = math.pi / 180.0
 
@@ -67,9 +68,15 @@ def test_experiment_configs_carry_dissertation_parameters():
     assert e4.position.recovery and e4.plant.unstart_enabled
     assert tuple(e4.position.recovery_constraints_deg) == (3.4, -1.0, 0.5, 1.0, -1.0, 0.5)
     assert tuple(e4.position.recovery_rho) == (2.0, 2.0, 2.35, 2.35)                  # (3.59)
-    assert e4.plant.disturbance(11.0)[0][2] == 2500.0                                 # 3.7.4
-    assert e4_config(False).plant.disturbance(11.0)[0][2] == 500.0                    # 3.7.3
+    # E4 pulses: pitch moments in place of the text's 2500 / 500 lbf forces (see e4_config)
+    assert e4.plant.disturbance(11.0)[1][1] == -1.0e7
+    assert e4_config(False).plant.disturbance(11.0)[1][1] == -5.0e6
+    text = e4_config(True, 2500.0, disturbance_axis="z", disturbance_kind="force")
+    assert text.plant.disturbance(11.0)[0][2] == 2500.0                               # 3.7.4
     assert e4.plant.delay_s == 0.01 and e4.plant.rate_limit_dps == 100.0
+    # our additions (not in the text): β̇ limit of the position level, ruddervator differential
+    assert e2.position.output_rate_limit_dps == (0.0, 2.0)
+    assert e2.velocity.ruddervator_differential_limit_deg == 28.28
 
 
 def test_perturbed_model_uses_table_5_1_with_20_percent_floor():
@@ -116,6 +123,39 @@ def test_direction_preserving_allocation_keeps_limits_and_ratio():
     acc = g @ u
     assert abs(acc[1]) < 1e-9 * np.abs(acc).max()                        # no spurious pitch
     assert acc[2] > 0.0
+
+
+def test_direction_preserving_allocation_keeps_the_ruddervator_differential_limit():
+    """|δt,r − δt,l| ≤ differential_limit with the demanded ṗ : q̇ : ṙ ratio kept; the extra
+    limit scales the yaw demand back further than the ±30 deg limits alone."""
+    g = np.array([[-1.0, 1.0, -1.2, 1.2], [-80.0, -80.0, -56.0, -56.0], [0.2, -0.2, 1.5, -1.5]])
+
+    def make(diff):
+        est = AdaptiveEstimates(1, 3, 4, np.eye(1) * 1e-9, 1.0, gamma_lambda=None)
+        ref = ReferenceModel(-10 * np.eye(3), 10 * np.eye(3), 0.01)
+        return DirectionPreservingTrackingNDI(np.eye(3), 7.5 * np.eye(3), ref, est, 0.01,
+                                              limit=30 * D2R, differential_limit=diff)
+
+    free, lim = make(None), make(20 * D2R)
+    u_free = free.step([0.0, 0.0, 2.0], np.zeros(3), np.zeros(3), g, np.zeros(1))
+    u = lim.step([0.0, 0.0, 2.0], np.zeros(3), np.zeros(3), g, np.zeros(1))
+    assert abs(u_free[2] - u_free[3]) > 20 * D2R                  # the case needs the limit
+    assert abs(u[2] - u[3]) <= 20 * D2R + 1e-12
+    assert np.all(np.abs(u) <= 30 * D2R + 1e-12)
+    assert 0.0 < lim.scale < free.scale
+    acc = g @ u
+    assert abs(acc[1]) < 1e-9 * np.abs(acc).max() and acc[2] > 0.0
+    # a rate-holding part outside the limits: clipped, the pair moved about its mean
+    held = lim._clip(np.array([0.1, -0.1, 0.5, -0.4]))
+    assert held[2] - held[3] == pytest.approx(20 * D2R)
+    assert held[2] + held[3] == pytest.approx(0.1)
+    with pytest.raises(ValueError, match="m = 4"):
+        DirectionPreservingTrackingNDI(np.eye(3), 7.5 * np.eye(3),
+                                       ReferenceModel(-10 * np.eye(3), 10 * np.eye(3), 0.01),
+                                       AdaptiveEstimates(1, 3, 3, np.eye(1), 1.0), 0.01,
+                                       limit=0.5, differential_limit=0.3)
+    with pytest.raises(ValueError, match="ruddervator_differential_limit_deg"):
+        VelocityNdiConfig(ruddervator_differential_limit_deg=61.0)
 
 
 def test_direction_preserving_law_equals_printed_law_inside_limits():
@@ -184,26 +224,70 @@ def alpha10():
             for law, f in (("tracking", e2_config), ("smsc", e2_config), ("bfsc", e3_config))}
 
 
-def test_state_constraints_hold_alpha_where_tracking_exceeds(alpha10):
+def test_state_constraints_hold_alpha_where_tracking_is_stopped_by_the_surfaces(alpha10):
+    """10 deg α doublet: the reference model goes to α_trim − 10 ≈ −7.5 deg on the negative half.
+
+    Changed expectation (c.g. at the moment reference): the tracking law no longer reaches
+    αmin − δα = −4.5 deg. At α ≈ −4.47 deg the moment balance takes +30 deg of surface (the
+    database's pitch moment at negative α), so the unconstrained law is stopped there by the
+    surface limits (measured: α ≥ −4.47 deg, the velocity level's unlimited command beyond
+    30 deg for 2.4 s of [8, 11) s). What still tells the laws apart: the tracking law violates
+    αmin = −4 deg and sits at the authority floor with saturated surfaces; SMSC holds
+    yth = αmin − δα within 2 εth (α ≥ −4.42 deg); BFSC holds α by its bounding function with
+    margin (α ≥ −4.23 deg) and almost no saturation (0.05 s)."""
     trk, smsc, bfsc = alpha10["tracking"], alpha10["smsc"], alpha10["bfsc"]
     lo = -4.0 - 0.5                      # αmin − δα
-    assert trk.alpha_deg.min() < lo, "tracking law should leave the box for a 10 deg doublet"
+    neg = _window(trk, 8.0, 11.0)
+    saturated = {law: 0.01 * np.sum(r.diagnostics["velocity/saturated"][neg] > 0.5)
+                 for law, r in alpha10.items()}
+    # tracking: below αmin = −4 deg for over 2 s, down to the authority floor, surfaces saturated
+    assert np.sum(trk.alpha_deg < -4.0) * 0.01 > 2.0
+    assert trk.alpha_deg.min() < -4.4
+    assert saturated["tracking"] > 2.0
+    # the reference is far outside the box: all three laws leave a large error to it
+    k = int(round(10.99 / 0.01))
+    for r in (trk, smsc, bfsc):
+        assert np.degrees(r.diagnostics["position/tracking_error"][k, 0]) < -2.5
     # SMSC tracks yth = αmin − δ inside a boundary layer εth = 0.05 deg (2.18)-(2.19).
     assert smsc.alpha_deg.min() > lo - 2 * 0.05
+    assert smsc.diagnostics["position/modulation"][neg, 0].max() == 1.0
+    # BFSC: inside [−4.5, 13.5] with more margin than SMSC and tracking (3.6.2), F′ > 0,
+    # held by the law rather than by the surface limits.
     assert bfsc.alpha_deg.min() > lo
-    assert bfsc.alpha_deg.min() > smsc.alpha_deg.min()     # BFSC keeps more margin (3.6.2)
+    assert bfsc.alpha_deg.min() > smsc.alpha_deg.min() + 0.1
+    assert bfsc.alpha_deg.min() > trk.alpha_deg.min() + 0.2
+    assert bfsc.diagnostics["position/f_prime"][neg, 0].max() > 0.0
+    assert saturated["bfsc"] < 0.2
     for r in (trk, smsc, bfsc):
         assert r.alpha_deg.max() < 13.0 + 0.5
         assert _max_actuator_deg(r) <= 30.0 + 1e-9
         assert np.all(np.isfinite(r.x))
-    # The constraint modes engaged: modulation m = 1 (SMSC), F′ > 0 (BFSC) on the negative half.
-    neg = _window(smsc, 8.0, 11.0)
-    assert smsc.diagnostics["position/modulation"][neg, 0].max() == 1.0
-    assert bfsc.diagnostics["position/f_prime"][neg, 0].max() > 0.0
-    # Positive half (trim + 10 ≈ 11.8 deg < αmax): all three laws track it alike.
+    # Positive half (trim + 10 ≈ 12.4 deg < αmax): all three laws track it alike.
     k = int(round(5.99 / 0.01))
     for r in (smsc, bfsc):
         assert abs(r.alpha_deg[k] - trk.alpha_deg[k]) < 0.5
+
+
+def test_beta_doublets_need_the_beta_rate_and_ruddervator_differential_limits():
+    """Why the β cases use the two additions (measured, seed 1).
+
+    Both off (β̇ unlimited, differential 60 deg = 2 × 30): the SMSC 10 deg β doublet asks for
+    more yaw acceleration than the surfaces give; the lateral axes saturate, the ruddervator
+    differential passes 28 deg, where the truth's Cm_RUD fit makes pitch moments several
+    times the elevons' authority (α −2.0 to +10.6 deg), and β overshoots to −9.1 / +8.1 deg.
+    Only the β̇ limit (differential 60 deg): BFSC's limit cycle in its transition band drives
+    the ruddervators there too and the 6 deg doublet departs (at 21.3 s)."""
+    base = e2_config("smsc", "beta", 10.0, t_final_s=12.0)
+    cfg = replace(base, position=replace(base.position, output_rate_limit_dps=(0.0, 0.0)),
+                  velocity=replace(base.velocity, ruddervator_differential_limit_deg=60.0))
+    r = run(cfg)
+    assert np.abs(r.beta_deg).max() > 4.5 + 3.0
+    assert np.abs(r.alpha_deg - np.degrees(r.alpha_trim_rad)).max() > 4.0
+    d = np.degrees(r.surfaces_cmd[:, 2] - r.surfaces_cmd[:, 3])
+    assert np.abs(d).max() > 40.0
+    base = e3_config("bfsc", "beta", 6.0)
+    with pytest.raises(DivergedError):
+        run(replace(base, velocity=replace(base.velocity, ruddervator_differential_limit_deg=60.0)))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -221,54 +305,65 @@ def e4_prevention():
 
 
 def test_e4_prevention_no_unstart(e4_prevention):
+    """Hold point α ≈ −3.4, β = 2.5 deg (outer-ellipse value 0.81); the −5e6 lbf·ft pitch-moment
+    pulse at 10.8 s (our equivalent, see ``e4_config``) brings it to 0.94, no unstart."""
     r = e4_prevention
     assert not r.unstarted.any()
-    assert 0.7 < _ellipse_max(r) < 1.0          # near the outer ellipse, never outside it
+    assert 0.9 < _ellipse_max(r) < 1.0          # near the outer ellipse, never outside it
+    assert r.alpha_deg.min() > -4.5             # inside the BFSC box
+    assert abs(r.beta_deg[int(round(10.0 / 0.01))] - 2.5) < 0.1
     assert _max_actuator_deg(r) <= 30.0 + 1e-9
 
 
 @pytest.fixture(scope="module")
 def e4_text_force():
-    return run(e4_config(recovery=True, t_final_s=14.0))
+    return run(e4_config(recovery=True, disturbance_lbf=2500.0, disturbance_axis="z",
+                         disturbance_kind="force", t_final_s=14.0))
 
 
-def test_e4_text_disturbance_is_too_small_for_this_vehicle(e4_text_force, e4_prevention):
+def test_e4_text_disturbance_is_too_small_for_this_vehicle(e4_text_force):
     """2500 lbf at the c.g. of a 200,000 lb vehicle: Δα̇ = F/(m VT) ≈ 7e-5 rad/s - no unstart
-    (documented deviation; the recovery test below uses a pitch-moment pulse)."""
+    (documented deviation; the E4 runs use pitch-moment pulses)."""
     r = e4_text_force
     assert not r.unstarted.any()
-    assert np.abs(r.alpha_deg - e4_prevention.alpha_deg).max() < 0.05
+    undisturbed = run(replace(e4_config(recovery=True, disturbance_lbf=0.0, t_final_s=14.0)))
+    assert np.abs(r.alpha_deg - undisturbed.alpha_deg).max() < 0.05
 
 
 @pytest.fixture(scope="module")
 def e4_recovery():
-    return run(e4_config(recovery=True, disturbance_lbf=-1.0e7, disturbance_axis="y",
-                         disturbance_kind="moment", t_final_s=17.0))
+    return run(e4_config(recovery=True, t_final_s=17.0))
 
 
 def test_e4_recovery_unstart_restart_and_resume(e4_recovery):
-    """Unstart forced by a −1e7 ft·lbf pitch-moment pulse (10.8 s, 1 s) in place of the text's
-    force (see above): unstart, recovery bounding functions, restart, tracking resumes."""
+    """Unstart forced by the −1e7 ft·lbf pitch-moment pulse (10.8 s, 1 s) in place of the
+    text's force (see above): unstart at 11.00 s, recovery bounding functions, restart at
+    12.08 s (1.08 s; the text: 0.83 s), tracking resumes. Measured: the recovery set pushes α
+    up to +0.04 deg; back on the nominal set α returns to the held −3.4 deg with Kα = 1 and
+    the model error of the faster, descending flight (VT +150 ft/s): error 0.8 deg at 14.5 s,
+    0.2 deg at 17 s."""
     r = e4_recovery
     s = r.summary()
-    assert s["unstart_time_s"] is not None and 10.8 <= s["unstart_time_s"] < 11.8
+    assert s["unstart_time_s"] is not None and 10.8 <= s["unstart_time_s"] < 11.5
     assert s["restart_time_s"] is not None
-    assert s["restart_time_s"] - s["unstart_time_s"] < 2.0
+    assert 0.5 < s["restart_time_s"] - s["unstart_time_s"] < 1.5
     uns = r.unstarted
     # The recovery bounding functions are in force exactly while unstarted.
     assert np.array_equal(r.diagnostics["position/recovery_active"] > 0.5, uns)
     # After the restart the inlet stays started and α, β track the reference model again.
     k_restart = int(round(s["restart_time_s"] / 0.01))
     assert not uns[k_restart:].any()
-    late = _window(r, 14.5, 17.0)
-    e = np.degrees(np.abs(r.diagnostics["position/tracking_error"][late]))
-    assert e.max() < 0.5
+    e = np.degrees(np.abs(r.diagnostics["position/tracking_error"]))
+    assert e[_window(r, 14.5, 17.0), 0].max() < 1.0
+    assert e[_window(r, 16.5, 17.0), 0].max() < 0.3          # converging
+    assert e[_window(r, 16.5, 17.0), 0].max() < 0.5 * e[_window(r, 14.5, 15.0), 0].max()
+    assert e[_window(r, 14.5, 17.0), 1].max() < 0.1          # β held at 2.5 deg
     assert _max_actuator_deg(r) <= 30.0 + 1e-9
 
 
 @pytest.fixture(scope="module")
 def e4_forced():
-    """Inlet switched to unstarted at 10.8 s at the E4 hold point (α ≈ −3.7, β ≈ 1.8 deg), no
+    """Inlet switched to unstarted at 10.8 s at the E4 hold point (α ≈ −3.4, β ≈ 2.5 deg), no
     disturbance: isolates what the recovery bounding functions do (section 3.7.2)."""
     base = e4_config(recovery=True, disturbance_lbf=0.0, t_final_s=14.0)
     rec = run(replace(base, forced_unstart_s=10.8))
@@ -282,10 +377,11 @@ def test_e4_recovery_functions_drive_toward_the_recovery_box(e4_forced):
     late = _window(rec, 13.0, 14.0)
     assert rec.unstarted[late].all() and nom.unstarted[late].all()
     # Recovery set (3.58): α* ∈ [−1, 3.4] deg, β* ∈ [−1, 1] deg, δ* = 0.5 deg. BFSC settles at
-    # y = ym/(1 + F′(y)) (ẏm = 0 in (3.16)), inside the transition bands [−1.5, −1], [1, 1.5].
+    # y = ym/(1 + F′(y)) (ẏm = 0 in (3.16)), inside the transition bands [−1.5, −1], [1, 1.5]
+    # (measured α −1.8 to −1.5, |β| ≤ 1.25 deg).
     assert np.all(rec.alpha_deg[late] > -2.2) and np.all(np.abs(rec.beta_deg[late]) < 1.5)
     # With the nominal set only, the state stays at the hold point outside the recovery box.
-    assert np.all(nom.alpha_deg[late] < -3.5) and np.all(nom.beta_deg[late] > 1.7)
+    assert np.all(nom.alpha_deg[late] < -3.2) and np.all(nom.beta_deg[late] > 2.4)
     assert np.all(rec.diagnostics["position/recovery_active"][late] == 1.0)
     assert np.all(nom.diagnostics["position/recovery_active"][late] == 0.0)
     assert _max_actuator_deg(rec) <= 30.0 + 1e-9

@@ -202,47 +202,74 @@ def test_e11_sampled_data_tracks_at_0p01_and_rejects_model_error_better(ghv):
     # the perturbed assumed model (Table 5.1) biases the pitch moment at trim: the
     # one-step-ahead law corrects it within samples, the continuous law's slow adaptation not
     assert sd.ise()[1] < 0.1 * ct.ise()[1]
-    # the unstable GHV (pitch λ ≈ +2.1 1/s) stays near its flight condition
+    # the GHV (c.g. at the moment reference: statically stable, short period −0.147 ± 2.15j
+    # 1/s) stays near its flight condition
     assert np.max(np.abs(sd.x[:, 5] - ghv.trim.x[5])) < 2.0 * DEG
     assert np.max(np.abs(sd.x[:, 0] - ghv.trim.x[0])) < 10.0
 
 
 def test_e11_largest_stable_period_sweep(ghv):
+    """Section 7.6's sweep T = 0.05, 0.1, 0.15 s, extended to 0.2 and 0.5 s (measured on the
+    vehicle with the c.g. at the moment reference, seed 0). Changed expectation: the old,
+    pitch-unstable vehicle diverged at 0.5 s and 0.2 s was not in the sweep; now every T up to
+    0.2 s is stable, and at 0.5 s the loop no longer diverges within 10 s but keeps a roll
+    error oscillation after the last command (RMS 1.1 deg/s from 8 s, limit 0.5) and α leaves
+    its trim by 5.3 deg. The continuous law with ZOH fails earlier: stable at 0.1 s, at 0.15 s
+    its roll-error peak is 6.1 deg/s (limit 5)."""
     best, results = largest_stable_period(
-        lambda T: run_e11(T, "sampled_data", t_final=10.0, context=ghv), (0.05, 0.1, 0.15, 0.5))
-    assert best == 0.15
-    assert [ok for ok, _ in results.values()] == [True, True, True, False]
-    assert results[0.5][1].diverged
-    ise = [float(np.sum(results[T][1].ise())) for T in (0.05, 0.1, 0.15)]
-    assert ise[0] < ise[1] < ise[2]                         # more oscillation as T grows
-    best_ct, _ = largest_stable_period(
+        lambda T: run_e11(T, "sampled_data", t_final=10.0, context=ghv),
+        (0.05, 0.1, 0.15, 0.2, 0.5))
+    assert best == 0.2
+    assert [ok for ok, _ in results.values()] == [True, True, True, True, False]
+    slow = results[0.5][1]
+    assert not slow.diverged
+    assert slow.rms_error_after(8.0)[0] > 2.0 * 0.5 * DEG
+    assert np.max(np.abs(slow.x[:, 5] - ghv.trim.x[5])) > 4.0 * DEG
+    ise = [float(np.sum(results[T][1].ise())) for T in (0.05, 0.1, 0.15, 0.2)]
+    assert ise[0] < ise[1] < ise[2] < ise[3]                # more oscillation as T grows
+    best_ct, res_ct = largest_stable_period(
         lambda T: run_e11(T, "continuous_zoh", t_final=10.0, context=ghv), (0.1, 0.15))
     assert best_ct == 0.1                                   # the continuous law fails earlier
+    assert res_ct[0.15][1].peak_error_rad_s()[0] > 5.0 * DEG
 
 
 def test_e11_command_limits_keep_the_law_from_winding_up(ghv):
     """Uncertainty draw 1 biases the pitch moment so much that the law saturates the
     surfaces at 0.01 s: as printed (no limits) it winds up and diverges; with the clipped
     command fed back into its history (``command_limits_rad``) it stays bounded (it keeps
-    touching the limits: about 0.5-1 deg/s RMS chatter, a weakness stated in the report)."""
+    touching the limits: about 1.1 deg/s RMS roll chatter, a weakness stated in the report).
+    The clip includes the ruddervator differential limit (``differential_limit_rad``,
+    28.28 deg): without it the same run reaches differentials where the truth's Cm_RUD fit
+    produces large pitch moments, and the pitch-rate error peaks at 16 deg/s (measured)."""
     printed = run_e11(0.01, "sampled_data", t_final=6.0, context=ghv, seed=1,
                       command_limits_rad=None)
     assert printed.diverged
     limited = run_e11(0.01, "sampled_data", t_final=10.0, context=ghv, seed=1)
     assert not limited.diverged and limited.diag["command_limited"].sum() > 0
-    assert np.all(limited.peak_error_rad_s() < 10.0 * DEG)
+    assert np.all(limited.peak_error_rad_s() < 5.0 * DEG)
     assert np.all(limited.rms_error_after(8.0) < 1.5 * DEG)
     assert np.max(np.abs(limited.x[:, 5] - ghv.trim.x[5])) < 2.0 * DEG
+    u = limited.u_samples
+    assert np.abs(u[:, 2] - u[:, 3]).max() <= 28.28 * DEG + 1e-12
+    no_diff = run_e11(0.01, "sampled_data", t_final=10.0, context=ghv, seed=1,
+                      differential_limit_rad=None)
+    assert not no_diff.diverged and no_diff.peak_error_rad_s()[1] > 10.0 * DEG
     for seed in (2, 3):
         res = run_e11(0.01, "sampled_data", t_final=10.0, context=ghv, seed=seed)
         assert not res.diverged and np.all(res.peak_error_rad_s() < 1.0 * DEG)
 
 
-def test_e11_sampled_law_with_the_25hz_rate_limited_actuators_diverges(ghv):
+def test_e11_sampled_law_with_the_25hz_rate_limited_actuators_does_not_track(ghv):
     """Documented limitation: the law as specified has no actuator model and no saturation
-    handling; behind the section 1.4.1 actuators (25 Hz, 100 deg/s) it diverges at 0.01 s."""
+    handling. Changed expectation (statically stable vehicle): behind the section 1.4.1
+    actuators (25 Hz, 100 deg/s) at 0.01 s it no longer diverges within 6 s, but it does not
+    track: the surfaces sit at their limits in 97 % of the samples and the roll-rate error
+    peaks at 14.7 deg/s, three times the 5 deg/s command (measured)."""
     res = run_e11(0.01, "sampled_data", t_final=6.0, context=ghv, actuators="dissertation")
-    assert res.diverged
+    assert not is_stable(res, 5 * DEG, 0.5 * DEG, 5.0)
+    if not res.diverged:
+        assert res.diag["command_limited"].mean() > 0.9
+        assert res.peak_error_rad_s()[0] > 2.0 * E11_TRAJECTORY.p_amplitude_rad_s
 
 
 def test_is_stable_and_sweep_validation(ghv):

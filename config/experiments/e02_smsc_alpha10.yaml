@@ -3,6 +3,7 @@
 # law; constraint set [alpha_max alpha_min delta_alpha beta_max beta_min delta_beta] =
 # [13 -4 0.5 4 -4 0.5] deg. The tracking case is the unconstrained comparison. Full state feedback,
 # assumed model perturbed per Table 5.1 (seed 1). Layer on config/default.yaml.
+# Measured (ghv sim): alpha >= -4.42 deg (SMSC holds yth = alpha_min - delta within 2 eps_th).
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1
@@ -11,6 +12,7 @@
 plant:
   ros__parameters:
     duration_s: 16.0
+    unstart_enabled: false
 
 reference:
   ros__parameters:
@@ -28,3 +30,8 @@ position_ndi:
     constraints_deg: [13.0, -4.0, 0.5, 4.0, -4.0, 0.5]
     eps_th_deg: 0.05
     eps_m: 0.2
+    output_rate_limit_dps: [0.0, 2.0]   # desired beta-dot limit (ours, see position_ndi.py)
+
+velocity_ndi:
+  ros__parameters:
+    ruddervator_differential_limit_deg: 28.28   # |d_tr - d_tl| (ours, see velocity_ndi.py)

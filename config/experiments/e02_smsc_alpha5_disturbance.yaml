@@ -1,6 +1,10 @@
-# E2 (section 2.5.2): SMSC outer law, 5 deg alpha doublet about trim (+5 on [9, 15) s, -5 on
-# [15, 21) s; timing our choice) with a 1250 lbf +z force pulse at 17 s for 1 s. On this truth GHV
-# (200,000 lb) the pulse changes alpha-dot by only ~4e-5 rad/s (see issue notes). Seed 1.
+# E02 (section 2.5.2): 5 deg alpha doublet about trim (+5 on [13, 19) s, -5 on [19, 25) s,
+# 30 s; timing our choice) with a +z force pulse at 17 s for 1 s on the positive half (+z raises
+# alpha, eq. (1.32)). The text's 1250 lbf changes alpha-dot by 3.4e-5 rad/s on this 200,000 lb
+# vehicle; the equivalent used here, 6.5e6 lbf (alpha-dot +0.18 rad/s), is sized so that the
+# tracking law leaves the set (alpha > 13.5 deg; sim/closed_loop.py E2_ALPHA_DISTURBANCE_LBF).
+# Outer law: the SMSC position-level law (K1 = K2 = diag(1, 4), eps_th = 0.05 deg, eps_m = 0.2). Seed 1.
+# Measured (ghv sim): alpha max 14.00 deg: worse than tracking (mode M = I tracks yth = 13.5 instead of ym = 7.4 deg).
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1
@@ -8,15 +12,15 @@
 
 plant:
   ros__parameters:
-    duration_s: 26.0
+    duration_s: 30.0
     unstart_enabled: false
-    disturbance_pulses: "z force 17.0 1.0 1250.0"
+    disturbance_pulses: "z force 17.0 1.0 6.5e6"
 
 reference:
   ros__parameters:
     alpha.shape: doublet
     alpha.amplitude_deg: 5.0
-    alpha.start_s: 9.0
+    alpha.start_s: 13.0
     alpha.width_s: 6.0
 
 position_ndi:
@@ -28,3 +32,8 @@ position_ndi:
     constraints_deg: [13.0, -4.0, 0.5, 4.0, -4.0, 0.5]
     eps_th_deg: 0.05
     eps_m: 0.2
+    output_rate_limit_dps: [0.0, 2.0]   # desired beta-dot limit (ours, see position_ndi.py)
+
+velocity_ndi:
+  ros__parameters:
+    ruddervator_differential_limit_deg: 28.28   # |d_tr - d_tl| (ours, see velocity_ndi.py)

@@ -3,6 +3,9 @@
 # law; constraint set [alpha_max alpha_min delta_alpha beta_max beta_min delta_beta] =
 # [13 -4 0.5 4 -4 0.5] deg. The tracking case is the unconstrained comparison. Full state feedback,
 # assumed model perturbed per Table 5.1 (seed 1). Layer on config/default.yaml.
+# Measured (ghv sim): alpha >= -4.47 deg: alpha = -4.47 deg already takes +30 deg of surface on this
+# truth GHV (the database's pitch moment at negative alpha), so the tracking law is stopped there by the
+# surface limits (it violates alpha_min = -4 deg; its reference model goes to -7.5 deg).
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1
@@ -11,6 +14,7 @@
 plant:
   ros__parameters:
     duration_s: 16.0
+    unstart_enabled: false
 
 reference:
   ros__parameters:
@@ -24,4 +28,8 @@ position_ndi:
     law: tracking
     k_diag: [1.0, 4.0]
     gamma_w: 1.0e-4
+    output_rate_limit_dps: [0.0, 2.0]   # desired beta-dot limit (ours, see position_ndi.py)
 
+velocity_ndi:
+  ros__parameters:
+    ruddervator_differential_limit_deg: 28.28   # |d_tr - d_tl| (ours, see velocity_ndi.py)

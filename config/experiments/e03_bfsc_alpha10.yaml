@@ -3,6 +3,7 @@
 # law; constraint set [alpha_max alpha_min delta_alpha beta_max beta_min delta_beta] =
 # [13 -4 0.5 4 -4 0.5] deg. The tracking case is the unconstrained comparison. Full state feedback,
 # assumed model perturbed per Table 5.1 (seed 1). Layer on config/default.yaml.
+# Measured (ghv sim): alpha >= -4.23 deg (inside [-4.5, 13.5], more margin than SMSC and tracking).
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1
@@ -11,6 +12,7 @@
 plant:
   ros__parameters:
     duration_s: 16.0
+    unstart_enabled: false
 
 reference:
   ros__parameters:
@@ -27,3 +29,8 @@ position_ndi:
     constraints_deg: [13.0, -4.0, 0.5, 4.0, -4.0, 0.5]
     rho_alpha: 2.0
     rho_beta: 3.0
+    output_rate_limit_dps: [0.0, 2.0]   # desired beta-dot limit (ours, see position_ndi.py)
+
+velocity_ndi:
+  ros__parameters:
+    ruddervator_differential_limit_deg: 28.28   # |d_tr - d_tl| (ours, see velocity_ndi.py)

@@ -25,6 +25,21 @@ Laws (``config.law``):
   and, if ``recovery`` is enabled, the recovery set (3.58)-(3.59) used while the input flag
   ``inlet_unstarted`` is true (section 3.7.2, E4).
 
+Output-rate limit (our addition, ``output_rate_limit_dps``, default (0, 2): β̇ only): the
+desired [α̇ β̇] of every law (the bracket of (1.9), (2.10), (3.16) plus C f̂) is clipped to
+±limit before the inversion (``TrackingNDI.set_output_rate_limit``). On this package's GHV the
+lateral axes have about 26-42 deg/s² of yaw acceleration within the surface limits. With the
+printed gains a β doublet asks for β̇ (≈ −r) of 6-15 deg/s at its edges and, through the
+velocity reference model (2.53), 60-200 deg/s² of yaw acceleration; the velocity level
+saturates and β reaches the constraint at several deg/s, which no law can stop within the
+δ = 0.5 deg band: measured overshoots of 0.6-4.5 deg beyond ±4.5 deg, or departure.
+2 deg/s keeps a full reversal of the rate command (4 deg/s of r) near the yaw acceleration
+available (10·4 = 40 deg/s²); measured with it: SMSC max |β| 4.61 / 4.68 deg, BFSC 4.35 /
+4.45 deg in the 6 / 10 deg doublets. Costs: the β responses are rate-limited (the E2/E3 β
+doublets have 8-s halves), the tracking error to the unlimited reference model (2.56) grows
+while the limit acts, and disturbances that push β faster than 2 deg/s are rejected at
+that rate only. The α channel is not limited (the pitch axis has 110-120 deg/s²).
+
 Reference model (2.56): ẏm,p = −ym,p + [αcmd βcmd]ᵀ, discretised exactly with the command held
 over the sample. Its initial value is the first measured [α β] (the trim point), so a trim
 start produces no transient; αcmd, βcmd are absolute angles (rad).
@@ -107,6 +122,9 @@ class PositionNdiConfig:
         Throttle used in the known-thrust terms of fp when ``step`` gets none, in [0, 1].
     projection_epsilon : float
         Projection layer thickness ε ∈ (0, 1].
+    output_rate_limit_dps : (2,)
+        Limit on the desired [α̇ β̇] of the law, deg/s, 0 = none (our addition, not in the
+        dissertation; see the module docstring): (0, 2), i.e. β̇ only.
     """
 
     law: str = "tracking"
@@ -125,6 +143,7 @@ class PositionNdiConfig:
     recovery_rho: tuple = (2.0, 2.0, 2.35, 2.35)
     throttle_default: float = 0.361
     projection_epsilon: float = 0.1
+    output_rate_limit_dps: tuple = (0.0, 2.0)
 
     def __post_init__(self):
         if self.law not in LAWS:
@@ -155,6 +174,9 @@ class PositionNdiConfig:
             raise ValueError(f"throttle_default = {self.throttle_default!r} must be in [0, 1]")
         if not (0.0 < self.projection_epsilon <= 1.0):
             raise ValueError(f"projection_epsilon = {self.projection_epsilon!r} must be in (0, 1]")
+        lim = _check_len("output_rate_limit_dps", self.output_rate_limit_dps, 2)
+        if min(lim) < 0.0:
+            raise ValueError(f"output_rate_limit_dps = {lim!r} must be >= 0 deg/s (0 = no limit)")
 
 
 class PositionNdiOutput(NamedTuple):
@@ -193,6 +215,11 @@ class PositionNdiComponent:
 
     # -- construction ------------------------------------------------------------------------
     def _build(self, y0: np.ndarray):
+        law = self._build_law(y0)
+        law.set_output_rate_limit(np.radians(self.config.output_rate_limit_dps))
+        return law
+
+    def _build_law(self, y0: np.ndarray):
         c = self.config
         dt = self.period_s
         ref = ReferenceModel(-np.eye(2), np.eye(2), dt, ym0=y0)              # (2.56)

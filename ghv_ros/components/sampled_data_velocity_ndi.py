@@ -184,6 +184,13 @@ class SampledDataVelocityNdiConfig:
         algorithm (7.32) see the input actually applied (an extension, not in the text: the
         chapter 7 law has no saturation handling; None gives the law as printed). The
         continuous law's command is clipped only.
+    differential_limit_rad : float or None
+        GHV only, with ``command_limits_rad``: also |δt,r − δt,l| ≤ this (rad), the pair
+        moved symmetrically about its mean; the same limit as the two-loop velocity level
+        (``VelocityNdiConfig.ruddervator_differential_limit_deg``: beyond 28.28 deg the
+        equivalent rudder sin 45°·Δ leaves the ±20 deg grid of the winged-cone data and the
+        truth's 7th-order Cm_RUD fit gives pitch moments of several times the elevons'
+        authority). None: no such limit.
     seed : int
         Seed of the numpy Generator (model uncertainty draws).
     """
@@ -206,6 +213,7 @@ class SampledDataVelocityNdiConfig:
     vt_hold: bool = True
     vt_command_ft_s: float | None = None
     command_limits_rad: object = None
+    differential_limit_rad: float | None = None
     seed: int = 0
 
     def validate(self) -> None:
@@ -244,6 +252,12 @@ class SampledDataVelocityNdiConfig:
             if lim.ndim != 1 or not np.all(lim > 0.0) or not np.all(np.isfinite(lim)):
                 raise ValueError("command_limits_rad must be None or finite values > 0 (rad), "
                                  f"got {self.command_limits_rad!r}")
+        if self.differential_limit_rad is not None:
+            d = float(self.differential_limit_rad)
+            if self.vehicle != "ghv" or self.command_limits_rad is None:
+                raise ValueError("differential_limit_rad needs vehicle 'ghv' and command_limits_rad")
+            if not (math.isfinite(d) and d > 0.0):
+                raise ValueError(f"differential_limit_rad must be finite and > 0 (rad), got {d!r}")
 
 
 def e10_config(period_s: float = 0.1, law: str = "sampled_data", **overrides) -> SampledDataVelocityNdiConfig:
@@ -270,6 +284,10 @@ def e10_config(period_s: float = 0.1, law: str = "sampled_data", **overrides) ->
     return SampledDataVelocityNdiConfig(**base)
 
 
+#: |δt,r − δt,l| limit of the GHV allocations, deg: sin 45°·28.28 = 20 deg of equivalent rudder,
+#: the edge of the winged-cone deflection grid (``VelocityNdiConfig`` uses the same value).
+GHV_RUDDERVATOR_DIFFERENTIAL_LIMIT_DEG = 28.28
+
 #: ΓW,v of (2.55), E2: blkdiag(1e−5·I7, 1e−3·I10), the baseline velocity-level gains.
 E2_GAMMA_W_V = np.concatenate([np.full(7, 1e-5), np.full(10, 1e-3)])
 
@@ -281,12 +299,17 @@ def e11_config(period_s: float = 0.01, law: str = "sampled_data", **overrides) -
     ẏ = −10y + 10[pd qd rd], Kv = 7.5·I3, ΓW,v = blkdiag(1e−5·I7, 1e−3·I10),
     ΓΛ,v = 1e−5·I4, Λ̂v(0) = 1.1·I4, Ŵ(0) = 0. The sampled-data law uses the same reference
     model. No input time delay (plant side). Command limits ±30 deg, the surface stops
-    (``command_limits_rad``; without them some uncertainty draws wind the law up at 0.01 s).
+    (``command_limits_rad``; without them some uncertainty draws wind the law up at 0.01 s),
+    and |δt,r − δt,l| ≤ 28.28 deg (``differential_limit_rad``, as the two-loop velocity level;
+    dropped when ``command_limits_rad=None`` is asked for, the law as printed).
     """
     base = dict(vehicle="ghv", law=law, period_s=period_s, G=1.0, gamma_theta=(1.0, 1.0, 1.0),
                 lmm="ab2", reference_bandwidth_rad_s=10.0, K=7.5, gamma_w=E2_GAMMA_W_V,
-                w_bound=1e3, gamma_lambda=1e-5, lambda0=1.1, command_limits_rad=30.0 * DEG)
+                w_bound=1e3, gamma_lambda=1e-5, lambda0=1.1, command_limits_rad=30.0 * DEG,
+                differential_limit_rad=GHV_RUDDERVATOR_DIFFERENTIAL_LIMIT_DEG * DEG)
     base.update(overrides)
+    if base["command_limits_rad"] is None and "differential_limit_rad" not in overrides:
+        base["differential_limit_rad"] = None
     return SampledDataVelocityNdiConfig(**base)
 
 
@@ -462,6 +485,16 @@ class SampledDataVelocityNdi:
         self.n = 0
         self.last_t = None
 
+    def _clip(self, u) -> np.ndarray:
+        """u clipped to ``u_limits`` and, if set, to the ruddervator differential limit."""
+        u_c = np.clip(u, -self.u_limits, self.u_limits)
+        d_lim = self.config.differential_limit_rad
+        if d_lim is not None and abs(u_c[2] - u_c[3]) > d_lim:
+            mean = 0.5 * (u_c[2] + u_c[3])
+            half = 0.5 * float(d_lim) * np.sign(u_c[2] - u_c[3])
+            u_c[2], u_c[3] = mean + half, mean - half
+        return u_c
+
     def _limit_sampled_data(self, u, e, f_hat, g) -> bool:
         """Clip u_n to the limits and make the law's stored v_n match the clipped input.
 
@@ -472,7 +505,7 @@ class SampledDataVelocityNdi:
         """
         if self.u_limits is None:
             return False
-        u_c = np.clip(u, -self.u_limits, self.u_limits)
+        u_c = self._clip(u)
         if np.array_equal(u_c, u):
             return False
         law = self.law
@@ -538,7 +571,7 @@ class SampledDataVelocityNdi:
         else:
             u = self.law.step(r, y, f_hat, g, b)
             if self.u_limits is not None:
-                u_c = np.clip(u, -self.u_limits, self.u_limits)
+                u_c = self._clip(u)
                 diag["command_limited"] = float(np.any(u_c != u))
                 u = u_c
             last = self.law.last

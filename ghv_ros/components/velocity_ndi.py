@@ -15,24 +15,36 @@ The command δ is the total deflection (the assumed moment model writes H δ wit
 increment in C̄m,δ, see ``assumed_model``).
 
 Saturation (deviation, our addition; the dissertation reports that its runs never reached the
-limits): on this package's truth GHV the β doublet of E1 asks for more yaw acceleration than
-±30 deg of surface can give (holding β = 2 deg alone takes 18.6 deg on the left elevon).
-Clipping the minimum-norm u element-wise turns the yaw demand into a large spurious pitch
-moment (the pitch axis has ~280 deg/s² per deg of collective elevon and is open-loop
-unstable) and, with the adaptation running on the resulting error, diverged the E1 β doublet
-even with the unperturbed model. The component therefore splits the pseudo-control of (1.9)
-into the part that holds the rates, v_hold = −fv + ν, and the acceleration demand
-v_acc = ẏm + Kv e, and applies u = u_hold + λ u_acc with the largest λ ∈ [0, 1] that keeps
-every surface within the limit (direction-preserving: the demanded ṗ : q̇ : ṙ ratio is kept).
-λ = 1 whenever the printed law is within the limits, so the law is unchanged there. If u_hold
-alone exceeds a limit, the result is clipped element-wise. While λ < 1 the adaptive laws
-(1.14)-(1.15) are frozen: the error is then caused by the limit, not by model error, and
-adapting on it wound Ŵv up within 0.3 s. Tried and rejected (each made E1 worse or
-divergent): also scaling the sample-to-sample change for the 100 deg/s rate limit (it slows
-the unstable pitch axis whenever a large yaw change is demanded), giving the pitch demand
-priority over the lateral one (it starves the open-loop-unstable yaw axis), and a min-max
-(ℓ∞) use of the null space of gv Λ̂ in place of the pseudo-inverse. ``allocation_scale``
-(λ) is in the diagnostics.
+limits): on this package's truth GHV the β doublets of E1-E3 ask for more yaw acceleration
+than ±30 deg of surface can give (about 26-42 deg/s² at trim, against 10·Δr of the reference
+model (2.53) for a step Δr of the rate command). Clipping the minimum-norm u element-wise
+turns the yaw demand into a spurious pitch moment and, with the adaptation running on the
+resulting error, diverged the E1 β doublet on the earlier (aft-c.g.) vehicle. The component
+therefore splits the pseudo-control of (1.9) into the part that holds the rates,
+v_hold = −fv + ν, and the acceleration demand v_acc = ẏm + Kv e, and applies
+u = u_hold + λ u_acc with the largest λ ∈ [0, 1] that keeps every limit
+(direction-preserving: the demanded ṗ : q̇ : ṙ ratio is kept). λ = 1 whenever the printed law
+is within the limits, so the law is unchanged there. If u_hold alone exceeds a limit, the
+result is clipped. While λ < 1 the adaptive laws (1.14)-(1.15) are frozen: the error is then
+caused by the limit, not by model error, and adapting on it wound Ŵv up within 0.3 s.
+Tried and rejected on the aft-c.g. vehicle (each made E1 worse or divergent): also scaling the
+sample-to-sample change for the 100 deg/s rate limit, giving the pitch demand priority over the
+lateral one, and a min-max (ℓ∞) use of the null space of gv Λ̂. On the current vehicle a
+weighted least-squares allocation (pitch, yaw, roll priorities, without the β̇ limit of the
+position level) moved the SMSC and BFSC β extremes of the 6 deg doublet by at most 0.05 deg
+and left the 10 deg ones far outside the set (SMSC −9.2 / +8.0 deg): the yaw authority, not
+the allocation, limits them. ``allocation_scale`` (λ) is in the diagnostics.
+
+Ruddervator differential limit (our addition): besides |δ| ≤ 30 deg the allocation keeps
+|δt,r − δt,l| ≤ ``ruddervator_differential_limit_deg`` (28.28 deg). The truth model feeds the
+ruddervator pair to the winged-cone rudder data as δRUD,eq = sin 45°·(εr − εl), whose Cm fit is
+a 7th-order polynomial fitted on ±20 deg; beyond it the fit diverges (ΔCm at trim: −0.008 at
+δRUD,eq = 22.6 deg, −0.08 at 28.3, −1.5 at 42.4, against ±0.03 for both elevons at ±30 deg).
+In the β doublets without this limit the differential reached 40-60 deg and the resulting
+nose-down moments upset α by 5-20 deg (BFSC 6 deg doublet: α −9.5 to +21 deg). 28.28 deg is
+δRUD,eq = 20 deg, the edge of the data grid; holding β = 10 deg takes 21.6 deg of differential
+(moment balance at trim), so steady sideslip is not restricted. A model-side clamp of δRUD,eq
+would be the proper fix (reported to the model's owner); the limit then costs nothing.
 
 Euler-step check of the adaptive update (warning of ``adaptive_estimates``): one Euler step
 of Ŵv changes ν by T·bvᵀΓW,v bv·e, so the discrete adaptive loop needs T·bᵀΓb well below 2.
@@ -101,6 +113,9 @@ class VelocityNdiConfig:
         Trim throttle fed forward by the PID, in [0, 1].
     surface_limit_deg : float
         Position limit of the direction-preserving allocation, deg (actuator limit 30), > 0.
+    ruddervator_differential_limit_deg : float
+        Limit on |δt,r − δt,l| in the allocation, deg, in (0, 2·surface_limit_deg]
+        (2·surface_limit_deg: no extra limit); our choice 28.28, see the module docstring.
     projection_epsilon : float
         Projection layer thickness ε ∈ (0, 1].
     """
@@ -116,6 +131,7 @@ class VelocityNdiConfig:
     vt_cmd_fps: float = 5900.0
     throttle_trim: float = 0.361
     surface_limit_deg: float = 30.0
+    ruddervator_differential_limit_deg: float = 28.28
     projection_epsilon: float = 0.1
 
     def __post_init__(self):
@@ -137,6 +153,10 @@ class VelocityNdiConfig:
                              "(Λ̂v(0) inside the bound, Λ̂v invertible by Lemma B.0.1)")
         if not (0.0 <= self.throttle_trim <= 1.0):
             raise ValueError(f"throttle_trim = {self.throttle_trim!r} must be in [0, 1]")
+        d = self.ruddervator_differential_limit_deg
+        if not (np.isfinite(d) and 0.0 < d <= 2.0 * self.surface_limit_deg):
+            raise ValueError(f"ruddervator_differential_limit_deg = {d!r} must be in "
+                             f"(0, 2·surface_limit_deg = {2.0 * self.surface_limit_deg}] deg")
         if not (0.0 < self.projection_epsilon <= 1.0):
             raise ValueError(f"projection_epsilon = {self.projection_epsilon!r} must be in (0, 1]")
 
@@ -151,12 +171,22 @@ class VelocityNdiOutput(NamedTuple):
 
 class DirectionPreservingTrackingNDI(TrackingNDI):
     """Tracking law (1.9), (1.14)-(1.15) with the direction-preserving limit of the module
-    docstring (``limit`` rad on every control)."""
+    docstring: ``limit`` rad on every control and, if ``differential_limit`` (rad) is given,
+    |u[2] − u[3]| ≤ differential_limit (the ruddervator pair of the GHV)."""
 
-    def __init__(self, *args, limit: float, **kwargs):
+    def __init__(self, *args, limit: float, differential_limit: float | None = None, **kwargs):
         super().__init__(*args, **kwargs)
         self.limit = float(limit)
+        self.differential_limit = None if differential_limit is None else float(differential_limit)
         self.scale = 1.0
+        rows, bounds = [np.eye(self.m)], [np.full(self.m, self.limit)]
+        if self.differential_limit is not None:
+            if self.m != 4:
+                raise ValueError("differential_limit needs m = 4 controls (δf,r δf,l δt,r δt,l)")
+            rows.append(np.array([[0.0, 0.0, 1.0, -1.0]]))
+            bounds.append(np.array([self.differential_limit]))
+        self._rows = np.vstack(rows)        # |rows @ u| <= bounds, element-wise
+        self._bounds = np.concatenate(bounds)
 
     def step(self, r, x, f_hat, g, b) -> np.ndarray:
         x, f_hat, g, b = self._check_inputs(x, f_hat, g, b)
@@ -169,7 +199,7 @@ class DirectionPreservingTrackingNDI(TrackingNDI):
         lam = self._largest_scale(u_hold, u_acc)
         u = u_hold + lam * u_acc                                          # (1.9) when lam = 1
         u_unlimited = u_hold + u_acc
-        u = np.clip(u, -self.limit, self.limit)
+        u = self._clip(u)
         self.scale = lam
         if lam >= 1.0:
             # Adaptation is frozen while the demand is scaled back (λ < 1): the error then
@@ -180,17 +210,30 @@ class DirectionPreservingTrackingNDI(TrackingNDI):
                      "u_unlimited": u_unlimited, "scale": lam}
         return u
 
+    def _clip(self, u: np.ndarray) -> np.ndarray:
+        """Element-wise limit, then the differential limit by moving the pair symmetrically
+        about its mean (only needed when u_hold alone is outside the limits)."""
+        u = np.clip(u, -self.limit, self.limit)
+        if self.differential_limit is not None:
+            d = u[2] - u[3]
+            if abs(d) > self.differential_limit:
+                mean = 0.5 * (u[2] + u[3])
+                half = 0.5 * self.differential_limit * np.sign(d)
+                u[2], u[3] = mean + half, mean - half
+        return u
+
     def _largest_scale(self, u_hold: np.ndarray, u_acc: np.ndarray) -> float:
-        """max λ ∈ [0, 1] with |u_hold + λ u_acc| ≤ limit element-wise (0 if u_hold is out)."""
-        L = self.limit
-        if np.any(np.abs(u_hold) > L):
+        """max λ ∈ [0, 1] with |rows @ (u_hold + λ u_acc)| ≤ bounds (0 if u_hold is out)."""
+        h = self._rows @ u_hold
+        a = self._rows @ u_acc
+        if np.any(np.abs(h) > self._bounds):
             return 0.0
         lam = 1.0
-        for h, a in zip(u_hold, u_acc):
-            if a > 0.0:
-                lam = min(lam, (L - h) / a)
-            elif a < 0.0:
-                lam = min(lam, (-L - h) / a)
+        for hi, ai, li in zip(h, a, self._bounds):
+            if ai > 0.0:
+                lam = min(lam, (li - hi) / ai)
+            elif ai < 0.0:
+                lam = min(lam, (-li - hi) / ai)
         return max(0.0, lam)
 
 
@@ -230,8 +273,10 @@ class VelocityNdiComponent:
                                 dlambda_bound=c.dlambda_bound,
                                 dlambda0=(c.lambda0 - 1.0) * np.eye(4),         # (1.54)
                                 epsilon=c.projection_epsilon)
-        return DirectionPreservingTrackingNDI(np.eye(3), np.diag(c.kv_diag), ref, est,
-                                              self.period_s, limit=self._limit)
+        diff = np.radians(c.ruddervator_differential_limit_deg)
+        return DirectionPreservingTrackingNDI(
+            np.eye(3), np.diag(c.kv_diag), ref, est, self.period_s, limit=self._limit,
+            differential_limit=None if diff >= 2.0 * self._limit else diff)
 
     def basis(self, x: np.ndarray, throttle: float) -> np.ndarray:
         """bv(x) (2.50) at the 6-DOF state x, shape (17,)."""

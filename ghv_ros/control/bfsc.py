@@ -81,7 +81,7 @@ class BFSC(TrackingNDI):
         k = np.diag(self.K)
         nu = self.estimates.nu(b)
         v = ymdot - self.C @ f_hat + k * e + nu - fps * (ymdot + k * ym)
-        u = self._invert(g, v)                                            # (3.16)
+        u = self._invert(g, self._limit_rate(v, f_hat))                   # (3.16)
         self.estimates.advance(np.outer(b, e - fp * y),                   # (3.19)
                                np.outer(g.T @ (self.C.T @ (-e + fp * y)), u),  # (3.20)
                                self.dt)

@@ -12,7 +12,9 @@ printed (2.10) uses ν → −ν, νSC = ν + KSC sat + bSC), the law is
     Ŵ̇  = ΓW ProjM(Ŵ, b(x)[(I − M)e + M eth]ᵀ)                   (2.15)
     δΛ̂̇ = ΓΛ ProjM(δΛ̂, −gᵀCᵀ[(I − M)e + M eth]uᵀ)                (2.16)
 
-with KSC of (2.17) and bSC of (2.40)-(2.42), so that
+with KSC of (2.17) and bSC of (2.40)-(2.42) and eth = yth − y (2.7), yth taken on the side
+that sets the modulation (``threshold_output_of_mode``: (2.8) except when y lags ym into the
+other half of the box), so that
 ė = −W̃ᵀb − (I−M)K1e − M(K2 eth − KSC sat − bSC) + Cg δΛ̃ u  (2.20).
 """
 
@@ -30,6 +32,26 @@ def threshold_output(y, y_max, y_min, delta) -> np.ndarray:
     y, y_max, y_min, delta = (np.asarray(v, dtype=float) for v in (y, y_max, y_min, delta))
     near_max = np.abs(y_max - y) <= np.abs(y_min - y)
     return np.where(near_max, y_max + delta, y_min - delta)
+
+
+def threshold_output_of_mode(ym, y, y_max, y_min, delta) -> np.ndarray:
+    """yth of the constraint side that the modulation function (2.9) acts on (used by the law).
+
+    (2.8) picks the limit nearer to y. The modulation (2.9) is set mainly by ym, and the two
+    only agree while y follows ym. When y lags ym by more than half the box (the β doublets
+    on this package's GHV, whose lateral axes cannot follow the printed reference model: at
+    the −10 deg half of a 10 deg doublet y was still at +1.2 deg when ym passed −4.5 deg),
+    (2.8) points yth at the opposite limit and the constraining mode (m = 1) drives y to
+    ymax + δ while ym goes to ymin − δ. Here the side is the one whose condition in (2.9)
+    is active: y beyond a limit of Y first (y ≥ ymax + δ or y < ymin − δ, the disturbance
+    case), then ym in or beyond a transition band (ym ≥ ymax or ym < ymin); otherwise the
+    printed (2.8). Wherever y and ym are on the same side, this equals (2.8).
+    """
+    ym, y, y_max, y_min, delta = (np.asarray(v, dtype=float) for v in (ym, y, y_max, y_min, delta))
+    printed = threshold_output(y, y_max, y_min, delta)
+    by_ym = np.where(ym >= y_max, y_max + delta, np.where(ym < y_min, y_min - delta, printed))
+    return np.where(y >= y_max + delta, y_max + delta,
+                    np.where(y < y_min - delta, y_min - delta, by_ym))
 
 
 def modulation(ym, y, y_max, y_min, delta) -> np.ndarray:
@@ -136,7 +158,8 @@ class SMSC(TrackingNDI):
         ym, ymdot = self.reference.step(r)
         y = self.C @ x
         e = ym - y                                                        # (2.3)
-        yth = threshold_output(y, self.y_max, self.y_min, self.delta)     # (2.8)
+        yth = threshold_output_of_mode(ym, y, self.y_max, self.y_min,     # (2.8), side of
+                                       self.delta)                        # the mode (2.9)
         eth = yth - y                                                     # (2.7)
         m = modulation(ym, y, self.y_max, self.y_min, self.delta)         # (2.9)
         k1, k2 = np.diag(self.K1), np.diag(self.K2)
@@ -145,7 +168,7 @@ class SMSC(TrackingNDI):
         bsc = b_sc(e, eth, m, k2, ksc, self.eps_m, self.eta_min)          # (2.42)
         nu = self.estimates.nu(b)                                         # (2.14)
         v = ymdot - self.C @ f_hat + nu + (1.0 - m) * k1 * e + m * (k2 * eth - ksc * s - bsc)
-        u = self._invert(g, v)                                            # (2.10)
+        u = self._invert(g, self._limit_rate(v, f_hat))                   # (2.10)
         blended = (1.0 - m) * e + m * eth
         self.estimates.advance(np.outer(b, blended),                      # (2.15)
                                -np.outer(g.T @ (self.C.T @ blended), u),  # (2.16)

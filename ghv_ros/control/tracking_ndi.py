@@ -16,6 +16,13 @@ y = [α β], u = [pd qd rd], Λp = I3 known: ``gamma_lambda=None``; m = 3 > p = 
 pseudo-inverse is used) and the velocity level (y = [p q r], u = four surfaces, m = 4 > p = 3).
 The caller supplies f̂(x), g(x) and b(x) of the level at each sample (see ``bases``).
 
+Output-rate limit (optional, our addition; off by default): with
+:meth:`TrackingNDI.set_output_rate_limit` the desired output rate of the law,
+ẏd = v + C f̂ (v the bracket inverted in (1.9), (2.10), (3.16)), is clipped per output to
+±limit before the inversion, u = [C g Λ̂]† (sat(ẏd) − C f̂). It keeps the rate that a cascade's
+outer level asks of its inner level within what the inner level can stop (used on the GHV
+β channel, see ``components/position_ndi``); where |ẏd| ≤ limit the law is unchanged.
+
 Sampling: ``step`` is called once per controller sample T. It returns u computed from the
 current sample, then advances the reference model exactly (ZOH of r) and Ŵ, δΛ̂ by forward
 Euler with projection (``adaptive_estimates``).
@@ -69,6 +76,18 @@ class TrackingNDI:
         self.estimates = estimates
         self.m = estimates.m
         self.last: dict[str, np.ndarray] = {}
+        self.output_rate_limit: np.ndarray | None = None
+
+    def set_output_rate_limit(self, limit) -> None:
+        """Clip the desired output rate ẏd = v + C f̂ to ±limit (p,) before the inversion
+        (module docstring); an entry 0 or inf leaves that output unlimited, None removes it."""
+        if limit is None:
+            self.output_rate_limit = None
+            return
+        lim = np.asarray(limit, dtype=float).reshape(-1)
+        if lim.size != self.p or np.any(np.isnan(lim)) or np.any(lim < 0.0):
+            raise ValueError(f"output rate limit must be {self.p} numbers >= 0; got {limit!r}")
+        self.output_rate_limit = np.where(lim > 0.0, lim, np.inf)
 
     def _validate_gain(self, name: str, K) -> np.ndarray:
         return symmetric_positive_definite(name, K, self.p)
@@ -86,6 +105,13 @@ class TrackingNDI:
     def _invert(self, g: np.ndarray, v: np.ndarray) -> np.ndarray:
         """u = [C g Λ̂]† v."""
         return right_inverse(self.C @ g @ self.estimates.Lambda_hat, v)
+
+    def _limit_rate(self, v: np.ndarray, f_hat: np.ndarray) -> np.ndarray:
+        """v with the desired output rate v + C f̂ clipped to ±output_rate_limit (if set)."""
+        if self.output_rate_limit is None:
+            return v
+        cf = self.C @ f_hat
+        return np.clip(v + cf, -self.output_rate_limit, self.output_rate_limit) - cf
 
     # -- law -------------------------------------------------------------------------------------
     def step(self, r, x, f_hat, g, b) -> np.ndarray:
@@ -114,7 +140,8 @@ class TrackingNDI:
         y = self.C @ x
         e = ym - y
         nu = self.estimates.nu(b)
-        u = self._invert(g, ymdot - self.C @ f_hat + self.K @ e + nu)      # (1.9), +ν per (1.13)
+        v = ymdot - self.C @ f_hat + self.K @ e + nu                      # (1.9), +ν per (1.13)
+        u = self._invert(g, self._limit_rate(v, f_hat))
         y_w = np.outer(b, e)                                              # (1.14)
         y_l = -np.outer(g.T @ (self.C.T @ e), u)                          # (1.15)
         self.estimates.advance(y_w, y_l, self.dt)

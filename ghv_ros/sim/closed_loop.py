@@ -42,8 +42,7 @@ import numpy as np
 from ghv_ros.components.plant import PlantComponent, PlantConfig
 from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
-from ghv_ros.models.disturbances import (DisturbancePulse, DisturbanceSchedule,
-                                         experiment_e2_alpha, experiment_e2_beta)
+from ghv_ros.models.disturbances import DisturbancePulse, DisturbanceSchedule
 from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof, assumed_models_at_trim, perturbed
 from ghv_ros.scenarios.profiles import Constant, Doublet, RampHoldReturn
 
@@ -151,10 +150,21 @@ class ClosedLoopResult:
         dt = self.t[1] - self.t[0] if self.t.size > 1 else 0.0
         return np.sum(e**2, axis=0) * dt
 
+    def surface_activity(self) -> tuple[float, float]:
+        """(total variation of the four surface commands, deg; RMS actuator rate, deg/s): the
+        smoothness measure of the E2/E3 comparison (summed over the four surfaces)."""
+        cmd = np.degrees(self.surfaces_cmd)
+        tv = float(np.abs(np.diff(cmd, axis=0)).sum())
+        if self.t.size < 2:
+            return tv, 0.0
+        rate = np.diff(np.degrees(self.actuator_position), axis=0) / (self.t[1] - self.t[0])
+        return tv, float(np.sqrt(np.mean(np.sum(rate**2, axis=1))))
+
     def summary(self) -> dict:
-        """Peaks (deg), ISE (deg²·s), actuator peaks, unstart events."""
+        """Peaks (deg), ISE (deg²·s), actuator peaks, surface activity, unstart events."""
         a, b = self.alpha_deg, self.beta_deg
         uns = self.unstarted.astype(bool)
+        tv, rate_rms = self.surface_activity()
         out = {
             "alpha_max_deg": float(a.max()), "alpha_min_deg": float(a.min()),
             "beta_max_deg": float(b.max()), "beta_min_deg": float(b.min()),
@@ -163,6 +173,8 @@ class ClosedLoopResult:
             "surface_cmd_peak_deg": float(np.degrees(np.abs(self.surfaces_cmd).max())),
             "actuator_peak_deg": float(np.degrees(np.abs(self.actuator_position).max())),
             "vt_min_fps": float(self.x[:, 0].min()), "vt_max_fps": float(self.x[:, 0].max()),
+            "vt_drop_fps": float(self.x[0, 0] - self.x[:, 0].min()),
+            "surface_total_variation_deg": tv, "actuator_rate_rms_dps": rate_rms,
             "phi_peak_deg": float(np.degrees(np.abs(self.x[:, 1]).max())),
             "unstart_time_s": None, "restart_time_s": None, "time_unstarted_s": 0.0,
         }
@@ -296,21 +308,46 @@ def e1_config(seed: int = 1, t_final_s: float = 24.0) -> ExperimentConfig:
         uncertainty_seed=seed)
 
 
+#: Equivalent disturbance pulses of the E2/E3 disturbance cases (section 2.5.2), lbf. The
+#: text's 1250 lbf (+z, α case) and 2000 lbf (−y, β case) at the c.g. of this 200,000 lb
+#: vehicle change α̇, β̇ by F/(m VT) ≈ 3.4e-5 and 5.5e-5 rad/s (0.002-0.003 deg/s): nothing.
+#: Kept: the kind (a force at the c.g., which acts on α̇, β̇ directly and is corrected by the
+#: position level; a moment pulse is rejected by the velocity level and does not tell the
+#: outer laws apart), the axis, the sign, the 1-s duration and the start times. Scaled so that
+#: the unconstrained tracking law leaves the set: α above αmax + δ = 13.5 deg (+z raises α by
+#: (1.32), see ``models/ghv/six_dof``), β beyond the HIFiRE unstart value −5.4 deg. Measured
+#: (seed 1): α case tracking 13.86, SMSC 13.99, BFSC 13.46 deg; β case tracking −5.44,
+#: SMSC −4.94, BFSC −4.50 deg.
+E2_ALPHA_DISTURBANCE_LBF = 6.5e6
+E2_BETA_DISTURBANCE_LBF = -1.1e6
+
+
 def _doublet_case(name: str, law: str, channel: str, amplitude_deg: float, disturbance: bool,
-                  seed: int, t_final_s: float | None) -> ExperimentConfig:
+                  seed: int, t_final_s: float | None,
+                  disturbance_lbf: float | None = None) -> ExperimentConfig:
     if channel not in ("alpha", "beta"):
         raise ValueError(f"channel = {channel!r} must be 'alpha' or 'beta'")
     if not (0.0 < amplitude_deg <= 20.0):
         raise ValueError(f"amplitude_deg = {amplitude_deg!r} must be in (0, 20]")
     if disturbance:
-        # 5 deg doublets with the 1-s pulses of section 2.5.2 (α: 1250 lbf +z at 17 s;
-        # β: 2000 lbf −y at 20 s), timed so the pulse falls on the negative half.
+        # 5 deg doublets with the 1-s pulses of section 2.5.2 at the printed times (α: +z at
+        # 17 s, β: −y at 20 s), the doublets timed so that the pulse pushes the output toward
+        # the limit it is closest to: α +A on [13, 19) (the pulse raises α on the positive
+        # half), β −A on [13, 22) (the pulse lowers β on the negative half).
         if channel == "alpha":
-            prof, dist, tf = Doublet(amplitude_deg * D2R, 9.0, 6.0), experiment_e2_alpha(), 26.0
+            mag = E2_ALPHA_DISTURBANCE_LBF if disturbance_lbf is None else float(disturbance_lbf)
+            prof, tf = Doublet(amplitude_deg * D2R, 13.0, 6.0), 30.0
+            dist = DisturbanceSchedule([DisturbancePulse("z", 17.0, 1.0, mag)])
         else:
-            prof, dist, tf = Doublet(amplitude_deg * D2R, 12.0, 6.0), experiment_e2_beta(), 28.0
-    else:
+            mag = E2_BETA_DISTURBANCE_LBF if disturbance_lbf is None else float(disturbance_lbf)
+            prof, tf = Doublet(amplitude_deg * D2R, 4.0, 9.0), 28.0
+            dist = DisturbanceSchedule([DisturbancePulse("y", 20.0, 1.0, mag)])
+    elif channel == "alpha":
         prof, dist, tf = Doublet(amplitude_deg * D2R, 1.0, 5.0), None, 16.0
+    else:
+        # 8-s halves: the β̇ limit of the position level (2 deg/s, ``PositionNdiConfig``)
+        # takes 6 s for the 12 deg swing of the 6 deg doublet.
+        prof, dist, tf = Doublet(amplitude_deg * D2R, 1.0, 8.0), None, 22.0
     zero = Constant(0.0)
     return ExperimentConfig(
         name=name, position=_position(law), velocity=VelocityNdiConfig(),
@@ -322,56 +359,91 @@ def _doublet_case(name: str, law: str, channel: str, amplitude_deg: float, distu
 
 def e2_config(law: str = "smsc", channel: str = "alpha", amplitude_deg: float = 10.0,
               disturbance: bool = False, seed: int = 1,
-              t_final_s: float | None = None) -> ExperimentConfig:
+              t_final_s: float | None = None,
+              disturbance_lbf: float | None = None) -> ExperimentConfig:
     """E2 (section 2.5): SMSC (or, for comparison, "tracking") outer law, tracking inner law.
 
-    Without disturbance: doublet of ``amplitude_deg`` (6 or 10) in one channel, +A on [1, 6) s,
-    −A on [6, 11) s, 16 s. With ``disturbance``: 5 deg doublet, α case +A on [9, 15), −A on
-    [15, 21) s with 1250 lbf +z at 17 s; β case +A on [12, 18), −A on [18, 24) s with 2000 lbf
-    −y at 20 s. No unstart model (section 2.5.1).
+    Without disturbance: doublet of ``amplitude_deg`` (6 or 10) in one channel: α +A on
+    [1, 6) s, −A on [6, 11) s, 16 s; β +A on [1, 9) s, −A on [9, 17) s, 22 s. With
+    ``disturbance``: 5 deg doublet, α case +A on [13, 19), −A on [19, 25) s with a +z force
+    pulse at 17 s for 1 s; β case +A on [4, 13), −A on [13, 22) s with a −y force pulse at
+    20 s for 1 s; magnitudes :data:`E2_ALPHA_DISTURBANCE_LBF`, :data:`E2_BETA_DISTURBANCE_LBF`
+    (``disturbance_lbf`` overrides, e.g. the text's 1250 or −2000). No unstart model
+    (section 2.5.1).
 
-    Known limitation: every β case (5, 6, 10 deg) diverges on this package's truth GHV, with
-    any of the three outer laws, once β passes about 3.5 deg: holding that sideslip needs more
-    than ±30 deg of surface (β = 2 deg already takes 18.6 deg), so the lateral axes saturate
-    and the open-loop-unstable yaw mode departs. The α cases run.
+    What the β cases need on this package's truth GHV (measured, seed 1; see the report):
+    the velocity level limits the ruddervator differential to 28.28 deg
+    (``VelocityNdiConfig``: beyond it the truth's Cm_RUD fit gives pitch moments of several
+    times the elevons' authority, which upset α by 10-20 deg) and the position level limits
+    the desired β̇ to 2 deg/s (``PositionNdiConfig.output_rate_limit_dps``: a faster β̇ asks
+    more yaw acceleration than the ±30 deg surfaces give, the inner loop saturates and β
+    overshoots the constraint by 0.5-4 deg or departs). With both: tracking β ±6.0 / −6.1 to
+    +10.0 deg, SMSC within [−4.53, 4.68] deg, BFSC within ±4.45 deg (6 and 10 deg doublets).
+    SMSC aims at yth = ±(βmax + δ) = ±4.5 deg itself, so its inner-loop lag carries it
+    0.1-0.2 deg beyond Y; BFSC holds inside with margin but limit-cycles (about 1.4 Hz,
+    0.5 deg peak to peak) in its transition band, where the slope of F′*(y)(ẏm + K ym) reaches
+    30-50 1/s, above the inner loop's bandwidth: its surface activity is 3-4 times SMSC's.
+
+    α cases: the negative half is authority-limited: α = −4.47 deg already takes +30 deg of
+    surface (the database's pitch moment at negative α), so the tracking law stops there
+    with saturated surfaces (α −4.47, SMSC −4.42, BFSC −4.23 deg at 10 deg, seed 1).
     """
     if law not in ("smsc", "tracking"):
         raise ValueError(f"law = {law!r} must be 'smsc' or 'tracking' for E2")
-    return _doublet_case("E2", law, channel, amplitude_deg, disturbance, seed, t_final_s)
+    return _doublet_case("E2", law, channel, amplitude_deg, disturbance, seed, t_final_s,
+                         disturbance_lbf)
 
 
 def e3_config(law: str = "bfsc", channel: str = "alpha", amplitude_deg: float = 10.0,
               disturbance: bool = False, seed: int = 1,
-              t_final_s: float | None = None) -> ExperimentConfig:
+              t_final_s: float | None = None,
+              disturbance_lbf: float | None = None) -> ExperimentConfig:
     """E3 (section 3.6): BFSC (or "tracking") outer law; the same cases as :func:`e2_config`."""
     if law not in ("bfsc", "tracking"):
         raise ValueError(f"law = {law!r} must be 'bfsc' or 'tracking' for E3")
-    return _doublet_case("E3", law, channel, amplitude_deg, disturbance, seed, t_final_s)
+    return _doublet_case("E3", law, channel, amplitude_deg, disturbance, seed, t_final_s,
+                         disturbance_lbf)
 
 
 #: E4 command (our design; Fig. 3.13 is not readable in the text): α and β ramp together from
-#: trim to α = α_trim − 5.8 deg ≈ −4 deg and β = 1.8 deg over 3 s from t = 2 s, hold 12 s,
-#: ramp back. The held point has outer-ellipse value ≈ 0.80 (near the unstart boundary, on the
+#: trim to α = α_trim − 5.8 deg ≈ −3.4 deg and β = 2.5 deg over 3 s from t = 2 s, hold 12 s,
+#: ramp back. The held point has outer-ellipse value 0.81 (near the unstart boundary, on the
 #: side the text's disturbance pushes toward: "making angle-of-attack more negative") and is
-#: inside the BFSC box. Larger |β| or α is not holdable on this package's truth GHV with
-#: ±30 deg surfaces (β = 3.5 deg at α = 10.8 deg needs ~40 deg), so the point is lower than
-#: the dissertation's Fig. 3.13 suggests.
+#: inside the BFSC box. With the c.g. at the moment reference the vehicle holds β up to
+#: 10 deg, but a larger β would not help here: at α = −3.4 deg the outer ellipse ends at
+#: |β| = 3.4 deg, and beyond β ≈ 2.6 deg the corner of the BFSC box, α = −4.5 deg, lies
+#: outside the ellipse (the box stops protecting the inlet). 2.5 deg is close to that edge.
 E4_ALPHA = RampHoldReturn(-5.8 * D2R, start=2.0, ramp=3.0, hold=12.0)
-E4_BETA = RampHoldReturn(1.8 * D2R, start=2.0, ramp=3.0, hold=12.0)
+E4_BETA = RampHoldReturn(2.5 * D2R, start=2.0, ramp=3.0, hold=12.0)
+
+#: E4 pitch-moment pulses (lbf·ft, body y, nose down), 10.8 s for 1 s, in place of the text's
+#: +z forces of 500 lbf (prevention) and 2500 lbf (recovery), which change α̇ by
+#: F/(m VT) ≤ 7e-5 rad/s on this vehicle. A force does not serve here either: the held α is
+#: 1 deg above the authority floor (α ≈ −4.4 deg needs +30 deg of surface), so a force
+#: large enough to unstart leaves the vehicle at saturated surfaces until the command ramps
+#: back (measured: −1.3e7 lbf, restart only at 18.8 s). Measured (seed 1): prevention
+#: −5e6 lbf·ft, α ≥ −4.22 deg, ellipse ≤ 0.94, no unstart; recovery −1e7 lbf·ft, unstart
+#: 11.00 s, restart 12.08 s (1.08 s; the text: 0.83 s), tracking again after.
+E4_PREVENTION_MOMENT_LBF_FT = -5.0e6
+E4_RECOVERY_MOMENT_LBF_FT = -1.0e7
 
 
 def e4_config(recovery: bool = False, disturbance_lbf: float | None = None, seed: int = 1,
-              t_final_s: float = 22.0, disturbance_axis: str = "z",
-              disturbance_kind: str = "force") -> ExperimentConfig:
+              t_final_s: float = 22.0, disturbance_axis: str = "y",
+              disturbance_kind: str = "moment") -> ExperimentConfig:
     """E4 (section 3.7): BFSC with the inlet unstart model on.
 
-    Prevention (``recovery=False``): 500 lbf along +z at 10.8 s for 1 s. Recovery
-    (``recovery=True``): 2500 lbf, with the recovery bounding functions (3.58)-(3.59) selected
-    while unstarted. ``disturbance_lbf`` overrides the magnitude (lbf, or lbf·ft with
-    ``disturbance_kind="moment"``) - see the report: on this package's 200,000 lb vehicle a
-    2500 lbf force at the c.g. changes α̇ by only 2500/(m VT) ≈ 7e-5 rad/s.
+    Prevention (``recovery=False``): pitch-moment pulse :data:`E4_PREVENTION_MOMENT_LBF_FT`
+    at 10.8 s for 1 s, no unstart. Recovery (``recovery=True``):
+    :data:`E4_RECOVERY_MOMENT_LBF_FT`, unstart, with the recovery bounding functions
+    (3.58)-(3.59) selected while unstarted, restart, tracking again. ``disturbance_lbf``
+    overrides the magnitude (lbf·ft, or lbf with ``disturbance_kind="force"``; the text's
+    pulses are ``disturbance_kind="force", disturbance_axis="z"`` with 500 or 2500).
     """
-    mag = (2500.0 if recovery else 500.0) if disturbance_lbf is None else float(disturbance_lbf)
+    if disturbance_lbf is None:
+        mag = E4_RECOVERY_MOMENT_LBF_FT if recovery else E4_PREVENTION_MOMENT_LBF_FT
+    else:
+        mag = float(disturbance_lbf)
     dist = DisturbanceSchedule([DisturbancePulse(disturbance_axis, 10.8, 1.0, mag,
                                                  kind=disturbance_kind)])
     return ExperimentConfig(
@@ -392,28 +464,30 @@ def _cases():
     for ch in ("alpha", "beta"):
         for law, f in (("smsc", e2_config), ("tracking", e2_config), ("bfsc", e3_config)):
             yield f"E2/E3 {law} {ch} 5 deg + disturbance", f(law, ch, 5.0, disturbance=True)
-    yield "E4 prevention 500 lbf", e4_config(False)
-    yield "E4 recovery 2500 lbf (text)", e4_config(True)
-    yield "E4 recovery -1e7 ft·lbf pitch moment", e4_config(
-        True, -1.0e7, disturbance_axis="y", disturbance_kind="moment")
+    yield "E4 prevention -5e6 ft·lbf", e4_config(False)
+    yield "E4 prevention 500 lbf +z (text)", e4_config(False, 500.0, disturbance_axis="z",
+                                                       disturbance_kind="force")
+    yield "E4 recovery -1e7 ft·lbf", e4_config(True)
+    yield "E4 recovery 2500 lbf +z (text)", e4_config(True, 2500.0, disturbance_axis="z",
+                                                      disturbance_kind="force")
 
 
 def _main() -> None:  # pragma: no cover - report
-    """Print peaks, ISE and unstart times of every E1-E4 case.
+    """Print peaks, surface activity, VT drop and unstart times of every E1-E4 case.
 
     Run as ``python -m ghv_ros.sim.closed_loop``."""
-    print(f"{'case':42s} {'alpha min/max':>15s} {'beta min/max':>15s} {'ISE a,b (ym)':>15s} "
-          f"{'act pk':>6s} {'VT min':>7s} {'phi pk':>6s}  unstart/restart")
+    print(f"{'case':42s} {'alpha min/max':>15s} {'beta min/max':>15s} {'act pk':>6s} "
+          f"{'TV deg':>7s} {'rate rms':>8s} {'VT drop':>7s} {'phi pk':>6s}  unstart/restart")
     for name, cfg in _cases():
         try:
             s = run(cfg).summary()
         except DivergedError as err:
             print(f"{name:42s} DIVERGED after t = {err.t:.2f} s")
             continue
-        ise = s["ise_ref_model_deg2s"]
         print(f"{name:42s} {s['alpha_min_deg']:7.2f}/{s['alpha_max_deg']:6.2f} "
-              f"{s['beta_min_deg']:7.2f}/{s['beta_max_deg']:6.2f} {ise[0]:7.2f},{ise[1]:6.2f} "
-              f"{s['actuator_peak_deg']:6.1f} {s['vt_min_fps']:7.0f} {s['phi_peak_deg']:6.1f}  "
+              f"{s['beta_min_deg']:7.2f}/{s['beta_max_deg']:6.2f} {s['actuator_peak_deg']:6.1f} "
+              f"{s['surface_total_variation_deg']:7.0f} {s['actuator_rate_rms_dps']:8.1f} "
+              f"{s['vt_drop_fps']:7.1f} {s['phi_peak_deg']:6.1f}  "
               f"{s['unstart_time_s']}/{s['restart_time_s']}")
 
 

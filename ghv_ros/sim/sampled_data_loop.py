@@ -380,8 +380,10 @@ def run_e10(period_s: float, law: str = "sampled_data", t_final: float = 10.0,
 #: GHV surface models of :func:`run_e11`. "direct": the controller's held command reaches the
 #: surfaces almost at once (250 Hz, ζ 0.7, ±30 deg, rate 10,000 deg/s: ~1 ms lag, no rate
 #: limit), the "digital control signal" of 7.6. "dissertation": the common set-up of 1.4.1
-#: (25 Hz, ±30 deg, 100 deg/s), under which the sampled-data law as specified diverges (its
-#: one-step-ahead inversion does not model the ~9 ms actuator lag nor the rate limit).
+#: (25 Hz, ±30 deg, 100 deg/s), under which the sampled-data law as specified does not track
+#: (its one-step-ahead inversion does not model the ~9 ms actuator lag nor the rate limit):
+#: at 0.01 s the surfaces sit at their limits in 97 % of the samples and the roll-rate error
+#: peaks at three times the command (on the earlier, pitch-unstable vehicle it diverged).
 GHV_ACTUATORS = {
     "direct": dict(actuator_wn_hz=250.0, actuator_zeta=0.7, position_limit_deg=30.0,
                    rate_limit_dps=1.0e4),
