@@ -54,6 +54,7 @@ def reference(terms, mach, alpha, beta, p, q, r, V, delta, gamma_deg=45.0):
     d_re, d_le = -delta[0] * DEG, -delta[1] * DEG
     e_r, e_l = -delta[2] * DEG, -delta[3] * DEG
     hr, hl, d_rud = e_r * math.cos(g), e_l * math.cos(g), math.sin(g) * (e_r - e_l)
+    d_rud = min(max(d_rud, -20.0), 20.0)       # held at the fitted data range (aero.py)
     args = (alpha * DEG, mach, d_re, d_le, d_rud, beta, p * 60 / (2 * V), q * 80 / (2 * V),
             r * 60 / (2 * V), hr, hl)
     if mach < 1.15:
@@ -211,3 +212,30 @@ def test_parameter_validation():
     a = GhvAero()
     with pytest.raises(ValueError, match="mach"):
         a.coefficients(-1.0, 0, 0, 0, 0, 0, 100.0, np.zeros(4))
+
+
+def test_equivalent_rudder_is_held_at_the_fitted_range(aero):
+    """Beyond ±20 deg of equivalent rudder (the fits' data range) the rudder part is held: the
+    7th-order Cm_RUD fit would otherwise give −1.5 of Cm at a 2×30 deg differential (aero.py,
+    "Deflection range"); the Jacobian keeps matching finite differences there."""
+    pt = (6.0, math.radians(2.4), 0.0, 0.0, 0.0, 0.0, 5865.0)
+    lim = math.radians(aero_mod.RUDDER_EQUIVALENT_LIMIT_DEG / math.sin(math.radians(45.0)) / 2)
+    cm = []
+    for half in np.radians([5.0, 10.0, 15.0, 20.0, 25.0, 30.0]):
+        c = aero.coefficients(*pt, np.array([0.0, 0.0, half, -half]))
+        cm.append(c.Cm)
+        assert abs(c.Cm) < 0.05, (math.degrees(half), c.Cm)
+    # Yaw from the rudder part stops growing past the limit (14.14 deg per panel at 45 deg):
+    # only the panels' horizontal (elevon-like) parts still change Cn.
+    d = np.array([0.0, 0.0, 1.0, -1.0])
+    cn_in = aero.coefficients(*pt, 0.9 * lim * d).Cn - aero.coefficients(*pt, 0.5 * lim * d).Cn
+    cn_out = aero.coefficients(*pt, 1.9 * lim * d).Cn - aero.coefficients(*pt, 1.5 * lim * d).Cn
+    assert abs(cn_out) < 0.2 * abs(cn_in)
+    u = np.radians([3.0, -2.0, 25.0, -25.0])
+    jac = aero.control_derivatives(*pt, u)
+    h = 1e-6
+    for j in range(4):
+        e = np.zeros(4)
+        e[j] = h
+        fd = (np.array(aero.coefficients(*pt, u + e)) - np.array(aero.coefficients(*pt, u - e))) / (2 * h)
+        np.testing.assert_allclose(jac[:, j], fd, rtol=1e-5, atol=1e-8)

@@ -269,25 +269,24 @@ def test_state_constraints_hold_alpha_where_tracking_is_stopped_by_the_surfaces(
 
 
 def test_beta_doublets_need_the_beta_rate_and_ruddervator_differential_limits():
-    """Why the β cases use the two additions (measured, seed 1).
+    """Why the β cases use the two additions (measured, seed 1, with the truth's equivalent
+    rudder held at the fitted ±20 deg, aero.py "Deflection range").
 
-    Both off (β̇ unlimited, differential 60 deg = 2 × 30): the SMSC 10 deg β doublet asks for
-    more yaw acceleration than the surfaces give; the lateral axes saturate, the ruddervator
-    differential passes 28 deg, where the truth's Cm_RUD fit makes pitch moments several
-    times the elevons' authority (α −2.0 to +10.6 deg), and β overshoots to −9.1 / +8.1 deg.
-    Only the β̇ limit (differential 60 deg): BFSC's limit cycle in its transition band drives
-    the ruddervators there too and the 6 deg doublet departs (at 21.3 s)."""
+    β̇ unlimited: the SMSC 10 deg β doublet asks for more yaw acceleration than the surfaces
+    give; the lateral axes saturate and the loop departs (diverged at 4.7 s). Differential
+    limit off (60 deg = 2 × 30): the differential beyond 28.3 deg adds no yaw, and BFSC's limit
+    cycle in its transition band drives it there: the 6 deg doublet reaches β = −4.69 / +4.67
+    deg against −4.34 / +4.35 deg with the limit."""
     base = e2_config("smsc", "beta", 10.0, t_final_s=12.0)
-    cfg = replace(base, position=replace(base.position, output_rate_limit_dps=(0.0, 0.0)),
-                  velocity=replace(base.velocity, ruddervator_differential_limit_deg=60.0))
-    r = run(cfg)
-    assert np.abs(r.beta_deg).max() > 4.5 + 3.0
-    assert np.abs(r.alpha_deg - np.degrees(r.alpha_trim_rad)).max() > 4.0
-    d = np.degrees(r.surfaces_cmd[:, 2] - r.surfaces_cmd[:, 3])
-    assert np.abs(d).max() > 40.0
-    base = e3_config("bfsc", "beta", 6.0)
     with pytest.raises(DivergedError):
-        run(replace(base, velocity=replace(base.velocity, ruddervator_differential_limit_deg=60.0)))
+        run(replace(base, position=replace(base.position, output_rate_limit_dps=(0.0, 0.0))))
+    base = e3_config("bfsc", "beta", 6.0)
+    limited = run(base)
+    wide = run(replace(base, velocity=replace(base.velocity, ruddervator_differential_limit_deg=60.0)))
+    assert np.abs(limited.beta_deg).max() < 4.5
+    assert np.abs(wide.beta_deg).max() > np.abs(limited.beta_deg).max() + 0.2
+    d = np.degrees(wide.surfaces_cmd[:, 2] - wide.surfaces_cmd[:, 3])
+    assert np.abs(d).max() > 28.3
 
 
 # ---------------------------------------------------------------------------------------------

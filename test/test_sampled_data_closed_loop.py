@@ -235,15 +235,15 @@ def test_e11_largest_stable_period_sweep(ghv):
 
 def test_e11_command_limits_keep_the_law_from_winding_up(ghv):
     """Uncertainty draw 1 biases the pitch moment so much that the law saturates the
-    surfaces at 0.01 s: as printed (no limits) it winds up and diverges; with the clipped
-    command fed back into its history (``command_limits_rad``) it stays bounded (it keeps
-    touching the limits: about 1.1 deg/s RMS roll chatter, a weakness stated in the report).
-    The clip includes the ruddervator differential limit (``differential_limit_rad``,
-    28.28 deg): without it the same run reaches differentials where the truth's Cm_RUD fit
-    produces large pitch moments, and the pitch-rate error peaks at 16 deg/s (measured)."""
+    surfaces at 0.01 s: as printed (no limits) it winds up and stops tracking (roll-rate error
+    peak 14.7 deg/s, measured); with the clipped command fed back into its history
+    (``command_limits_rad``) it stays bounded (it keeps touching the limits: about 0.7 deg/s
+    RMS roll chatter after 8 s, a weakness stated in the report). The clip includes the
+    ruddervator differential limit (``differential_limit_rad``, 28.28 deg, where the truth's
+    equivalent rudder is held); without it the law still tracks (peak 3.4 deg/s)."""
     printed = run_e11(0.01, "sampled_data", t_final=6.0, context=ghv, seed=1,
                       command_limits_rad=None)
-    assert printed.diverged
+    assert printed.diverged or printed.peak_error_rad_s()[0] > 10.0 * DEG
     limited = run_e11(0.01, "sampled_data", t_final=10.0, context=ghv, seed=1)
     assert not limited.diverged and limited.diag["command_limited"].sum() > 0
     assert np.all(limited.peak_error_rad_s() < 5.0 * DEG)
@@ -253,7 +253,7 @@ def test_e11_command_limits_keep_the_law_from_winding_up(ghv):
     assert np.abs(u[:, 2] - u[:, 3]).max() <= 28.28 * DEG + 1e-12
     no_diff = run_e11(0.01, "sampled_data", t_final=10.0, context=ghv, seed=1,
                       differential_limit_rad=None)
-    assert not no_diff.diverged and no_diff.peak_error_rad_s()[1] > 10.0 * DEG
+    assert not no_diff.diverged and np.all(no_diff.peak_error_rad_s() < 5.0 * DEG)
     for seed in (2, 3):
         res = run_e11(0.01, "sampled_data", t_final=10.0, context=ghv, seed=seed)
         assert not res.diverged and np.all(res.peak_error_rad_s() < 1.0 * DEG)

@@ -188,9 +188,8 @@ class SampledDataVelocityNdiConfig:
         GHV only, with ``command_limits_rad``: also |δt,r − δt,l| ≤ this (rad), the pair
         moved symmetrically about its mean; the same limit as the two-loop velocity level
         (``VelocityNdiConfig.ruddervator_differential_limit_deg``: beyond 28.28 deg the
-        equivalent rudder sin 45°·Δ leaves the ±20 deg grid of the winged-cone data and the
-        truth's 7th-order Cm_RUD fit gives pitch moments of several times the elevons'
-        authority). None: no such limit.
+        equivalent rudder sin 45°·Δ leaves the ±20 deg grid of the winged-cone data, where the
+        truth holds it, so more differential adds no yaw). None: no such limit.
     seed : int
         Seed of the numpy Generator (model uncertainty draws).
     """

@@ -37,12 +37,12 @@ the allocation, limits them. ``allocation_scale`` (λ) is in the diagnostics.
 
 Ruddervator differential limit (our addition): besides |δ| ≤ 30 deg the allocation keeps
 |δt,r − δt,l| ≤ ``ruddervator_differential_limit_deg`` (28.28 deg). The truth model feeds the
-ruddervator pair to the winged-cone rudder data as δRUD,eq = sin 45°·(εr − εl), whose Cm fit is
-a 7th-order polynomial fitted on ±20 deg; beyond it the fit diverges (ΔCm at trim: −0.008 at
-δRUD,eq = 22.6 deg, −0.08 at 28.3, −1.5 at 42.4, against ±0.03 for both elevons at ±30 deg).
-In the β doublets without this limit the differential reached 40-60 deg and the resulting
-nose-down moments upset α by 5-20 deg (BFSC 6 deg doublet: α −9.5 to +21 deg). 28.28 deg is
-δRUD,eq = 20 deg, the edge of the data grid; holding β = 10 deg takes 21.6 deg of differential
+ruddervator pair to the winged-cone rudder data as δRUD,eq = sin 45°·(εr − εl) and holds it at
+±20 deg, the edge of the data the fits were made on (``models/ghv/aero.py``, "Deflection
+range"), so a larger differential adds no yaw; 28.28 deg is that edge. Before the truth held it,
+the 7th-order Cm_RUD fit beyond it upset α by 5-20 deg in the β doublets; now the limit keeps
+the allocation from spending surface that does nothing (without it BFSC's 6 deg doublet reaches
+β = ±4.69 deg instead of ±4.35); holding β = 10 deg takes 21.6 deg of differential
 (moment balance at trim), so steady sideslip is not restricted. A model-side clamp of δRUD,eq
 would be the proper fix (reported to the model's owner); the limit then costs nothing.
 

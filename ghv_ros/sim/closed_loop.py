@@ -373,8 +373,8 @@ def e2_config(law: str = "smsc", channel: str = "alpha", amplitude_deg: float = 
 
     What the β cases need on this package's truth GHV (measured, seed 1; see the report):
     the velocity level limits the ruddervator differential to 28.28 deg
-    (``VelocityNdiConfig``: beyond it the truth's Cm_RUD fit gives pitch moments of several
-    times the elevons' authority, which upset α by 10-20 deg) and the position level limits
+    (``VelocityNdiConfig``: where the truth holds its equivalent rudder at ±20 deg, so a larger
+    differential adds no yaw) and the position level limits
     the desired β̇ to 2 deg/s (``PositionNdiConfig.output_rate_limit_dps``: a faster β̇ asks
     more yaw acceleration than the ±30 deg surfaces give, the inner loop saturates and β
     overshoots the constraint by 0.5-4 deg or departs). With both: tracking β ±6.0 / −6.1 to

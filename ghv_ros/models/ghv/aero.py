@@ -54,7 +54,16 @@ aft of the c.g., nose left, as a +RUD deflection: TM-102610 p.6-7, −Cn). With 
   rudder input (no lateral force) and an antisymmetric one acts as a rudder.
 
 Each panel is thus given the effectiveness of the database surfaces for its projected
-deflection; there is no published ruddervator data for this vehicle. With this geometry the
+deflection; there is no published ruddervator data for this vehicle.
+
+Deflection range: the polynomials were fitted to data at −20..+20 deg of deflection and
+extrapolate freely beyond. The elevon fits (5th order) stay moderate up to the ±30 deg
+actuator limit, but the rudder's 7th-order Cm fit does not: its pitching-moment increment is
+−0.008 at 22.6 deg, −0.08 at 28.3 deg and −1.5 at 42.4 deg of equivalent rudder (both elevons at
+±30 deg give about ±0.03), and a ruddervator differential of 2·30 deg reaches 42.4 deg. So the
+equivalent rudder deflection is held at ±20 deg (``RUDDER_EQUIVALENT_LIMIT_DEG``, 28.3 deg of
+differential at Γ = 45 deg), with zero slope beyond: a stated modelling choice, found when the
+β doublets' large differentials pitched the vehicle through the spurious moment. With this geometry the
 moment effectiveness H = ∂[Cl, Cm, Cn]/∂δ (eq. (1.42)) has full row rank (elevons: roll and
 pitch; ruddervators: pitch and yaw), checked in ``test/test_ghv_aero.py`` near Mach 6,
 80,000 ft, α = 1-3 deg.
@@ -126,6 +135,11 @@ MACH_MEDIUM_END = 3.9
 MACH_HIGH_START = 4.1
 
 _DEG = 180.0 / math.pi
+
+RUDDER_EQUIVALENT_LIMIT_DEG = 20.0
+"""Largest equivalent rudder deflection |δRUD,eq| = sinΓ·|εr − εl| given to the database, deg:
+the edge of the deflection grid the rudder polynomials were fitted to (±20 deg, TM-102610 p.7
+and AIAA 2005-6257 p.5)."""
 
 
 class AeroCoefficients(NamedTuple):
@@ -481,11 +495,22 @@ def aero_kernel(coef, slot, p_alpha, p_mach, p_clbv, bounds, mach, alpha_rad, be
     h_r = e_r * cos_g
     h_l = e_l * cos_g
     d_rud = sin_g * (e_r - e_l)
+    # The equivalent rudder deflection is held at the edge of the fitted data (module notes,
+    # "Deflection range"): beyond it the rudder adds nothing, and its slope is zero.
+    rud_held = d_rud > RUDDER_EQUIVALENT_LIMIT_DEG or d_rud < -RUDDER_EQUIVALENT_LIMIT_DEG
+    if d_rud > RUDDER_EQUIVALENT_LIMIT_DEG:
+        d_rud = RUDDER_EQUIVALENT_LIMIT_DEG
+    elif d_rud < -RUDDER_EQUIVALENT_LIMIT_DEG:
+        d_rud = -RUDDER_EQUIVALENT_LIMIT_DEG
     _powers(d_re, work, _P_RE)
     _powers(d_le, work, _P_LE)
     _powers(h_r, work, _P_HR)
     _powers(h_l, work, _P_HL)
     _powers(d_rud, work, _P_RUD)
+    if rud_held:
+        dbase = _W_DPOW + (_D + _P_RUD) * N_DPOW
+        for k in range(N_DPOW):
+            work[dbase + k] = 0.0
     half_v = 0.5 / V_fps
     p_hat = p_rps * B_REF_FT * half_v
     q_hat = q_rps * C_REF_FT * half_v
