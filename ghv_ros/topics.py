@@ -2,17 +2,26 @@
 
 Kept free of rclpy so that the recorder, the analysis tools and the in-process runner share the
 same names. ``qos`` is "sensor" (best effort, keep last 10: a late sample is worth less than the
-next one) or "command" (reliable, keep last 10: a lost command would silently change the loop).
+next one), "command" (reliable, keep last 10: a lost command would silently change the loop) or
+"report" (reliable, transient-local, in both clock modes: sent once, it must reach the recorder).
 """
 
 from typing import NamedTuple
 
 
+#: End-of-run publish counts of every node (``ghv_msgs/msg/PublishCounts``), for the recorder's
+#: loss accounting.
+PUBLISH_COUNTS = "/ghv/publish_counts"
+#: The recorder's acknowledgement of each node's counts (``std_msgs/msg/String``: the node's name),
+#: which the node waits for (bounded) before it exits. Not a graph topic: not recorded.
+PUBLISH_COUNTS_ACK = "/ghv/publish_counts_ack"
+
+
 class Topic(NamedTuple):
     name: str
     msg_type: str  # "package/msg/Type"
-    qos: str  # "sensor" or "command"
-    publisher: str  # node that publishes it
+    qos: str  # "sensor", "command" or "report"
+    publisher: str  # node that publishes it ("*": every node)
     doc: str
 
 
@@ -29,6 +38,11 @@ TOPICS: tuple[Topic, ...] = (
     Topic("control/velocity_diagnostics", "ghv_msgs/msg/AdaptiveDiagnostics", "sensor", "velocity_ndi", "adaptive state, velocity level"),
     Topic("inlet/status", "ghv_msgs/msg/InletStatus", "command", "unstart_monitor", "inlet started/unstarted, margins, events"),
     Topic("disturbance", "ghv_msgs/msg/Disturbance", "command", "reference", "exogenous force and moment"),
+    Topic(PUBLISH_COUNTS, "ghv_msgs/msg/PublishCounts", "report", "*",
+          "per node, once at the end of its run: messages published per topic (loss accounting)"),
 )
 
 BY_NAME = {t.name: t for t in TOPICS}
+
+#: Topics a stage can consume (every graph topic but /clock and the end-of-run report).
+DATA_TOPICS = tuple(t.name for t in TOPICS if t.name not in ("/clock", PUBLISH_COUNTS))

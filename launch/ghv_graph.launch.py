@@ -16,6 +16,9 @@ NODES = ["plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unsta
 
 def generate_launch_description():
     params = os.path.join(get_package_share_directory("ghv_ros"), "config", "default.yaml")
+    # The recorder waits (bounded) for the end-of-run publish counts of the other nodes.
+    recorder = {"expected_publishers": [n for n in NODES if n != "recorder"]}
     return LaunchDescription(
-        [Node(package="ghv_ros", executable=n, name=n, parameters=[params], output="screen") for n in NODES]
+        [Node(package="ghv_ros", executable=n, name=n, output="screen",
+              parameters=[params] + ([recorder] if n == "recorder" else [])) for n in NODES]
     )

@@ -100,3 +100,95 @@ def wait_for(predicate, timeout: float, interval: float = 0.05, what: str = "con
             return value
         time.sleep(interval)
     raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+
+def launch_argv(files, record=None, extra: list[str] | None = None) -> list[str]:
+    """`ghv launch` of the parameter files (layered on config/default.yaml), recorded to ``record``."""
+    argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch"]
+    for f in files:
+        argv += ["--params", str(f)]
+    if record is not None:
+        argv += ["--record", str(record)]
+    return argv + list(extra or [])
+
+
+def child_pids(parent: int) -> dict[str, int]:
+    """Node executable name -> pid of every child process of ``parent`` (e.g. the launcher's)."""
+    out = {}
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            stat = (d / "stat").read_text()
+            argv = (d / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        if ppid != parent or not argv or not argv[0]:
+            continue
+        # console scripts run as `python /venv/bin/<node> --ros-args ...`
+        exe = argv[1] if Path(argv[0].decode()).name.startswith("python") and len(argv) > 1 else argv[0]
+        out[Path(exe.decode()).name] = int(d.name)
+    return out
+
+
+def processes_matching(marker: str) -> list[str]:
+    """Command lines of the processes whose command line contains ``marker`` (pgrep -f)."""
+    r = subprocess.run(["pgrep", "-a", "-f", marker], capture_output=True, text=True)
+    return [line for line in r.stdout.splitlines() if "pgrep" not in line]
+
+
+class ClockProbe:
+    """The graph's simulated time as seen from the test process: /clock on a private rclpy
+    context, spun in a background thread. Use it as a context manager."""
+
+    def __init__(self) -> None:
+        import threading
+
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import QoSProfile, QoSReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+
+        self.t = -1.0
+        self._ctx = rclpy.Context()
+        rclpy.init(context=self._ctx)
+        self._node = rclpy.create_node("clock_probe", context=self._ctx)
+        # reliable + volatile matches the plant's /clock in both clock modes
+        self._node.create_subscription(Clock, "/clock", self._on_clock,
+                                       QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE))
+        self._executor = SingleThreadedExecutor(context=self._ctx)
+        self._executor.add_node(self._node)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _on_clock(self, msg) -> None:
+        self.t = max(self.t, msg.clock.sec + 1e-9 * msg.clock.nanosec)
+
+    def _spin(self) -> None:
+        try:
+            while self._ctx.ok():
+                self._executor.spin_once(timeout_sec=0.1)
+        except Exception:  # noqa: BLE001 - the context was shut down under the spin
+            pass
+
+    def wait_until(self, t_s: float, timeout: float, proc=None) -> float:
+        """Wait until simulated time reaches t_s (s); fail after ``timeout`` wall s or if ``proc``
+        (a Popen) ends first."""
+        deadline = time.monotonic() + timeout
+        while self.t < t_s:
+            if proc is not None and proc.poll() is not None:
+                raise AssertionError(f"the process ended (status {proc.returncode}) before t = {t_s} s")
+            if time.monotonic() > deadline:
+                raise AssertionError(f"simulated time reached only {self.t} s of {t_s} s in {timeout} s")
+            time.sleep(0.02)
+        return self.t
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import rclpy
+
+        rclpy.shutdown(context=self._ctx)
+        self._thread.join(timeout=5.0)

@@ -78,6 +78,27 @@ def timing_table(run: Run) -> list[tuple[str, dict[str, float]]]:
     return rows
 
 
+def loss_section(run: Run) -> list[str]:
+    """Markdown of the recorder's loss accounting (metadata record ``ghv_loss``)."""
+    from ghv_ros.recording import loss
+
+    head = ["## Message loss (what each publisher reported it published - what was recorded)", ""]
+    record = run.metadata.get(loss.METADATA_NAME)
+    if record is None:
+        return head + ["No loss accounting in this file (recorded before it existed, or the recorder "
+                       "was killed)."]
+    rep = loss.from_metadata(record)
+    lines = head + [f"{rep.lost_total} message(s) lost; publish counts from {len(rep.reported)} node(s): "
+                    f"{', '.join(rep.reported) or 'none'}"
+                    + (f"; **no report from {', '.join(rep.missing_reports)}**" if rep.missing_reports else "") + ".",
+                    "", "| topic | published | recorded | lost | publishers |", "| --- | --- | --- | --- | --- |"]
+    for t in rep.topics.values():
+        who = ", ".join(f"{n} {c}" for n, c in t.publishers.items())
+        lines.append(f"| {t.topic} | {'-' if t.published is None else t.published} | {t.recorded} | "
+                     f"{'-' if t.lost is None else t.lost} | {who} |")
+    return lines
+
+
 def analyze(path: str, out_dir: str) -> Path:
     run = load_run(path)
     out = Path(out_dir)
@@ -105,6 +126,7 @@ def analyze(path: str, out_dir: str) -> Path:
         lines.append(f"| {topic} | {row.get('samples', 0):.0f} | {row.get('rate_hz', math.nan):.2f} | "
                      f"{row.get('period_jitter_s', math.nan):.2e} | {row.get('missing_samples', math.nan):.0f} | "
                      f"{row.get('latency_mean_s', math.nan):.2e} |")
+    lines += ["", *loss_section(run)]
     lines += ["", "## Figures", ""] + [f"![{f.stem}]({f.name})" for f in figs]
     report = out / "report.md"
     report.write_text("\n".join(lines) + "\n")

@@ -6,10 +6,16 @@ run normally; when any other node dies (or the plant fails), it reports which
 one and how (exit status or signal), stops the others with SIGINT (then SIGTERM, then SIGKILL)
 and returns non-zero. On SIGINT/SIGTERM to the launcher, every node is stopped the same way and
 the recorder is stopped last, so that it records until the end and finishes its file.
+
+A node that ends with exit status 2 (a configuration error) makes the launcher return 2. If the
+launcher itself is killed (even by SIGKILL), the kernel sends every node SIGTERM
+(``PR_SET_PDEATHSIG``, Linux): they stop as on SIGTERM (the recorder finishes its file) instead
+of running on as orphans.
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
 import signal
 import subprocess
@@ -17,6 +23,16 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_launcher() -> None:  # pragma: no cover - runs in the child between fork and exec
+    """In the child: SIGTERM when the launcher dies (Linux prctl); no-op where unavailable."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+    except (OSError, AttributeError):
+        pass
 
 
 @dataclass
@@ -49,7 +65,8 @@ class Launcher:
                 ros_args = ["--params-file", f] + ros_args
             if ros_args:
                 argv += ["--ros-args"] + ros_args
-            self.procs[spec.executable] = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL)
+            self.procs[spec.executable] = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL,
+                                                           preexec_fn=_die_with_launcher)
         print(f"[ghv] started {len(self.procs)} nodes: {', '.join(self.procs)}", flush=True)
 
     def _request_stop(self, signum, _frame) -> None:
@@ -79,6 +96,11 @@ class Launcher:
             clean = self.stop()
             for s, h in old.items():
                 signal.signal(s, h)
+        if any(p.returncode == 2 for p in self.procs.values()):
+            bad = [n for n, p in self.procs.items() if p.returncode == 2]
+            print(f"[ghv] configuration error in node(s) {', '.join(bad)} (see the message above); "
+                  "every node stopped", file=sys.stderr, flush=True)
+            return 2
         return status if clean else (status or 1)
 
     def stop(self, timeout: float = 10.0) -> bool:

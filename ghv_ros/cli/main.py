@@ -26,6 +26,14 @@ def _default_params() -> str:
     return str(Path(__file__).resolve().parents[2] / "config" / "default.yaml")
 
 
+def _yaml_sections(path: str) -> list[str]:
+    import yaml
+
+    with open(path, encoding="utf-8") as f:
+        doc = yaml.safe_load(f) or {}
+    return list(doc) if isinstance(doc, dict) else []
+
+
 def cmd_launch(args: argparse.Namespace) -> int:
     from ghv_ros.cli.launcher import Launcher, NodeSpec
 
@@ -35,16 +43,27 @@ def cmd_launch(args: argparse.Namespace) -> int:
         if not Path(f).is_file():
             print(f"ghv launch: parameter file {f} does not exist", file=sys.stderr)
             return 2
-    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.components.config_io import check_parameter_files, node_parameters
 
     try:
-        chosen = node_parameters(params, "launcher").get("nodes", NODES)
+        # Before any process starts: structure and value types of every file (each node checks
+        # its own keys and ranges when it starts, and the launcher then stops the others).
+        check_parameter_files(params, NODES + ["recorder", "launcher"])
+        launcher_params = node_parameters(params, "launcher", wildcard=False)
     except ValueError as exc:
         print(f"ghv launch: {exc}", file=sys.stderr)
         return 2
-    unknown = [n for n in chosen if n not in NODES]
+    where = ", ".join(f for f in params if "launcher" in _yaml_sections(f)) or "?"
+    extra = sorted(set(launcher_params) - {"nodes"})
+    if extra:
+        print(f"ghv launch: the 'launcher' section (in {where}) has no parameter(s) {extra}; its only "
+              "parameter is 'nodes'", file=sys.stderr)
+        return 2
+    chosen = launcher_params.get("nodes", NODES)
+    unknown = [n for n in chosen if n not in NODES] if isinstance(chosen, list) else chosen
     if unknown or "plant" not in chosen:
-        print(f"ghv launch: 'launcher: nodes' must name the plant and only nodes of {NODES}; got {chosen}",
+        print(f"ghv launch: 'launcher: nodes' (in {where}) must name the plant and only "
+              f"nodes of {NODES}; got {chosen}" + (f" (unknown: {unknown})" if isinstance(unknown, list) else ""),
               file=sys.stderr)
         return 2
     from ghv_ros.graph import TRUTH_SUBSCRIBERS
@@ -55,7 +74,10 @@ def cmd_launch(args: argparse.Namespace) -> int:
         record = Path(args.record or f"runs/run_{time.strftime('%Y%m%d_%H%M%S')}.mcap")
         record.parent.mkdir(parents=True, exist_ok=True)
         files = "[" + ",".join(str(Path(f).resolve()) for f in params) + "]"
-        specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}"]))
+        # The recorder waits (bounded) for the end-of-run publish counts of every launched node.
+        expected = "[" + ",".join(s.executable for s in specs) + "]"
+        specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}",
+                                           "-p", f"expected_publishers:={expected}"]))
     # Lockstep or realtime, t = 0 waits until every launched truth subscriber (the recorder
     # included) has matched, so that no node misses the start of the run.
     n_truth = sum(1 for s in specs if s.executable in TRUTH_SUBSCRIBERS)

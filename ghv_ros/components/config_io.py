@@ -50,8 +50,9 @@ def config_from_params(cls, params: dict[str, Any], where: str = "", fixed: dict
         raise ValueError(f"{cls.__name__}{where}: {exc}") from None
 
 
-def node_parameters(files: list[str], node: str) -> dict[str, Any]:
-    """A node's parameters from ROS-format YAML files: ``/**`` then ``node`` sections, later files win."""
+def node_parameters(files: list[str], node: str, wildcard: bool = True) -> dict[str, Any]:
+    """A node's parameters from ROS-format YAML files: ``/**`` (unless ``wildcard`` is False)
+    then ``node`` sections, later files win."""
     out: dict[str, Any] = {}
     for path in files:
         try:
@@ -63,7 +64,7 @@ def node_parameters(files: list[str], node: str) -> dict[str, Any]:
             raise ValueError(f"parameter file {path} is not valid YAML: {exc}") from None
         if not isinstance(doc, dict):
             raise ValueError(f"parameter file {path} must map node names to 'ros__parameters'")
-        for section in ("/**", node, "/" + node):
+        for section in (("/**",) if wildcard else ()) + (node, "/" + node):
             block = doc.get(section)
             if block is None:
                 continue
@@ -71,3 +72,73 @@ def node_parameters(files: list[str], node: str) -> dict[str, Any]:
                 raise ValueError(f"{path}: section '{section}' must contain exactly 'ros__parameters'")
             out.update(block["ros__parameters"] or {})
     return out
+
+
+def _scalar_kind(v) -> str | None:
+    if isinstance(v, bool):
+        return "bool"
+    if isinstance(v, int):
+        return "integer"
+    if isinstance(v, float):
+        return "float"
+    if isinstance(v, str):
+        return "string"
+    return None
+
+
+def _check_value(path: str, section: str, key: str, value) -> None:
+    where = f"{path}: '{section}: ros__parameters: {key}'"
+    if isinstance(value, dict):
+        for k, v in value.items():  # nested keys are dotted parameter names (alpha: {shape: ..})
+            _check_value(path, section, f"{key}.{k}", v)
+        return
+    if isinstance(value, list):
+        kinds = {_scalar_kind(v) for v in value}
+        if None in kinds:
+            raise ValueError(f"{where} = {value!r}: list elements must be numbers, booleans or strings")
+        if len(kinds) > 1:
+            hint = " (write every number with a decimal point, e.g. 1.0)" if kinds == {"integer", "float"} else ""
+            raise ValueError(f"{where} = {value!r} mixes {' and '.join(sorted(kinds))} elements; a ROS "
+                             f"parameter list has one type{hint}")
+        return
+    if value is None:
+        raise ValueError(f"{where} has no value")
+    if _scalar_kind(value) is None:
+        raise ValueError(f"{where} = {value!r} is not a ROS parameter value (number, boolean, string or a list of one of them)")
+
+
+def check_parameter_files(files: list[str], sections: tuple[str, ...] | list[str]) -> None:
+    """Check ROS-format parameter files before any node starts: each readable, valid YAML, a
+    mapping of known sections (``sections``, ``/**``, or ``/name``) to exactly
+    ``ros__parameters:`` with a mapping of values ROS can hold (no mixed-type lists). Raises
+    ValueError naming the file, the section and the key. (Each node checks its own keys, types
+    and ranges when it starts.)"""
+    allowed = set(sections) | {"/**"} | {"/" + s for s in sections}
+    for path in files:
+        try:
+            with open(path, encoding="utf-8") as f:
+                doc = yaml.safe_load(f)
+        except OSError as exc:
+            raise ValueError(f"cannot read parameter file {path}: {exc}") from None
+        except yaml.YAMLError as exc:
+            raise ValueError(f"parameter file {path} is not valid YAML: {exc}") from None
+        if doc is None:
+            continue
+        if not isinstance(doc, dict):
+            raise ValueError(f"parameter file {path} must map node names to 'ros__parameters:' "
+                             f"(got a {type(doc).__name__})")
+        for section, block in doc.items():
+            if section not in allowed:
+                raise ValueError(f"{path}: section '{section}' names no node of the graph; allowed: "
+                                 f"{sorted(set(sections) | {'/**'})}")
+            if not isinstance(block, dict) or set(block) != {"ros__parameters"}:
+                raise ValueError(f"{path}: section '{section}' must contain exactly 'ros__parameters:'")
+            params = block["ros__parameters"]
+            if params is None:
+                continue
+            if not isinstance(params, dict):
+                raise ValueError(f"{path}: '{section}: ros__parameters' must be a mapping of parameter names "
+                                 "to values")
+            for key, value in params.items():
+                _check_value(path, section, str(key), value)
+

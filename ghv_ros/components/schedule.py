@@ -68,12 +68,19 @@ class TickInputs:
 
     Keeps, per topic, the messages of the few most recent stamps; ``ready(t)`` is True when every
     required input's latest sample at or before t has arrived; ``get(topic, t)`` returns it.
+
+    A sample that arrived but cannot be used (dropped by fault injection, or rejected as invalid)
+    is marked with ``add_lost``: it counts as arrived for ``ready`` (the producer has passed that
+    instant; nothing else will come for it), and ``get`` then returns the newest valid sample
+    before it (the stage holds its last valid input). A valid sample of that stamp arriving later
+    replaces the mark.
     """
 
-    def __init__(self, inputs: list[InputSpec], keep: int = 64) -> None:
+    def __init__(self, inputs: list[InputSpec], keep: int = 256) -> None:
         self.keep = keep
         self.inputs: dict[str, InputSpec] = {}
         self._by_topic: dict[str, dict[int, object]] = {}
+        self._lost: dict[str, set[int]] = {}
         self.latest: dict[str, tuple[int, object] | None] = {}
         for spec in inputs:
             self.add_spec(spec)
@@ -81,7 +88,45 @@ class TickInputs:
     def add_spec(self, spec: InputSpec) -> None:
         self.inputs[spec.topic] = spec
         self._by_topic[spec.topic] = {}
+        self._lost[spec.topic] = set()
         self.latest[spec.topic] = None
+
+    def add_lost(self, topic: str, stamp_ns: int) -> None:
+        """Mark the sample of ``stamp_ns`` as arrived but unusable (dropped or rejected)."""
+        lost = self._lost[topic]
+        if stamp_ns in self._by_topic[topic]:
+            return  # a valid sample of this stamp is already here: it stays
+        lost.add(stamp_ns)
+        if len(lost) > self.keep:
+            lost.discard(min(lost))
+
+    def release(self, t_ns: int) -> None:
+        """Forget what instants after t no longer need: per topic, every sample older than the
+        one t needs except the newest valid one (it stands in for a lost sample), and the lost
+        marks before it. Called by the stage after it has computed t."""
+        for topic in self.inputs:
+            want = self.needed_stamp(topic, t_ns)
+            store = self._by_topic[topic]
+            older = [s for s in store if s < want]
+            if older:
+                hold = want if want in store else max(older)
+                for s in older:
+                    if s != hold:
+                        del store[s]
+            lost = self._lost[topic]
+            if lost:
+                self._lost[topic] = {s for s in lost if s >= want}
+
+    def lost_at(self, t_ns: int) -> list[str]:
+        """Inputs whose sample for t arrived but is unusable (dropped or rejected): t is computed
+        with an older one."""
+        return [topic for topic in self.inputs
+                if (want := self.needed_stamp(topic, t_ns)) in self._lost[topic] and want not in self._by_topic[topic]]
+
+    def latest_valid_stamp(self, topic: str) -> int | None:
+        """Stamp (ns) of the newest valid sample of ``topic`` received, None before the first."""
+        latest = self.latest[topic]
+        return None if latest is None else latest[0]
 
     def add(self, topic: str, stamp_ns: int, value: object) -> bool:
         """Store a received value; returns False for a duplicate stamp (already stored)."""
@@ -103,13 +148,15 @@ class TickInputs:
         return [
             topic for topic, spec in self.inputs.items()
             if spec.required and self.needed_stamp(topic, t_ns) not in self._by_topic[topic]
+            and self.needed_stamp(topic, t_ns) not in self._lost[topic]
         ]
 
     def ready(self, t_ns: int) -> bool:
         return not self.missing(t_ns)
 
     def get(self, topic: str, t_ns: int):
-        """The input for t: the exact latest sample if present, else the newest one not after t."""
+        """The input for t: the exact latest sample if present (and valid), else the newest valid
+        one not after t (None if there is none)."""
         store = self._by_topic[topic]
         want = self.needed_stamp(topic, t_ns)
         if want in store:

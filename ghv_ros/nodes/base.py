@@ -3,20 +3,27 @@
 Every parameter is declared with a description and, for numbers, its allowed range, so that
 ``--params-file`` YAML (``node_name: ros__parameters: ...``) is checked at start-up and a bad value
 stops the node with a message naming the parameter and the allowed values.
+
+Every node also counts the messages it publishes per topic (publishers made with
+``counted_publisher``) and, at the end of its run (``end_of_run``, called by ``runtime.run``),
+publishes the counts once on /ghv/publish_counts for the recorder's loss accounting.
 """
 
 from __future__ import annotations
 
 import math
 import sys
+import time
 
 import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.duration import Duration
 from rclpy.node import Node
 
 from ghv_ros.components.schedule import period_ns
 from ghv_ros.graph import CLOCK_MODES, DEFAULT_RATES_HZ
-from ghv_ros.nodes.runtime import ConfigurationError
+from ghv_ros.nodes.runtime import ConfigurationError, qos_for
+from ghv_ros.topics import PUBLISH_COUNTS, PUBLISH_COUNTS_ACK
 
 # Parameters rclpy itself may receive for any node.
 _ROS_OWN = {"use_sim_time", "start_type_description_service", "qos_overrides"}
@@ -28,16 +35,126 @@ def params_files(argv: list[str] | None = None) -> list[str]:
     return [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "--params-file"]
 
 
-class GhvNode(Node):
-    """Every ghv_ros node: declared parameters, the graph's clock mode and stage rates."""
+class CountingPublisher:
+    """A publisher that counts the messages it publishes (everything else is the rclpy publisher's)."""
 
-    def __init__(self, name: str) -> None:
+    def __init__(self, publisher) -> None:
+        self._publisher = publisher
+        self.count = 0
+
+    def publish(self, msg) -> None:
+        self._publisher.publish(msg)
+        self.count += 1
+
+    def __getattr__(self, name):
+        return getattr(self._publisher, name)
+
+
+class GhvNode(Node):
+    """Every ghv_ros node: declared parameters, the graph's clock mode and stage rates, and the
+    end-of-run publish counts."""
+
+    #: Wall time, s, a node waits at the end of its run for the recorder to acknowledge its counts.
+    COUNTS_ACK_TIMEOUT_S = 2.0
+
+    def __init__(self, name: str, report_counts: bool = True) -> None:
         super().__init__(name)
         self.clock_mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode", CLOCK_MODES)
         self.stage_periods_ns: dict[str, int] = {}
         for stage, rate in DEFAULT_RATES_HZ.items():
             hz = self.declare_float(f"graph.{stage}_rate_hz", rate, f"rate of the {stage} stage, Hz", 0.1, 10000.0)
             self.stage_periods_ns[stage] = period_ns(rate_hz=hz)
+        self._counted: list[CountingPublisher] = []
+        self._counts_pub = None
+        self._acked = False
+        if report_counts:
+            from ghv_msgs.msg import PublishCounts
+            from std_msgs.msg import String
+
+            # Created now, not at the end: the recorder must have matched them long before.
+            self._counts_pub = self.create_publisher(PublishCounts, PUBLISH_COUNTS, qos_for(PUBLISH_COUNTS))
+            self._ack_sub = self.create_subscription(String, PUBLISH_COUNTS_ACK, self._on_ack,
+                                                     qos_for(PUBLISH_COUNTS))
+
+    # -- publish counts -------------------------------------------------------------------------
+    def counted_publisher(self, msg_cls, topic: str, qos) -> CountingPublisher:
+        """A publisher whose messages are counted for the end-of-run report."""
+        pub = CountingPublisher(self.create_publisher(msg_cls, topic, qos))
+        self._counted.append(pub)
+        return pub
+
+    def publish_counts(self) -> dict[str, int]:
+        """topic (fully qualified) -> messages published so far by this node."""
+        out: dict[str, int] = {}
+        for pub in self._counted:
+            out[pub.topic_name] = out.get(pub.topic_name, 0) + pub.count
+        return out
+
+    def run_time_ns(self) -> int:
+        """The node's time, ns (simulated time with use_sim_time), for the end-of-run stamp."""
+        return self.get_clock().now().nanoseconds
+
+    def _on_ack(self, msg) -> None:
+        if msg.data == self.get_name():
+            self._acked = True
+
+    def end_of_run(self, executor, reason: str) -> bool:
+        """Publish this node's counts once, then wait (at most ``COUNTS_ACK_TIMEOUT_S`` of wall
+        time) for the recorder's acknowledgement. Only the acknowledgement subscription is
+        waited on (its own wait set): no other callback runs, so the counts stay exact.
+        Returns whether the recorder acknowledged."""
+        if self._counts_pub is None:
+            return False
+        from ghv_msgs.msg import PublishCounts
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+        from rclpy.time import Time
+
+        counts = self.publish_counts()
+        msg = PublishCounts()
+        msg.header.stamp = Time(nanoseconds=self.run_time_ns()).to_msg()
+        msg.node = self.get_name()
+        msg.reason = reason
+        msg.topics = list(counts)
+        msg.counts = [int(v) for v in counts.values()]
+        self._counts_pub.publish(msg)
+        if self._counts_pub.get_subscription_count() == 0:
+            return False  # no recorder: nobody to wait for
+        deadline = time.monotonic() + self.COUNTS_ACK_TIMEOUT_S
+        wait_set = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, self.context.handle)
+        sub = self._ack_sub
+        while not self._acked and time.monotonic() < deadline:
+            wait_set.clear_entities()
+            wait_set.add_subscription(sub.handle)
+            wait_set.wait(100_000_000)  # ns
+            if sub.handle.pointer in wait_set.get_ready_entities("subscription"):
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is not None:
+                    self._on_ack(taken[0])
+        if not self._acked:
+            print(f"[{self.get_name()}] the recorder did not acknowledge the publish counts within "
+                  f"{self.COUNTS_ACK_TIMEOUT_S} s (no recorder, or it is gone)", flush=True)
+        return self._acked
+
+    def declare_fault_injection(self):
+        """``fault.drop_topics``, ``fault.drop_fraction``, ``fault.drop_seed``: the seeded loss
+        of a fraction of the listed topics' samples at this subscriber (README, "Faults");
+        returns the ``DropInjector`` (inactive by default)."""
+        from ghv_ros.components.input_guard import DropInjector
+        from ghv_ros.topics import DATA_TOPICS
+
+        topics = [t for t in self.declare_list(
+            "fault.drop_topics", [""], "fault injection: topics of which this subscriber drops a fraction") if t]
+        known = {t.lstrip("/") for t in DATA_TOPICS}
+        unknown = [t for t in topics if t.lstrip("/") not in known]
+        if unknown:
+            raise ConfigurationError(
+                f"parameter 'fault.drop_topics' of node '{self.get_name()}'{self._where('fault.drop_topics')} "
+                f"names unknown topics {unknown}; allowed: {sorted(known)}")
+        fraction = self.declare_float("fault.drop_fraction", 0.0,
+                                      "fault injection: fraction of the samples of fault.drop_topics dropped, 1",
+                                      0.0, 1.0)
+        seed = self.declare_int("fault.drop_seed", 0, "fault injection: seed of the drop decisions", 0, 2**62)
+        return DropInjector(fraction, seed, topics)
 
     @staticmethod
     def _param_sections(section: str):
@@ -145,7 +262,8 @@ class GhvNode(Node):
     def declare_list(self, name: str, default: list, description: str):
         """Declare a list parameter (strings or numbers); its elements are checked by the caller."""
         try:
-            return list(self.declare_parameter(name, default, ParameterDescriptor(description=description)).value)
+            value = self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+            return [] if value is None else list(value)  # `key: []` in YAML has no ROS type: empty list
         except Exception as exc:
             raise ConfigurationError(
                 f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc}") from None

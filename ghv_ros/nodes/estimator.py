@@ -4,6 +4,11 @@ Implemented so far: ``estimator: truth`` — the truth pass-through of the full-
 experiments (E1-E4): at each instant it republishes the latest truth sample as a StateEstimate.
 The nonlinear observer and the EnKF (chapters 4-5) come with the estimation issue; selecting them
 now stops the node with a configuration error rather than silently passing truth through.
+
+An invalid truth sample (NaN, inf, out of the physical bounds of ``components/input_guard.py``)
+is rejected and counted (``rejected_inputs`` of every estimate, and the end-of-run line); the
+instant is estimated from the last valid sample. While truth/state is stale
+(``stale_timeout_s``) the estimator publishes nothing, so its consumers see the staleness.
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ class EstimatorNode(StageNode):
         for f in FIELDS:
             setattr(est, f, getattr(m, f))
         est.gain_hurwitz = True
+        est.rejected_inputs = self.gate.totals()["rejected"]
         self.pub.publish(est)
 
 

@@ -35,6 +35,33 @@ def declare_assumed_model(node):
         raise ConfigurationError(f"node '{node.get_name()}': {exc}") from None
 
 
+def declare_command_limits(node):
+    """The reference consumer's command limits (``components/input_guard.CommandLimits``):
+    ``reference_limits.alpha_deg`` [low, high] and ``reference_limits.beta_deg`` [low, high] for
+    α, β commands (defaults [-10, 20] and [-8, 8] deg: beyond the unstart ellipses at Mach 6 and
+    the controllers' model fit, and wide enough for every experiment's commands, so the default
+    changes no run), ``reference_limits.rate_dps`` for p, q, r commands (default 200 deg/s).
+    A command beyond them is clipped to them (and counted); beyond the physical bounds it is
+    rejected."""
+    from ghv_ros.components.input_guard import DEG, CommandLimits
+
+    def pair(key, default):
+        v = node.declare_list(key, default, f"{key}: [low, high] of the commands, deg")
+        if len(v) != 2 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in v):
+            raise ConfigurationError(f"parameter '{key}' of node '{node.get_name()}'{node._where(key)} = {v!r} "
+                                     "must be two finite numbers [low, high], deg")
+        return (float(v[0]) * DEG, float(v[1]) * DEG)
+
+    alpha = pair("reference_limits.alpha_deg", [-10.0, 20.0])
+    beta = pair("reference_limits.beta_deg", [-8.0, 8.0])
+    rate = node.declare_float("reference_limits.rate_dps", 200.0, "|p|, |q|, |r| command limit, deg/s",
+                              0.1, 1145.0)
+    try:
+        return CommandLimits(alpha, beta, rate * DEG)
+    except ValueError as exc:
+        raise ConfigurationError(f"node '{node.get_name()}' reference_limits: {exc}") from None
+
+
 def state_vector(est: StateEstimate) -> np.ndarray:
     """StateEstimate -> Ghv6Dof state (12,); north and east are not estimated (0)."""
     x = np.zeros(12)
@@ -46,8 +73,12 @@ def state_vector(est: StateEstimate) -> np.ndarray:
     return x
 
 
-def diagnostics_msg(law: str, level: str, d: dict, t_ns: int, stamp_fn) -> AdaptiveDiagnostics:
+def diagnostics_msg(law: str, level: str, d: dict, t_ns: int, stamp_fn, health: dict | None = None) -> AdaptiveDiagnostics:
+    """The law's diagnostics dict (and the node's input health, ``StageNode.input_health``) as
+    an AdaptiveDiagnostics message stamped t."""
     msg = AdaptiveDiagnostics()
+    for k, v in (health or {}).items():
+        setattr(msg, k, v)
     stamp_fn(msg, t_ns)
     msg.law = law
     msg.level = level

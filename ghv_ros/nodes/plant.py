@@ -15,6 +15,10 @@ Clock modes (``graph.clock_mode``):
   is counted late (the last command is held), reported at shutdown.
 
 ``duration_s`` > 0 ends the run: the plant exits with status 0 when simulated time reaches it.
+
+Commands pass the input gate (``components/input_guard.py``): a surface command with a NaN,
+infinite or out-of-range (|δ| > 90 deg, throttle outside [0, 1]) value is rejected and counted,
+and the last valid command is held; ``fault.drop_*`` may drop commands the same way.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from rosgraph_msgs.msg import Clock
 from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.time import Time
 
+from ghv_ros.components.input_guard import ACCEPT, REJECT, checker_for
 from ghv_ros.components.f16_plant import F16PlantComponent, F16PlantConfig
 from ghv_ros.components.plant import PlantComponent, PlantConfig
 from ghv_ros.components.schedule import InputSpec, TickInputs
@@ -35,7 +40,7 @@ from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.runtime import ConfigurationError, RunComplete, message_class, qos_for, run
 from ghv_ros.nodes.stage import StageNode, stamp_ns
-from ghv_ros.topics import BY_NAME
+from ghv_ros.topics import BY_NAME, DATA_TOPICS
 
 
 class PlantNode(StageNode):
@@ -73,10 +78,10 @@ class PlantNode(StageNode):
         wait_for = self.declare_parameter(
             "lockstep_wait_for", ["control/surface_command"],
             ParameterDescriptor(description="lockstep: topics whose sample for t_k the plant waits for")).value
-        unknown = [t for t in wait_for if t not in BY_NAME or t == "/clock"]
+        unknown = [t for t in wait_for if t not in DATA_TOPICS]
         if unknown:
-            raise ConfigurationError(f"parameter 'lockstep_wait_for' of node 'plant' names unknown topics "
-                                     f"{unknown}; allowed: {sorted(set(BY_NAME) - {'/clock'})}")
+            raise ConfigurationError(f"parameter 'lockstep_wait_for' of node 'plant'{self._where('lockstep_wait_for')} "
+                                     f"names unknown topics {unknown}; allowed: {sorted(DATA_TOPICS)}")
         steps = round(self.period_ns * 1e-9 / cfg.dt_s)
         if steps < 1 or abs(steps * cfg.dt_s - self.period_ns * 1e-9) > 1e-12:
             raise ConfigurationError(
@@ -97,6 +102,7 @@ class PlantNode(StageNode):
         for topic in sorted(topics):
             spec = InputSpec(topic, self.stage_periods_ns[PRODUCER[topic]], required=topic in wait_for)
             self.waits.add_spec(spec)
+            self.gate.add(topic, checker_for(BY_NAME[topic].msg_type.rsplit("/", 1)[1]))
             self.create_subscription(message_class(BY_NAME[topic].msg_type), topic,
                                      lambda m, t=topic: self._on_input(t, m), self._qos(topic))
         self.rejected_commands = 0
@@ -123,7 +129,14 @@ class PlantNode(StageNode):
 
     # -- inputs --------------------------------------------------------------------------
     def _on_input(self, topic: str, msg) -> None:
-        self.waits.add(topic, stamp_ns(msg.header.stamp), msg)
+        stamp = stamp_ns(msg.header.stamp)
+        verdict, why = self.gate.admit(topic, stamp, msg, self.t_ns, self.waits.inputs[topic].producer_period_ns)
+        if verdict == ACCEPT:
+            self.waits.add(topic, stamp, msg)
+        else:
+            self.waits.add_lost(topic, stamp)  # the last valid command is held (zero-order hold)
+            if verdict == REJECT:
+                self._report_rejection(topic, stamp, why)
         if self.clock_mode == "lockstep":
             self._lockstep_advance()
 
@@ -142,6 +155,7 @@ class PlantNode(StageNode):
     # -- stepping ------------------------------------------------------------------------
     def _advance_one(self) -> None:
         self._apply_command(self.waits.get("control/surface_command", self.t_ns))
+        self.waits.release(self.t_ns)
         try:
             for _ in range(self.steps_per_output):
                 self.plant.step()
@@ -211,10 +225,14 @@ class PlantNode(StageNode):
         act.throttle = float(p.throttle)
         self.act_pub.publish(act)
 
+    def run_time_ns(self) -> int:
+        return self.t_ns  # the plant is on the wall clock; its simulated time is its own
+
     def close(self) -> None:
         # print, not the logger: after SIGINT the context (and /rosout) is already shut down.
         print(f"[plant] stopped at t = {self.t_ns * 1e-9:.3f} s ({self.clock_mode}); late instants "
-              f"{self.late_instants}, rejected commands {self.rejected_commands}", flush=True)
+              f"{self.late_instants}, rejected commands {self.rejected_commands}; inputs: {self.gate.summary()}",
+              flush=True)
 
 
 def main(args=None) -> int:

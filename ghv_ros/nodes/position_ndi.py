@@ -7,14 +7,23 @@ inlet status of t (latency semantics: components/schedule.py), steps
 functions while the inlet is unstarted) and publishes ``control/body_rate_command`` and
 ``control/position_diagnostics`` stamped t. Every field of ``PositionNdiConfig`` is a parameter
 (except period_s, from the graph rate, and throttle_default, the trim throttle).
+
+Inputs are checked by the stage's input gate (``StageNode``): an invalid estimate, reference or
+inlet status is rejected and counted; an instant whose sample was rejected or dropped is not
+computed and the last command is published again (``lost_sample_policy: hold_output``, default;
+``hold_input`` computes it with the last valid sample). α, β commands beyond ``reference_limits.alpha_deg`` / ``reference_limits.beta_deg`` are clipped to
+them (``ndi_common.declare_command_limits``). While an input is stale (``stale_timeout_s``) the
+node holds its last body-rate command and does not step the law (adaptation frozen); the
+diagnostics say ``stale`` and which inputs.
 """
 
 from __future__ import annotations
 
 from ghv_msgs.msg import AdaptiveDiagnostics, BodyRateCommand, InletStatus, ReferenceCommand, StateEstimate
 
+from ghv_ros.components.input_guard import ANGLES_AERO, reference_checker
 from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
-from ghv_ros.nodes.ndi_common import declare_assumed_model, diagnostics_msg, state_vector
+from ghv_ros.nodes.ndi_common import declare_assumed_model, declare_command_limits, diagnostics_msg, state_vector
 from ghv_ros.nodes.runtime import run
 from ghv_ros.nodes.stage import StageNode
 
@@ -27,24 +36,36 @@ class PositionNdiNode(StageNode):
             PositionNdiConfig, skip=("period_s", "throttle_default"),
             fixed={"period_s": self.period_ns * 1e-9, "throttle_default": float(trim.u[4])})
         self.component = PositionNdiComponent(self.config, assumed)
+        self.declare_lost_sample_policy()
+        limits = declare_command_limits(self)
         self.add_input("estimate/state", StateEstimate)
-        self.add_input("reference/command", ReferenceCommand)
+        self.add_input("reference/command", ReferenceCommand, check=reference_checker(ANGLES_AERO), clip_to=limits)
         self.add_input("inlet/status", InletStatus)
         self.pub = self.publisher(BodyRateCommand, "control/body_rate_command")
         self.diag_pub = self.publisher(AdaptiveDiagnostics, "control/position_diagnostics")
+        self._held = None  # (p, q, r, diagnostics) of the last computed instant
         self.start_timer()
+
+    stale_action = "holding the last body-rate command, adaptation frozen"
 
     def compute(self, t_ns: int, inputs: dict) -> None:
         ref: ReferenceCommand = inputs["reference/command"]
-        if ref.command_type != ReferenceCommand.ANGLES_AERO:
-            raise ValueError(f"position_ndi needs ANGLES_AERO reference commands, got type {ref.command_type}")
         x = state_vector(inputs["estimate/state"])
         out = self.component.step(t_ns * 1e-9, x, [ref.alpha, ref.beta], bool(inputs["inlet/status"].unstarted))
+        self._held = (*(float(v) for v in out.body_rate_cmd), out.diagnostics)
+        self._publish(t_ns)
+
+    def compute_stale(self, t_ns: int, inputs: dict, stale) -> None:
+        if self._held is not None:
+            self._publish(t_ns)  # the last command again; the law is not stepped
+
+    def _publish(self, t_ns: int) -> None:
         msg = BodyRateCommand()
         self.stamp(msg, t_ns)
-        msg.p, msg.q, msg.r = (float(v) for v in out.body_rate_cmd)
+        msg.p, msg.q, msg.r, diagnostics = self._held
         self.pub.publish(msg)
-        self.diag_pub.publish(diagnostics_msg(self.config.law, "position", out.diagnostics, t_ns, self.stamp))
+        self.diag_pub.publish(diagnostics_msg(self.config.law, "position", diagnostics, t_ns, self.stamp,
+                                              self.input_health()))
 
 
 def main(args=None) -> int:

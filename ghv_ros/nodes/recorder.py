@@ -3,15 +3,26 @@
 Messages are taken raw (``raw=True``: CDR bytes, never deserialised). Each is logged at its
 sample's stamp (simulated time) with the recorder's receive time as publish time. On SIGINT/SIGTERM the file is finished (summary, footer).
 
+Loss accounting: every node publishes its per-topic publish counts once at the end of its run on
+/ghv/publish_counts (always recorded, and decoded here). When the recorder is stopped it keeps
+spinning until every node of ``expected_publishers`` has reported and its queue is drained, for
+at most ``counts_timeout_s`` of wall time, then compares the counts with what it wrote
+(``ghv_ros.recording.loss``), prints the table (naming the nodes that did not report) and stores
+it in the file as the metadata record ``ghv_loss``.
+
 Parameters:
-  output   path of the MCAP file (default run.mcap)
-  topics   topics to record (default: every topic of ghv_ros.topics)
+  output                path of the MCAP file (default run.mcap)
+  topics                topics to record (default: every topic of ghv_ros.topics; the publish
+                        counts are always received for the loss accounting, recorded if selected)
+  expected_publishers   nodes whose publish counts the recorder waits for (the launcher sets it)
+  counts_timeout_s      longest wait for them after the stop request, wall s (default 5)
 """
 
 from __future__ import annotations
 
 import json
 import struct
+import time
 
 import yaml
 from rcl_interfaces.msg import ParameterDescriptor
@@ -19,8 +30,9 @@ from rcl_interfaces.msg import ParameterDescriptor
 from ghv_ros import __version__
 from ghv_ros.nodes.base import GhvNode
 from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run
+from ghv_ros.recording import loss
 from ghv_ros.recording.mcap_writer import RunWriter
-from ghv_ros.topics import BY_NAME, TOPICS
+from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, TOPICS
 
 
 def _qos_yaml(profile) -> str:
@@ -67,7 +79,7 @@ def run_parameters(files: list[str]) -> dict:
 
 class RecorderNode(GhvNode):
     def __init__(self) -> None:
-        super().__init__("recorder")
+        super().__init__("recorder", report_counts=False)
         output = self.declare_parameter(
             "output", "run.mcap", ParameterDescriptor(description="MCAP file to write")).value
         topics = self.declare_parameter(
@@ -82,6 +94,26 @@ class RecorderNode(GhvNode):
                                   "parameter YAML files of the run, stored in the MCAP file")
         chunk_kib = self.declare_int("chunk_size_kib", 256, "uncompressed MCAP chunk size, KiB (what a SIGKILL "
                                      "can lose at most)", 1, 65536)
+        self.expected = [n for n in self.declare_list(
+            "expected_publishers", [""], "nodes whose end-of-run publish counts the recorder waits for") if n]
+        self.counts_timeout_s = self.declare_float(
+            "counts_timeout_s", 5.0, "longest wait for the expected publish counts after the stop request, "
+            "wall s", 0.0, 60.0)
+        # Fault injection (fault.drop_*): the recorder loses the same samples as every other
+        # subscriber with these parameters, so the file and its loss table show the loss.
+        self.drop = self.declare_fault_injection()
+        self._seen: set[str] = set()
+        self.dropped: dict[str, int] = {}
+        self.reports: dict[str, dict[str, int]] = {}
+        self.loss_report: loss.LossReport | None = None
+        self._received = 0
+        from std_msgs.msg import String
+
+        self._ack_pub = self.create_publisher(String, PUBLISH_COUNTS_ACK, qos_for(PUBLISH_COUNTS))
+        if PUBLISH_COUNTS not in topics:
+            # Not recorded (not selected), but the loss accounting still needs the counts.
+            self.create_subscription(message_class(BY_NAME[PUBLISH_COUNTS].msg_type), PUBLISH_COUNTS,
+                                     self._on_counts, qos_for(PUBLISH_COUNTS), raw=True)
         self.writer = RunWriter(output, library=f"ghv_ros {__version__}", chunk_size=chunk_kib * 1024)
         params = run_parameters([f for f in files if f])
         self.writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"])})
@@ -101,10 +133,55 @@ class RecorderNode(GhvNode):
         # log_time: the sample's own stamp (every graph message starts with a Header or, for
         # /clock, a Time: CDR bytes 4-12), so the file's time axis is the simulated time of the
         # samples whatever the delivery order; publish_time: when the recorder received it.
+        self._received += 1
         received = self.get_clock().now().nanoseconds
-        self.writer.write(topic, data, sample_stamp_ns(data, received), received)
+        stamp = sample_stamp_ns(data, received)
+        if self.drop.applies_to(topic):
+            if topic in self._seen and self.drop.drops(topic, stamp):
+                self.dropped[topic] = self.dropped.get(topic, 0) + 1
+                return
+            self._seen.add(topic)
+        self.writer.write(topic, data, stamp, received)
+        if topic == PUBLISH_COUNTS:
+            self._on_counts(data)
+
+    def _on_counts(self, data: bytes) -> None:
+        from ghv_msgs.msg import PublishCounts
+        from rclpy.serialization import deserialize_message
+
+        msg = deserialize_message(data, PublishCounts)
+        if len(msg.topics) != len(msg.counts):
+            self.get_logger().warning(f"malformed publish counts from {msg.node!r}: "
+                                      f"{len(msg.topics)} topics, {len(msg.counts)} counts; ignored")
+            return
+        self.reports[msg.node] = dict(zip(msg.topics, (int(c) for c in msg.counts)))
+        from std_msgs.msg import String
+
+        self._ack_pub.publish(String(data=msg.node))  # the node may exit now
+
+    def end_of_run(self, executor, reason: str) -> None:
+        """After the stop request: spin until every expected node has reported its counts and
+        the queue is drained (at most ``counts_timeout_s``), then compare."""
+        deadline = time.monotonic() + self.counts_timeout_s
+        while time.monotonic() < deadline:
+            before = self._received
+            executor.spin_once(timeout_sec=0.05)
+            idle = self._received == before
+            if idle and not (set(self.expected) - set(self.reports)):
+                break
+        self._account()
+
+    def _account(self) -> None:
+        if self.loss_report is not None:
+            return
+        self.loss_report = loss.compare(self.reports, self.writer.counts, self.expected, ignore=(PUBLISH_COUNTS,))
+        self.writer.add_metadata(loss.METADATA_NAME, loss.to_metadata(self.loss_report))
+        print(f"[recorder] {loss.format_report(self.loss_report)}", flush=True)
+        if self.dropped:
+            print(f"[recorder] dropped by fault injection (fault.drop_*): {self.dropped}", flush=True)
 
     def close(self) -> None:
+        self._account()
         self.writer.finish()
         total = sum(self.writer.counts.values())
         print(f"[recorder] wrote {total} messages to {self.writer.path}: {self.writer.counts}", flush=True)

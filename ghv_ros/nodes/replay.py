@@ -5,6 +5,8 @@ Messages are republished as recorded (CDR bytes, never deserialised) at their re
 measurements into a different estimator. Options: a rate factor (recorded s per wall s), a topic
 selection, a time window [start, end] in recorded seconds.
 
+/ghv/publish_counts (the recorded run's own loss accounting) is left out unless selected.
+
 /clock: the recorded /clock messages are republished when the file has them; otherwise /clock is
 synthesised from the messages' recorded times. It is always published, whatever the selection.
 """
@@ -21,7 +23,7 @@ from rosgraph_msgs.msg import Clock
 
 from ghv_ros.ament import ensure_ament_prefix_path
 from ghv_ros.nodes.runtime import message_class, qos_for
-from ghv_ros.topics import BY_NAME
+from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS
 
 
 def _qos(topic: str, clock_mode: str):
@@ -55,6 +57,8 @@ def replay(path: str, rate: float = 1.0, topics: list[str] | None = None, start:
         node = Node("replay")
         pubs = {}
         for cid, ch in channels.items():
+            if ch.topic == PUBLISH_COUNTS and (wanted is None or ch.topic not in wanted):
+                continue  # the recorded run's end-of-run counts are not part of the replayed stream
             if ch.topic == "/clock" or wanted is None or ch.topic in wanted:
                 pubs[cid] = node.create_publisher(message_class(schemas[ch.schema_id].name), ch.topic,
                                                   _qos(ch.topic, clock_mode))

@@ -4,17 +4,25 @@ Conventions (as in the ROS 2 ``examples`` package): ``rclpy.init`` parses ``--ro
 (``--params-file``, remapping, ``use_sim_time``); SIGINT and SIGTERM end the spin and the process
 exits 0; an invalid parameter ends it with exit status 2 and a message naming the parameter; any
 other failure is logged with its traceback and gives exit status 1, never silently absorbed.
+
+End of a run: SIGINT/SIGTERM are handled here, not by rclpy (``SignalHandlerOptions.NO``), so that
+the ROS context is still valid when the spin ends. The node's ``end_of_run(executor, reason)`` then
+runs (every node publishes its publish counts and waits, bounded, for the recorder's
+acknowledgement; the recorder waits, bounded, for the counts of the nodes it expects), then its
+``close()``. The spin checks for a signal at least every ``SPIN_POLL_S`` of wall time.
 """
 
 from __future__ import annotations
 
 import faulthandler
 import os
+import signal
 import sys
 import traceback
 from typing import Callable
 
 import rclpy
+from rclpy.signals import SignalHandlerOptions
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.node import Node
@@ -47,8 +55,11 @@ def qos_for(topic: str, clock_mode: str = "realtime") -> QoSProfile:
     one); commands reliable, keep last 10.
     lockstep: every stream reliable and transient-local with a history of 100, so that no sample a
     stage waits for is lost and a node that joins late still receives the samples it needs.
+    report (/ghv/publish_counts, both modes): reliable, transient-local, keep last 100 (one
+    message per node and run).
     """
-    if clock_mode == "lockstep":
+    is_report = topic in BY_NAME and BY_NAME[topic].qos == "report"
+    if is_report or clock_mode == "lockstep":
         return QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
                           durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
                           history=QoSHistoryPolicy.KEEP_LAST)
@@ -58,35 +69,60 @@ def qos_for(topic: str, clock_mode: str = "realtime") -> QoSProfile:
                       history=QoSHistoryPolicy.KEEP_LAST)
 
 
+#: Longest wall time, s, between two checks for SIGINT/SIGTERM while spinning.
+SPIN_POLL_S = 0.1
+
+
+class _StopRequest:
+    """SIGINT/SIGTERM handler: remembers the signal; the spin loop ends at its next check."""
+
+    def __init__(self) -> None:
+        self.signal_name: str | None = None
+        for s in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(s, self._handle)
+
+    def _handle(self, signum, _frame) -> None:
+        self.signal_name = signal.Signals(signum).name
+
+
 def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node, spin it until shutdown, and return the process exit status."""
     # A node that hangs (e.g. in DDS teardown) can be asked where with SIGABRT: the launcher does
     # so before it kills a node that ignored SIGINT, and the tracebacks land in the node's log.
     faulthandler.enable()
-    rclpy.init(args=args if args is not None else sys.argv)
+    stop = _StopRequest()  # before anything slow: a signal during start-up is kept, not lost
+    try:
+        rclpy.init(args=args if args is not None else sys.argv,
+                   signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as exc:  # e.g. a --params-file that rcl cannot parse
+        print(f"[ghv_ros] configuration error: {exc}", file=sys.stderr, flush=True)
+        os._exit(2)
     # Our own executor, shut down before the node is destroyed: the executor's callback generator
     # holds the node's handles, and destroying a node whose handles are still held blocks
     # (seen as a rare hang in destroy_node after SIGINT).
     executor = SingleThreadedExecutor()
     node = None
     status = 0
+    reason = "error"
     try:
         node = node_factory()
         check = getattr(node, "check_unknown_parameters", None)
         if check is not None:
             check()
         executor.add_node(node)
-        executor.spin()
+        while stop.signal_name is None and rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_POLL_S)
+        reason = stop.signal_name or "shutdown"
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        reason = "SIGINT"
     except RunComplete:
-        pass  # the plant reached its duration: a normal end
+        reason = "run_complete"  # the plant reached its duration: a normal end
     except ConfigurationError as exc:
         print(f"[ghv_ros] configuration error: {exc}", file=sys.stderr)
         status = 2
     except Exception as exc:  # noqa: BLE001 - reported, with traceback, and turned into exit status 1
         if isinstance(exc, RCLError) and not rclpy.ok():
-            pass  # SIGINT/SIGTERM shut the context down while the executor was building a wait set
+            reason = "shutdown"  # the context was shut down while the executor built a wait set
         else:
             traceback.print_exc()
             status = 1
@@ -94,6 +130,13 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
         # Teardown must not hang for ever: after 8 s (before the launcher's 10 s SIGINT timeout),
         # dump every thread's traceback and exit 1, so the hang is reported by the node itself.
         faulthandler.dump_traceback_later(8.0, exit=True)
+        end = getattr(node, "end_of_run", None) if node is not None and status != 2 else None
+        if end is not None and rclpy.ok():
+            try:
+                end(executor, reason)  # publish counts / collect them (bounded waits)
+            except Exception:  # noqa: BLE001 - reported, and the exit status says so
+                traceback.print_exc()
+                status = status or 1
         if node is not None:
             close = getattr(node, "close", None)
             if close is not None:

@@ -12,6 +12,24 @@ node clock (``use_sim_time``: simulated time from the plant's /clock).
 
 Subclasses declare inputs with ``add_input`` and implement ``compute(t_ns, inputs)``, which
 publishes. Messages are matched by ``header.stamp`` (the instant of the producer's sample).
+
+Every incoming message passes the stage's ``InputGate`` first (``components/input_guard.py``):
+NaN, infinite or out-of-range fields (or a stamp off its producer's grid or far ahead of the
+node's clock) reject it, ``fault.drop_*`` may drop it (fault injection), reference commands are
+clipped to the consumer's limits. A rejected or dropped sample is never waited for and never
+used: the instant is computed with the last valid sample (``lost_sample_policy`` hold_input,
+every stage but the NDI nodes) or not computed, the last output published again (hold_output,
+the NDI nodes' default). Counts per input are in the end-of-run line (and, for the NDI nodes,
+in their diagnostics messages).
+
+Staleness: at each instant, an input whose newest valid sample is older than ``stale_timeout_s``
+(simulated s; 0: never) is stale; the stage then calls ``compute_stale(t_ns, inputs, stale)``
+instead of ``compute``: by default it publishes nothing in realtime (its consumers then see the
+staleness) and computes with the last valid samples in lockstep (a missing output would halt
+simulated time); the NDI nodes hold their last command and freeze adaptation. Onset and end are
+logged, the instants counted. In lockstep an input can only go stale through a long run of drops
+or rejections: a producer that stops halts simulated time instead (the plant says which topic it
+waits for).
 """
 
 from __future__ import annotations
@@ -19,7 +37,8 @@ from __future__ import annotations
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
-from ghv_ros.components.schedule import InputSpec, TickInputs
+from ghv_ros.components.input_guard import ACCEPT, REJECT, InputGate, StaleMonitor, checker_for
+from ghv_ros.components.schedule import InputSpec, TickInputs, seconds_to_ns
 from ghv_ros.graph import PRODUCER
 from ghv_ros.nodes.base import GhvNode
 from ghv_ros.nodes.runtime import qos_for
@@ -38,20 +57,32 @@ class StageNode(GhvNode):
         super().__init__(name)
         self.period_ns = self.stage_periods_ns.get(name, 0)
         self.inputs = TickInputs([])
+        self.gate = InputGate(self.declare_fault_injection(), seconds_to_ns(self.declare_float(
+            "max_stamp_ahead_s", 1.0, "an input stamped more than this after the node's clock is rejected, "
+            "simulated s (0: no limit)", 0.0, 3600.0)))
+        self.stale_timeout_s = self.declare_float(
+            "stale_timeout_s", 1.0, "an input whose newest valid sample is older than this at an instant is "
+            "stale, simulated s (0: never stale)", 0.0, 3600.0)
+        self.stale = StaleMonitor(seconds_to_ns(self.stale_timeout_s))
+        self.lost_instants = 0
         self._next_ns = 0
         self.late_instants = 0
         self.computed_instants = 0
 
     # -- set-up ---------------------------------------------------------------------------
-    def add_input(self, topic: str, msg_cls, required: bool = True) -> None:
+    def add_input(self, topic: str, msg_cls, required: bool = True, check=None, clip_to=None) -> None:
+        """Subscribe to an input; ``check`` (default: the message type's physical bounds) and
+        ``clip_to`` (reference command limits) go to the stage's input gate."""
         producer = PRODUCER[topic]
         spec = InputSpec(topic, self.stage_periods_ns[producer], required)
         self.inputs.add_spec(spec)
+        self.gate.add(topic, check or checker_for(msg_cls.__name__), clip_to)
         self.create_subscription(msg_cls, topic, lambda m, t=topic: self._on_input(t, m),
                                  qos_for(topic, self.clock_mode))
 
     def publisher(self, msg_cls, topic: str):
-        return self.create_publisher(msg_cls, topic, qos_for(topic, self.clock_mode))
+        """A publisher with the graph's QoS whose messages are counted (end-of-run report)."""
+        return self.counted_publisher(msg_cls, topic, qos_for(topic, self.clock_mode))
 
     def start_timer(self) -> None:
         """Start the stage's timer (call at the end of the subclass constructor)."""
@@ -64,9 +95,27 @@ class StageNode(GhvNode):
 
     # -- scheduling -----------------------------------------------------------------------
     def _on_input(self, topic: str, msg) -> None:
-        self.inputs.add(topic, stamp_ns(msg.header.stamp), msg)
+        stamp = stamp_ns(msg.header.stamp)
+        verdict, why = self.gate.admit(topic, stamp, msg, self._now_ns(), self.inputs.inputs[topic].producer_period_ns)
+        if verdict == ACCEPT:
+            self.inputs.add(topic, stamp, msg)
+        else:
+            self.inputs.add_lost(topic, stamp)  # held: the last valid sample stands in for it
+            if verdict == REJECT:
+                self._report_rejection(topic, stamp, why)
         if self.clock_mode == "lockstep":
             self._advance()
+
+    def _report_rejection(self, topic: str, stamp: int, why: str) -> None:
+        n = self.gate.health[topic].rejected
+        if n in (1, 10, 100, 1000, 10000) or n % 100000 == 0:  # the first, then every decade
+            self.get_logger().warning(f"rejected {topic} sample stamped {stamp * 1e-9:.3f} s ({n} so far): "
+                                      f"{why}; {self._lost_action()}")
+
+    def _lost_action(self) -> str:
+        if self.lost_sample_policy == "hold_output":
+            return "its instant is not computed, the last output is published again (hold_output)"
+        return "the last valid sample is used (hold_input)"
 
     def _on_timer(self) -> None:
         self._advance()
@@ -90,17 +139,81 @@ class StageNode(GhvNode):
             values = {topic: self.inputs.get(topic, t) for topic in self.inputs.inputs}
             self._next_ns += self.period_ns
             if any(values[k] is None for k, s in self.inputs.inputs.items() if s.required):
-                continue  # realtime start-up: nothing received yet
-            self.compute(t, values)
+                continue  # realtime start-up: nothing (valid) received yet
+            stale = self.stale.check(t, {k: self.inputs.latest_valid_stamp(k)
+                                         for k, s in self.inputs.inputs.items() if s.required})
+            if stale:
+                if self.stale.episodes[-1][0] == t:  # the onset of this stale episode
+                    onset, topics, age = self.stale.episodes[-1]
+                    self.get_logger().warning(
+                        f"input(s) {', '.join(topics)} STALE at t = {t * 1e-9:.3f} s: newest valid sample "
+                        f"{age * 1e-9:.3f} s old > stale_timeout_s = {self.stale_timeout_s:g} s; {self.stale_action}")
+                self.compute_stale(t, values, stale)
+            else:
+                if self._was_stale:
+                    self.get_logger().info(f"inputs fresh again at t = {t * 1e-9:.3f} s")
+                lost = self.inputs.lost_at(t)
+                if lost and self.lost_sample_policy == "hold_output":
+                    self.lost_instants += 1
+                    self.compute_stale(t, values, tuple(lost))
+                else:
+                    self.lost_instants += bool(lost)
+                    self.compute(t, values)
+            self._was_stale = bool(stale)
             self.computed_instants += 1
+            self.inputs.release(t)
+
+    _was_stale = False
+    #: An instant whose input sample was dropped or rejected: "hold_input" computes it with the
+    #: last valid sample; "hold_output" (NDI nodes, parameter ``lost_sample_policy``) does not
+    #: compute it and publishes the last output again (``compute_stale``).
+    lost_sample_policy = "hold_input"
+
+    @property
+    def stale_action(self) -> str:
+        """What the stage does while an input is stale (logged at the onset)."""
+        if self.clock_mode == "lockstep":
+            return "computing with the last valid sample (publishing nothing would halt lockstep time)"
+        return "publishing nothing until it is fresh again"
+
+    def declare_lost_sample_policy(self, default: str = "hold_output") -> None:
+        """``lost_sample_policy`` parameter (stages with a held output: the NDI nodes)."""
+        self.lost_sample_policy = self.declare_choice(
+            "lost_sample_policy", default, "an instant whose input sample was dropped or rejected: computed with "
+            "the last valid sample (hold_input) or not computed, the last output published again (hold_output)",
+            ("hold_input", "hold_output"))
 
     def compute(self, t_ns: int, inputs: dict) -> None:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def compute_stale(self, t_ns: int, inputs: dict, stale: tuple[str, ...]) -> None:
+        """Instant t with the inputs ``stale`` stale. By default: in realtime the stage publishes
+        nothing (its consumers then see the staleness themselves); in lockstep it computes with
+        the last valid samples, because a missing output would halt simulated time."""
+        if self.clock_mode == "lockstep":
+            self.compute(t_ns, inputs)
+
+    def input_health(self) -> dict:
+        """Counters of the stage's inputs, for its diagnostics messages."""
+        topics = list(self.gate.health)
+        return {"input_topics": topics,
+                "rejected_inputs": [self.gate.health[t].rejected for t in topics],
+                "dropped_inputs": [self.gate.health[t].dropped for t in topics],
+                "clipped_references": sum(h.clipped for h in self.gate.health.values()),
+                "stale": bool(self.stale.current), "stale_inputs": list(self.stale.current),
+                "stale_instants": self.stale.stale_instants}
 
     @staticmethod
     def stamp(msg, t_ns: int) -> None:
         msg.header.stamp = Time(nanoseconds=t_ns).to_msg()
 
     def close(self) -> None:
+        health = ""
+        if self.gate.health:
+            health = (f"; inputs: {self.gate.summary()}; instants with a lost sample {self.lost_instants} "
+                      f"({self.lost_sample_policy}); stale instants {self.stale.stale_instants}")
+            if self.stale.episodes:
+                health += " (onsets at " + ", ".join(f"{t * 1e-9:.3f} s" for t, _, _ in self.stale.episodes[:5]) + \
+                          (" ..." if len(self.stale.episodes) > 5 else "") + ")"
         print(f"[{self.get_name()}] {self.computed_instants} instants computed, "
-              f"{self.late_instants} without their exact inputs ({self.clock_mode})", flush=True)
+              f"{self.late_instants} without their exact inputs ({self.clock_mode}){health}", flush=True)

@@ -7,6 +7,14 @@ held at the trim speed by the PID on throttle) and publishes ``control/surface_c
 ``control/velocity_diagnostics`` stamped t. The plant holds that command from t (zero-order hold).
 Every field of ``VelocityNdiConfig`` is a parameter except period_s (graph rate) and
 vt_cmd_fps/throttle_trim (from the trim of the flight condition).
+
+Inputs are checked by the stage's input gate (``StageNode``): an invalid estimate or rate command
+is rejected and counted; an instant whose sample was rejected or dropped is not computed and the
+last command is published again (``lost_sample_policy: hold_output``, default; ``hold_input``
+computes it with the last valid sample). The chapter-7 laws' p, q, r references are clipped to
+``reference_limits.rate_dps``. Safe action while an input is
+stale (``stale_timeout_s``): the last surface and throttle command is held (published again each
+instant, so the plant keeps it) and the law is not stepped (adaptation and the VT PID frozen).
 """
 
 from __future__ import annotations
@@ -14,9 +22,10 @@ from __future__ import annotations
 import numpy as np
 from ghv_msgs.msg import AdaptiveDiagnostics, BodyRateCommand, ReferenceCommand, StateEstimate, SurfaceCommand
 
+from ghv_ros.components.input_guard import BODY_RATES, reference_checker
 from ghv_ros.components.plant import SURFACE_NAMES
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
-from ghv_ros.nodes.ndi_common import declare_assumed_model, diagnostics_msg, state_vector
+from ghv_ros.nodes.ndi_common import declare_assumed_model, declare_command_limits, diagnostics_msg, state_vector
 from ghv_ros.nodes.runtime import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
 
@@ -28,6 +37,8 @@ class VelocityNdiNode(StageNode):
     def __init__(self) -> None:
         super().__init__("velocity_ndi")
         self.law = self.declare_choice("law", "tracking", "velocity-level law", LAWS)
+        self.declare_lost_sample_policy()
+        self._held = None  # (surface names, deflections, throttle, law name, diagnostics) of the last instant
         if self.law != "tracking":
             self._init_sampled_data()
             return
@@ -62,7 +73,8 @@ class VelocityNdiNode(StageNode):
         self.surface_names = F16_SURFACES
         self.component = SampledDataVelocityNdi(cfg, adapter, u_trim=adapter.controls(trim.u[1:4]))
         self.add_input("estimate/state", StateEstimate)
-        self.add_input("reference/command", ReferenceCommand)
+        self.add_input("reference/command", ReferenceCommand, check=reference_checker(BODY_RATES),
+                       clip_to=declare_command_limits(self))
         self.pub = self.publisher(SurfaceCommand, "control/surface_command")
         self.diag_pub = self.publisher(AdaptiveDiagnostics, "control/velocity_diagnostics")
         self.start_timer()
@@ -72,20 +84,16 @@ class VelocityNdiNode(StageNode):
         x = np.array([est.airspeed, est.alpha, est.beta, est.phi, est.theta, est.psi, est.p, est.q, est.r,
                       0.0, 0.0, est.altitude, 0.0])  # north, east and engine power are not used by the law
         ref = inputs["reference/command"]
-        if ref.command_type != ReferenceCommand.BODY_RATES:
-            raise ValueError(f"law {self.law!r} needs BODY_RATES reference commands, got type {ref.command_type}")
         out = self.component.step(t_ns * 1e-9, x, [ref.p, ref.q, ref.r])
-        msg = SurfaceCommand()
-        self.stamp(msg, t_ns)
-        msg.names = list(self.surface_names)
-        msg.deflection = [float(v) for v in out.surfaces_rad]
-        msg.throttle = float(out.throttle)
-        self.pub.publish(msg)
         d = dict(out.diagnostics)
         d["tracking_error"] = d.get("e_rad_s")
         d["nu"] = d.get("v", d.get("nu"))
         d["weight_column_norms"] = d.get("theta_norm", d.get("w_col_norm"))
-        self.diag_pub.publish(diagnostics_msg(self.law, "velocity", d, t_ns, self.stamp))
+        self._held = (list(self.surface_names), [float(v) for v in out.surfaces_rad], float(out.throttle),
+                      self.law, d)
+        self._publish(t_ns)
+
+    stale_action = "holding the last surface command, adaptation frozen"
 
     def compute(self, t_ns: int, inputs: dict) -> None:
         if self.law != "tracking":
@@ -94,13 +102,23 @@ class VelocityNdiNode(StageNode):
         x = state_vector(inputs["estimate/state"])
         rates = inputs["control/body_rate_command"]
         out = self.component.step(t_ns * 1e-9, x, [rates.p, rates.q, rates.r])
+        self._held = (list(SURFACE_NAMES), [float(v) for v in out.surfaces_rad], float(out.throttle),
+                      "tracking", out.diagnostics)
+        self._publish(t_ns)
+
+    def compute_stale(self, t_ns: int, inputs: dict, stale) -> None:
+        if self._held is not None:
+            self._publish(t_ns)  # the last command again; the law is not stepped
+
+    def _publish(self, t_ns: int) -> None:
+        names, deflection, throttle, law, diagnostics = self._held
         msg = SurfaceCommand()
         self.stamp(msg, t_ns)
-        msg.names = list(SURFACE_NAMES)
-        msg.deflection = [float(v) for v in out.surfaces_rad]
-        msg.throttle = float(out.throttle)
+        msg.names = names
+        msg.deflection = deflection
+        msg.throttle = throttle
         self.pub.publish(msg)
-        self.diag_pub.publish(diagnostics_msg("tracking", "velocity", out.diagnostics, t_ns, self.stamp))
+        self.diag_pub.publish(diagnostics_msg(law, "velocity", diagnostics, t_ns, self.stamp, self.input_health()))
 
 
 def main(args=None) -> int:

@@ -24,6 +24,7 @@ def summarize(path: str) -> str:
             rate = ""
             if n > 1:
                 t0, t1 = spans[cid]
-                rate = f"{(n - 1) / ((t1 - t0) * 1e-9):8.1f} Hz"
+                if t1 > t0:  # e.g. the end-of-run publish counts all share one stamp
+                    rate = f"{(n - 1) / ((t1 - t0) * 1e-9):8.1f} Hz"
             lines.append(f"  {channel.topic:32s} {schema:36s} {n:8d} {rate}")
         return "\n".join(lines)

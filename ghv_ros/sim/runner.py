@@ -35,11 +35,13 @@ from ghv_ros.models.ghv.unstart import InletUnstartModel
 from ghv_ros.models.sensors import SensorConfig, SensorModel
 from ghv_ros.scenarios.profiles import channel_commands
 
-GRAPH_KEYS = ("use_sim_time",)
+# Parameters of the graph's transport and reliability (README, "Faults"): ``ghv sim`` has no
+# transport, so it ignores them.
+GRAPH_KEYS = ("use_sim_time", "stale_timeout_s", "max_stamp_ahead_s", "lost_sample_policy")
 TRUTH_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
 
 
-def _strip(params: dict, prefixes=("graph.", "flight.", "assumed.")) -> dict:
+def _strip(params: dict, prefixes=("graph.", "flight.", "assumed.", "fault.", "reference_limits.")) -> dict:
     return {k: v for k, v in params.items() if k not in GRAPH_KEYS and not k.startswith(prefixes)}
 
 

@@ -15,3 +15,12 @@ float64[] weight_column_norms   # norm of each column of W hat (compare with its
 bool projection_active          # the projection operator modified the update this step
 float64[] constraint_terms      # SMSC modulation function / BFSC bounding function values
 bool recovery_mode              # BFSC: recovery bounding functions in force (inlet unstarted)
+
+# Input health of the node (README "Faults"); counts since the start of the run.
+string[] input_topics           # the node's inputs, in this order in the arrays below
+uint64[] rejected_inputs        # per input: messages rejected (NaN, inf or out of range)
+uint64[] dropped_inputs         # per input: messages dropped by fault injection (fault.drop_*)
+uint64 clipped_references       # reference commands clipped to the command limits
+bool stale                      # an input is stale at this instant: last command held, adaptation frozen
+string[] stale_inputs           # the inputs that are stale at this instant
+uint64 stale_instants           # instants spent stale since the start

@@ -1,0 +1,79 @@
+"""Message loss (issue 10): ``fault.drop_*`` drops a seeded fraction of a topic's samples at every
+subscriber (the recorder included). With 10 % of /sensors/measurement and of /estimate/state
+dropped, lockstep E1 runs to its end, the loss accounting sees exactly the dropped samples, and
+the tracking metrics degrade gracefully."""
+
+from __future__ import annotations
+
+import math
+import re
+import subprocess
+
+import numpy as np
+
+from conftest import REPO, launch_argv
+from ghv_ros.analysis import metrics
+from ghv_ros.analysis.load import load_run
+from ghv_ros.analysis.report import run_metrics
+from ghv_ros.recording import loss
+from ghv_ros.sim.runner import run as sim_run
+
+DEG = 180.0 / math.pi
+
+
+def oracle_ise(files) -> dict[str, float]:
+    """ISE of α and β tracking (deg²·s) of the in-process oracle (= the fault-free graph, bit for
+    bit), computed as ``ghv analyze`` does."""
+    res = sim_run([str(f) for f in files])
+    ref, truth = res.streams["reference/command"], res.streams["truth/state"]
+    out = {}
+    for f, col in (("alpha", 5), ("beta", 4)):
+        y = np.interp(ref["t"], truth["t"], truth["x"][:, col])
+        out[f"ise_{f}_deg2s"] = metrics.ise(ref["t"], (y - ref[f]) * DEG)
+    return out
+
+
+def dropped(stdout: str, node: str, topic: str) -> int:
+    line = next(l for l in stdout.splitlines() if l.startswith(f"[{node}]") and "inputs:" in l)
+    return int(re.search(re.escape(topic) + r": rejected \d+, dropped (\d+)", line).group(1))
+
+
+def test_e1_with_10_percent_of_measurements_and_estimates_dropped_runs_to_the_end(ros_env, tmp_path):
+    fault = tmp_path / "drop10.yaml"
+    fault.write_text("/**:\n  ros__parameters:\n    fault.drop_topics: [sensors/measurement, estimate/state]\n"
+                     "    fault.drop_fraction: 0.1\n    fault.drop_seed: 1\n")
+    e1 = REPO / "config/experiments/e01_tracking.yaml"
+    mcap = tmp_path / "e1_drop10.mcap"
+    r = subprocess.run(launch_argv([e1, fault], mcap), env=ros_env, capture_output=True, text=True, timeout=400)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    assert "run complete" in r.stdout
+    run = load_run(str(mcap))
+    assert run["truth/state"].t[-1] == 24.0 and len(run["truth/state"]) == 2401   # flown to the end
+
+    # Both controllers lost the same estimates (the drop is a function of seed, topic and stamp).
+    n_est = dropped(r.stdout, "position_ndi", "estimate/state")
+    assert n_est == dropped(r.stdout, "velocity_ndi", "estimate/state")
+    assert 2401 * 0.1 - 60 < n_est < 2401 * 0.1 + 60, n_est
+    # Default lost_sample_policy of the NDI nodes: hold_output (the instant is not computed, the
+    # last command is published again). Computing it with the last valid estimate instead
+    # (hold_input) diverged this E1 in the beta doublet (README, "Faults").
+    assert f"instants with a lost sample {n_est} (hold_output)" in r.stdout
+    # The recorder applied the same fault: its loss table shows exactly those samples lost, and
+    # the dropped measurements too (nobody else consumes them in E1: truth estimator).
+    rep = loss.from_metadata(run.metadata[loss.METADATA_NAME])
+    assert rep.topics["/estimate/state"].lost == n_est
+    assert 2401 * 0.1 - 60 < rep.topics["/sensors/measurement"].lost < 2401 * 0.1 + 60
+    assert rep.topics["/sensors/measurement"].published == 2401
+    others = {t: v.lost for t, v in rep.topics.items() if t not in ("/estimate/state", "/sensors/measurement")}
+    assert all(v in (0, None) for v in others.values()), others
+    assert len(run["sensors/measurement"]) == 2401 - rep.topics["/sensors/measurement"].lost
+
+    # Graceful degradation: the tracking errors grow a little, not a lot.
+    m10 = run_metrics(run)
+    m0 = oracle_ise([REPO / "config/default.yaml", e1])
+    print(f"\nE1 ISE, deg^2 s: alpha {m0['ise_alpha_deg2s']:.5f} (0 %) -> {m10['ise_alpha_deg2s']:.5f} (10 %); "
+          f"beta {m0['ise_beta_deg2s']:.5f} -> {m10['ise_beta_deg2s']:.5f}")
+    for f in ("alpha", "beta"):
+        a, b = m0[f"ise_{f}_deg2s"], m10[f"ise_{f}_deg2s"]
+        assert np.isfinite(b) and b != a, f               # the drops did change the loop
+        assert b < 1.5 * a, (f, a, b)
