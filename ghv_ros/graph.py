@@ -39,7 +39,12 @@ GLOBAL_PARAMETERS = frozenset(
     {"use_sim_time", "graph.clock_mode"}
     | {f"graph.{stage}_rate_hz" for stage in DEFAULT_RATES_HZ}
     | {"flight.mach", "flight.altitude_ft", "assumed.uncertainty_seed", "assumed.min_relative",
-       "f16.vt_fps", "f16.altitude_ft", "f16.xcg"})
+       "f16.vt_fps", "f16.altitude_ft", "f16.xcg"}
+    # every stage's input guard and fault injection (nodes/stage.py, nodes/base.py)
+    | {"fault.drop_topics", "fault.drop_fraction", "fault.drop_seed", "max_stamp_ahead_s",
+       "stale_timeout_s", "lost_sample_policy"}
+    # both NDI levels' command limits (nodes/ndi_common.py)
+    | {"reference_limits.alpha_deg", "reference_limits.beta_deg", "reference_limits.rate_dps"})
 
 #: topic -> stage that produces it
 PRODUCER: dict[str, str] = {t.name: t.publisher for t in TOPICS}

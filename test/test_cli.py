@@ -41,7 +41,7 @@ def test_a_typo_in_a_section_name_or_in_the_global_section_is_refused(tmp_path):
     bad_node = tmp_path / "bad_node.yaml"
     bad_node.write_text("velocity_nd:\n  ros__parameters:\n    law: tracking\n")
     for path, words in ((bad_key, ("graph.velocity_ndi_rate_hzz", "allowed there", "graph.velocity_ndi_rate_hz")),
-                        (bad_node, ("velocity_nd", "not a node of the graph", "velocity_ndi"))):
+                        (bad_node, ("velocity_nd", "names no node of the graph", "velocity_ndi"))):
         for verb in ("launch", "sim"):
             args = ("launch", "--params", str(path), "--no-record") if verb == "launch" else ("sim", str(path))
             r = ghv(*args)
