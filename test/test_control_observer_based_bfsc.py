@@ -2,15 +2,19 @@
 
 Closed loops: see ``observer_based_loops`` (fused 6-DOF truth plant, VT and body-rate noise
 σ = 3.16 ft/s, 0.1 deg/s as in section 6.3, stand-in α̂, β̂ with decaying 0.5 / 0.1 deg errors).
-Doublets are about the trim point (α_trim = 1.84 deg, β = 0), half-period 4 s. Uncertainty:
-Table 5.1 with ΔC̄m,δ by the "20_percent_of_trim" rule (the E9 default; see ``e9_config``).
+Doublets are about the trim point (α_trim = 2.40 deg, β = 0), half-period 4 s, unless a test
+says "about zero" (the text's trim is α = 0, so its 6 deg α doublet commands +6 then −6 deg:
+``doublet_reference="zero"``). Uncertainty: Table 5.1 with ΔC̄m,δ by the
+"20_percent_of_trim" rule (the E9 default; see ``e9_config``).
 
-Lateral authority of this truth vehicle (see the last tests): holding a steady β needs, with
-the minimum-norm allocation of (5.41), 26 deg of surface at 3 deg, 33 deg (> the 30 deg
-limit) at 4 deg and 46 deg at 6 deg, so the E9 6 deg β doublet and the ±4 deg β box of section
-3.6 cannot be flown here. The β-constraint behaviour is therefore shown with a reduced box
-(±1.5 deg, same δβ = 0.5 deg and ρβ = 3), and the α-constraint with the printed box and with a
-reduced one ([−1, 5] deg), since the 6 deg α doublet about trim barely reaches the printed αmin.
+Lateral authority (c.g. at the moment reference centre, see the last tests): holding a steady
+β needs, with the minimum-norm allocation of (5.41), 7.8 / 9.7 / 13.4 / 20.9 / 24.7 deg of
+surface at β = 3 / 4 / 6 / 10 / 12 deg, all inside the 30 deg limit (with the former 12 ft
+aft c.g. β = 4 deg needed 33 deg). The text's 6 deg β doublet is still not flown, for the
+transient yaw acceleration it asks (see the xfail reason of the last test), so the
+β-constraint behaviour is shown with a 2.5 deg doublet in a reduced box (±1.5 deg, same
+δβ = 0.5 deg and ρβ = 3), and the α constraint with a reduced box ([−1, 5] deg) about trim
+(the text's 6 deg doublet about 0 deg does not reach the printed αmin here: see its test).
 """
 
 import math
@@ -34,12 +38,14 @@ def models():
     return assumed_models_at_trim(6.0, 80_000.0)
 
 
-def run_e9(models, seed, which, amp_deg, box=PRINTED_BOX, tf=11.0, allow_divergence=False):
+def run_e9(models, seed, which, amp_deg, box=PRINTED_BOX, tf=11.0, allow_divergence=False,
+           reference="trim", width=4.0):
     """Rows [t, αcmd, βcmd, α, β, f′α, f′β, α̂, β̂]; with ``allow_divergence`` a run whose state
     leaves the model's domain (VT = nan) returns the rows so far plus a nan row."""
-    d = Doublet(amp_deg * DEG, 1.0, 4.0)
+    d = Doublet(amp_deg * DEG, 1.0, width)
     cfg = e9_config(seed=seed, beta_doublet=d if which == "beta" else None,
-                    alpha_doublet=d if which == "alpha" else None, constraints_deg=box)
+                    alpha_doublet=d if which == "alpha" else None, constraints_deg=box,
+                    doublet_reference=reference)
     comp = ObserverBasedNdiComponent(cfg, models)
     rows = []
     try:
@@ -86,14 +92,25 @@ def test_component_validates_experiment():
 
 
 def test_e9_6deg_alpha_doublet_printed_constraints(models):
-    log = run_e9(models, 1, "alpha", 6.0)
-    alpha = log[:, 3]
-    print(f"E9 6 deg alpha doublet, printed box: alpha [{alpha.min() / DEG:.2f}, "
+    """The text's 6 deg α doublet (about α = 0: +6 then −6 deg) in the printed box [−4, 13] deg.
+    The box is not reached: α settles at −2.7 deg for the −6 deg half (measured; 8 s halves
+    give the same −2.7 deg, and so does the truth estimator). Below α ≈ −1 deg, outside the
+    α range [−1, 12] deg the assumed model is fitted on (the winged-cone data are "unreliable
+    for α < 0"), the pitch-rate loop leaves a steady q error of 3.3 deg/s (q_d = −3.8 deg/s,
+    q = −0.55 deg/s with 12 deg of surface); the law has no integral action. About this
+    vehicle's trim (2.4 deg) the doublet spans [−3.6, 8.4] deg, inside the box as well. The
+    α constraint is exercised by the reduced-box test below."""
+    log = run_e9(models, 1, "alpha", 6.0, reference="zero")
+    alpha, alpha_hat = log[:, 3], log[:, 7]
+    print(f"E9 6 deg alpha doublet about 0, printed box: alpha [{alpha.min() / DEG:.2f}, "
           f"{alpha.max() / DEG:.2f}] deg (command [{log[:, 1].min() / DEG:.2f}, "
           f"{log[:, 1].max() / DEG:.2f}])")
-    assert log[:, 1].min() < -4.0 * DEG                             # command beyond αmin
-    assert alpha.max() > 7.0 * DEG                                  # upper half tracked
-    assert alpha.min() > -4.5 * DEG and alpha.max() < 13.5 * DEG
+    assert log[:, 1].min() < -5.9 * DEG and log[:, 1].max() > 5.9 * DEG
+    assert alpha.max() > 5.5 * DEG                                  # upper half tracked
+    assert -3.2 * DEG < alpha.min() < -2.2 * DEG                    # the lower half's offset
+    margin = 3 * EST_SIGMA[0]
+    for a in (alpha, alpha_hat):
+        assert a.min() > -4.5 * DEG - margin and a.max() < 13.5 * DEG
     assert np.abs(log[:, 4]).max() < 0.5 * DEG
 
 
@@ -144,20 +161,38 @@ def test_e9_beta_held_inside_reduced_box_where_unconstrained_exceeds(models, see
     assert free_peak > 2.1 * DEG
 
 
-def test_steady_beta_beyond_3_6_deg_exceeds_the_surface_limit(models):
-    """Why E9's 6 deg β doublet is out of reach here: u = ĝr⁺(−f̂r) holding β needs > 30 deg."""
+def test_steady_beta_up_to_12_deg_is_within_the_surface_limit(models):
+    """Lateral authority with the c.g. at the moment reference centre: u = ĝr⁺(−f̂r) holding β
+    (the rest at trim) needs 7.8 / 9.7 / 13.4 / 20.9 / 24.7 deg of surface at 3 / 4 / 6 / 10 /
+    12 deg, inside 30 deg (the former 12 ft aft c.g. needed 33 deg at 4 deg, 46 at 6)."""
     tr, m6, _, _ = models
     need = {}
-    for b in (3.0, 4.0, 6.0):
+    for b in (3.0, 4.0, 6.0, 10.0, 12.0):
         x = tr.x.copy()
         x[4] = b * DEG
         fv, gv = m6.velocity_level(x, tr.u[4])
         need[b] = math.degrees(np.abs(right_inverse(gv, -fv)).max())
-    assert need[3.0] < 30.0 < need[4.0] < need[6.0]
+    print("surface to hold beta (deg):", {b: round(v, 1) for b, v in need.items()})
+    vals = list(need.values())
+    assert all(a < b for a, b in zip(vals, vals[1:])) and vals[-1] < 30.0
+    assert need[6.0] == pytest.approx(13.4, abs=0.5)
 
 
-@pytest.mark.xfail(strict=True, reason="6 deg beta doublet exceeds this vehicle's lateral "
-                   "authority (previous test): the loop diverges ~1.5 s after the step")
+@pytest.mark.xfail(strict=True, reason="not the steady authority (13.4 deg of surface holds "
+                   "beta = 6 deg) but the transient: the 6 deg step into the beta reference model "
+                   "(Ap,m = -1) asks d(beta_m)/dt = 6 deg/s, i.e. r of about -6 deg/s through "
+                   "Av,m = -10, 60 deg/s^2 of yaw acceleration at 0.71 deg of surface per deg/s^2: "
+                   "~43 deg > 30; the allocation saturates at t = 1 s and roll and pitch are lost "
+                   "within 2 s (truth estimator too, benchmarks/observer_closed_loop.py)")
 def test_e9_6deg_beta_doublet_printed_constraints(models):
-    log = run_e9(models, 1, "beta", 6.0, tf=6.0)
-    assert np.all(np.isfinite(log)) and np.abs(log[:, 4]).max() < 4.5 * DEG
+    """The text's 6 deg β doublet against the printed ±4 deg box: β (never measured) and β̂
+    held inside the box to the δβ = 0.5 deg band and the estimate noise."""
+    log = run_e9(models, 1, "beta", 6.0)
+    beta, beta_hat = log[:, 4], log[:, 8]
+    print(f"E9 6 deg beta doublet: beta [{beta.min() / DEG:.2f}, {beta.max() / DEG:.2f}] deg")
+    margin = 3 * EST_SIGMA[1]
+    assert np.all(np.isfinite(log))
+    for b in (beta, beta_hat):
+        assert np.abs(b).max() < 4.5 * DEG + margin
+    assert np.abs(beta).max() > 3.0 * DEG                          # it does press the box
+    assert log[:, 6].max() > 0.0                                    # bounding function acted

@@ -93,9 +93,12 @@ def test_adaptive_law_4_64_direction(models):
                                * (e_q + 2 * 0.001), rtol=1e-12)
 
 
-def test_printed_cm_delta_bound_is_28_deg_of_elevon_here(models):
-    """Why the tests use ΔC̄m,δ = 20 % of |Ĥδ̄|/c̄: the printed 0.018 is a pitch acceleration the
-    surfaces can only cancel with ~28 deg of collective deflection on this truth vehicle."""
+def test_printed_cm_delta_bound_is_20_deg_of_elevon_here(models):
+    """Why the loops use ΔC̄m,δ = 20 % of |Ĥδ̄|/c̄: the printed 0.018 is a pitch acceleration the
+    surfaces can only cancel with ~20 deg of collective deflection on this truth vehicle.
+    (Measured with the c.g. at the moment reference centre: 19.8 deg; 28 deg with the former
+    12 ft aft c.g. The 20 % rule gives 3.5e-4 = 0.2 × |Ĥδ̄|/c̄ with |Ĥδ̄|/c̄ = 1.75e-3 at the
+    new trim, δ̄ = −2.2 / −1.55 deg; it was 7.1e-4 before.)"""
     tr, _, ml, _ = models
     x = GhvLongitudinal.from_six_dof_state(tr.x)
     v = ml.known.vehicle
@@ -103,8 +106,8 @@ def test_printed_cm_delta_bound_is_28_deg_of_elevon_here(models):
     accel = 0.018 * qbar * v.S_ft2 * v.c_ft / ml.coeffs.Iy            # rad/s²
     gq = ml.g_q(x)
     collective = accel / np.abs(gq).sum()                                 # same δ on all four
-    assert math.degrees(collective) > 25.0
-    assert cm_delta_bar_bound_20_percent(ml, tr.u[:4]) == pytest.approx(7.06e-4, rel=0.01)
+    assert 18.0 < math.degrees(collective) < 22.0
+    assert cm_delta_bar_bound_20_percent(ml, tr.u[:4]) == pytest.approx(3.51e-4, rel=0.01)
 
 
 def test_e5_alpha_bound_contains_alpha(models):

@@ -1,16 +1,25 @@
-"""α̂, β̂ accuracy of the observers and the EnKF on recorded stabilised truth runs (E5, E7).
+"""α̂, β̂ accuracy of the observers and the EnKF on recorded truth runs (E5, E7), open loop.
 
-The open-loop GHV is unstable, so the truth runs use a test-only LQR attitude stabiliser on
-the linearisation at the Mach 6 / 80,000 ft trim (as test_vt_pid.py) and the VT PID on
-throttle; the inputs are recorded at 100 Hz and fed, with seeded noisy measurements
-(σ(VT, p, q, r) of E5/E7; Φ, θ exact as the text assumes; altitude noise-free since q̄ is
-"known"), to each estimator. Maneuvers (shortened to 16 s): E5-like θ ramp-hold-return
-(reference +8.5 deg over 3 s, hold 6 s), E7-like 15 deg roll ramp-hold-return then a 5 deg
-pitch ramp-hold-return. The estimators use the assumed model fitted to the truth and then
-perturbed within Table 4.1 / 5.1 (seed 1), except the pure moment-bias terms (Cm0, C̄m,δ,
-Cl0, Cn0): a bias in the pitch moment is indistinguishable from an α offset through Ĉm1
-(0.018 of C̄m,δ is ~14 deg of α) and is what the adaptive weight W2 of (4.56) absorbs in
-the closed loop; without the controller's ν these runs cannot recover it.
+The truth runs are the E5 and E7 closed loops of :mod:`ghv_ros.sim.observer_loops` with the
+truth estimator (the observer-based laws fed the true α, β; seeded Table 4.1 / 5.1 model;
+VT and rate noise of the case), recorded at 100 Hz with the input the plant applied over each
+sample (the surface command one sample late, as the loop gives it to its estimators). The
+estimators under test are then run on seeded noisy measurements of those runs (σ(VT, p, q,
+r) of E5/E7; Φ, θ exact as the text assumes; altitude exact since q̄ is "known"), without
+any feedback of their estimate. (These runs used an LQR attitude stabiliser until the c.g.
+moved to the moment reference centre; on the now stable airframe that stabiliser overshot
+the θ ramp to 14 deg and drove α to −3.9 deg, outside the fit range [−1, 12] deg of the
+assumed model, with 25 deg of surface: a 2.4 deg α̂ error that measured the fit, not the
+estimators.) Maneuvers, 16 s: E5-like θ ramp +8.5 deg over 5 s from 1 s, hold 4 s, back over
+5 s (over 3 s the law's Kq1 of (4.115) runs away, measured: 1e5 with α −8.9..16 deg, see
+``observer_loops``); E7-like 15 deg roll ramp-hold-return (2 s ramps, 4 s hold) then a 5 deg pitch
+ramp-hold-return (2 s, 3 s). The estimators use the assumed model fitted to the truth and
+then perturbed within Table 4.1 / 5.1 (seed 1), except the pure moment-bias terms (Cm0,
+C̄m,δ, Cl0, Cn0): a bias in the pitch moment is indistinguishable from an α offset through
+Ĉm1 (0.018 of C̄m,δ is 16 deg of α at Ĉm1 = −0.063) and is what the adaptive weights absorb
+in the closed loop; without the controller's ν these open-loop runs cannot recover it (the
+closed-loop tests pass ν, ``test_observer_closed_loop``). The EnKF uses the "consistent" Qf
+(``experiment_noise``).
 
 ``accuracy_table()`` is also called by benchmarks/bench_estimation.py to print the numbers.
 """
@@ -22,18 +31,15 @@ import math
 
 import numpy as np
 import pytest
-from scipy.linalg import solve_continuous_are
 
 from ghv_ros.estimation.enkf import EnkfConfig, EnsembleKalmanFilter, experiment_noise
 from ghv_ros.estimation.longitudinal_observer import (LongitudinalObserver,
                                                       LongitudinalObserverConfig)
 from ghv_ros.estimation.six_dof_observer import SixDofObserver, SixDofObserverConfig
-from ghv_ros.models.ghv.assumed_model import (TABLE_4_1, TABLE_5_1, assumed_models_at_trim,
-                                              perturbed)
-from ghv_ros.models.ghv.six_dof import Ghv6Dof
-from ghv_ros.models.ghv.trim import linearize, trim_level
-from ghv_ros.models.ghv.vt_pid import ghv_vt_pid
+from ghv_ros.models.ghv.assumed_model import TABLE_4_1, TABLE_5_1, perturbed
 from ghv_ros.models.sensors import SensorConfig, SensorModel
+from ghv_ros.scenarios.profiles import RampHoldReturn
+from ghv_ros.sim.observer_loops import LoopParams, _component, models_at_trim, simulate
 
 D2R = math.pi / 180.0
 DT = 0.01
@@ -44,52 +50,31 @@ NAMES = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", None
 BIAS_TERMS = ("Cm0", "Cm_delta_bar", "Cl0", "Cn0")
 
 
-def _ramp_hold(t, amp, t0, t_ramp, t_hold):
-    if t < t0:
-        return 0.0
-    if t < t0 + t_ramp:
-        return amp * (t - t0) / t_ramp
-    if t < t0 + t_ramp + t_hold:
-        return amp
-    if t < t0 + 2 * t_ramp + t_hold:
-        return amp * (1.0 - (t - t0 - t_ramp - t_hold) / t_ramp)
-    return 0.0
-
-
 @functools.lru_cache(maxsize=None)
 def truth_run(case: str):
-    """(trim, X (n+1, 12) at the samples, U (n, 5) held over each interval)."""
-    six = Ghv6Dof()
-    tr = trim_level(6.0, 80_000.0, six)
-    a, b = linearize(six, tr.x, tr.u)
-    idx = [1, 2, 4, 5, 6, 7, 8]  # φ, θ, β, α, p, q, r
-    ar, br = a[np.ix_(idx, idx)], b[np.ix_(idx, range(4))]
-    k = br.T @ solve_continuous_are(ar, br, np.diag([50, 200, 10, 1, 1, 1, 1.0]),
-                                    10.0 * np.eye(4))
-    pid = ghv_vt_pid(tr.u[4], sample_time_s=DT)
-    n = int(round(T_END / DT))
-    x = tr.x.copy()
-    xs, us = [x], []
-    for i in range(n):
-        t = i * DT
-        ref = tr.x[idx].copy()
-        if case == "E5":
-            ref[1] += _ramp_hold(t, 8.5 * D2R, 1.0, 3.0, 6.0)
-        else:
-            ref[0] += _ramp_hold(t, 15.0 * D2R, 1.0, 2.0, 4.0)
-            ref[1] += _ramp_hold(t, 5.0 * D2R, 10.0, 2.0, 3.0)
-        u = tr.u.copy()
-        u[:4] = np.clip(u[:4] - k @ (x[idx] - ref), -30 * D2R, 30 * D2R)
-        u[4] = pid.update(t, tr.x[0], x[0])
-        x = six.rk4_steps(t, x, u, 1e-3, 10)
-        xs.append(x)
-        us.append(u)
-    return tr, np.array(xs), np.array(us)
+    """(trim, X (n, 12) truth at the samples, U (n, 5) input applied over the interval that
+    ends at each sample)."""
+    if case == "E5":
+        over = {"theta_profile": RampHoldReturn(8.5 * D2R, 1.0, 5.0, 4.0)}
+    else:
+        over = {"roll_profile": RampHoldReturn(15.0 * D2R, 1.0, 2.0, 4.0),
+                "pitch_profile": RampHoldReturn(5.0 * D2R, 10.0, 2.0, 3.0)}
+    p = LoopParams(experiment=case, estimator="truth", tf_s=T_END, plant="six_dof",
+                   component=over, sensor_seed=5)
+    res = simulate(_component(p), p)
+    assert not res.diverged, res.divergence
+    x, surf, thr = res.rows["x"], res.rows["surfaces"], res.rows["throttle"][:, 0]
+    n = x.shape[0]
+    u = np.empty((n, 5))
+    for k in range(n):  # the loop's convention: command of k − 2 (input delay), throttle k − 1
+        u[k, :4] = surf[k - 2] if k >= 2 else models_at_trim()[0].u[:4]
+        u[k, 4] = thr[k - 1] if k >= 1 else models_at_trim()[0].u[4]
+    return models_at_trim()[0], x, u
 
 
 @functools.lru_cache(maxsize=None)
 def _assumed(case: str):
-    _, m6, ml, _ = assumed_models_at_trim()
+    _, m6, ml, _ = models_at_trim()
     if case == "E5":
         mags = {k: v for k, v in TABLE_4_1.items() if k not in BIAS_TERMS}
         return perturbed(ml, 1, mags, delta_g_bar=0.1)
@@ -100,7 +85,7 @@ def _assumed(case: str):
 def _estimators(case, noise, x0_truth, enkf_seed=3):
     sv, sw = NOISE[noise]
     model = _assumed(case)
-    qf, rf = experiment_noise(case, noise)
+    qf, rf = experiment_noise(case, noise, qf_variant="consistent")
     if case == "E5":
         a0 = x0_truth[5] + 0.5 * D2R  # α̂(0) = α(0) + 0.5 deg
         obs = LongitudinalObserver(LongitudinalObserverConfig(alpha0_rad=a0), model)
@@ -131,7 +116,7 @@ def estimation_run(case: str, noise: str, sensor_seed: int = 7, enkf_seed: int =
     err_o, err_e, nees, bound_ok, meas_vt = [], [], [], [], []
     for k in range(X.shape[0]):
         meas = sens.measure({n: X[k, i] for i, n in enumerate(NAMES) if n})
-        u = U[max(k - 1, 0)]
+        u = U[k]
         o = obs.step(k * DT, meas, u)
         e = enkf.step(k * DT, meas, u)
         err_o.append(o.x_hat[[4, 5]] - X[k, [4, 5]])
@@ -176,8 +161,9 @@ def test_e5_alpha_estimates_bounded_and_converging(noise):
     r = estimation_run("E5", noise)
     rms_o, peak_o, last_o = _stats(r["obs"][:, 1])
     rms_e, peak_e, last_e = _stats(r["enkf"][:, 1])
-    # Initial error 0.5 deg; measured (low / high): observer RMS 0.22 / 0.15, last quarter
-    # 0.13 / 0.07; EnKF RMS 0.31 / 0.86, peak 0.85 / 2.03.
+    # Initial error 0.5 deg; measured (low / high): observer RMS 0.23 / 0.27, last quarter
+    # 0.18 / 0.21; EnKF RMS 0.28 / 0.50, peak 0.57 / 0.89, last quarter 0.15 / 0.64 (the
+    # high-noise EnKF converges in the closed loop with ν, ``test_observer_closed_loop``).
     assert r["obs"][0, 1] == pytest.approx(0.5, abs=1e-9)
     assert peak_o <= 0.5 + 0.05 and last_o < 0.3 and rms_o < 0.35
     if noise == "low":
@@ -207,8 +193,8 @@ def test_enkf_consistency_nees():
         r = estimation_run(case, "low")
         mean = float(np.mean(r["nees"]))
         n = r["n_states"]
-        # Measured: E5 2.1 (n = 4), E7 ~17 (n = 9): the E5 filter is conservative, the E7
-        # one moderately over-confident (model error the Qf of (5.145) does not cover).
+        # Measured ("consistent" Qf): E5 3.4 (n = 4), E7 9.4 (n = 9). (E7 was 17 with the
+        # former LQR truth run, which left the fit range of the assumed model.)
         assert 0.25 * n < mean < 3.0 * n, (case, mean, n)
 
 

@@ -12,7 +12,7 @@ from ghv_ros.estimation.observer_gains import D1_GAINS, d2_gains, n_rk4_substeps
 from ghv_ros.estimation.six_dof_observer import (RateControllerTerms, SixDofObserver,
                                                  SixDofObserverConfig)
 from ghv_ros.estimation.truth import TruthEstimator
-from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
+from ghv_ros.models.ghv.assumed_model import AssumedModelLongitudinal, assumed_models_at_trim
 
 D2R = math.pi / 180.0
 
@@ -48,29 +48,49 @@ def test_appendix_d1_matrix_is_reproduced(trim_models):
     assert ho[3, 2] == pytest.approx(qs * ml.known.vehicle.c_ft / c.Iy * c.Cm[1])
 
 
-def test_printed_gains_not_hurwitz_here_and_reported_not_raised(trim_models):
-    """With this truth model Ĉm1 > 0 and Ĉn1 < 0: the printed D.1/D.2 couplings have the
-    destabilising sign. The check reports it (measured: +0.0185 and +0.092 1/s)."""
+def test_printed_gains_hurwitz_here_and_the_default(trim_models):
+    """With the c.g. at the moment reference centre the fitted Ĉm1 < 0 and Ĉn1 > 0 (measured
+    −0.063 and +0.035 per rad; they were +0.0185 and < 0 with the 12 ft aft c.g., when the
+    printed D.1/D.2 couplings had the destabilising sign). HO of (4.91)/(5.93) at the Mach 6
+    trim is now Hurwitz with the printed gains (measured max Re λ −0.238 and −0.226 1/s), so
+    they are the default; the sign-adapted gains equal them here."""
     tr, m6, ml = trim_models
-    assert ml.coeffs.Cm[1] > 0 and m6.coeffs.Cn[1] < 0
+    assert ml.coeffs.Cm[1] == pytest.approx(-0.063, abs=0.003)
+    assert m6.coeffs.Cn[1] == pytest.approx(0.035, abs=0.003)
+    assert LongitudinalObserverConfig().gains == "D1" and SixDofObserverConfig().gains == "D2"
     meas = _meas(tr.x)
-    out = LongitudinalObserver(LongitudinalObserverConfig(gains="D1", alpha0_rad=tr.x[5]),
-                               ml).step(0.0, meas, tr.u)
-    assert out.diagnostics["HO_hurwitz"] == 0.0
-    assert out.diagnostics["HO_max_real_eig"] == pytest.approx(0.0185, abs=0.002)
     out = LongitudinalObserver(LongitudinalObserverConfig(alpha0_rad=tr.x[5]), ml).step(
         0.0, meas, tr.u)
     assert out.diagnostics["HO_hurwitz"] == 1.0
-    assert out.diagnostics["HO_max_real_eig"] < -0.2
-    cfg = SixDofObserverConfig(gains="D2", xa0_rad=(0.0, tr.x[5]))
-    out = SixDofObserver(cfg, m6).step(0.0, meas, tr.u)
-    assert out.diagnostics["HO_hurwitz"] == 0.0 and out.diagnostics["HO_max_real_eig"] > 0.05
-    cfg = SixDofObserverConfig(xa0_rad=(0.0, tr.x[5]))
-    out = SixDofObserver(cfg, m6).step(0.0, meas, tr.u)
-    assert out.diagnostics["HO_hurwitz"] == 1.0 and out.diagnostics["HO_max_real_eig"] < -0.2
-    # The adaptation flips only the two coupling entries of D.2.
-    diff = np.argwhere(SixDofObserver(cfg, m6).gains != d2_gains())
-    assert sorted(map(tuple, diff)) == [(4, 6), (5, 5)]
+    assert out.diagnostics["HO_max_real_eig"] == pytest.approx(-0.238, abs=0.01)
+    out = SixDofObserver(SixDofObserverConfig(xa0_rad=(0.0, tr.x[5])), m6).step(0.0, meas,
+                                                                                tr.u)
+    assert out.diagnostics["HO_hurwitz"] == 1.0
+    assert out.diagnostics["HO_max_real_eig"] == pytest.approx(-0.226, abs=0.01)
+    adapted = LongitudinalObserver(LongitudinalObserverConfig(gains="D1_sign_adapted"), ml)
+    np.testing.assert_array_equal(adapted.gains, D1_GAINS)
+    cfg = SixDofObserverConfig(gains="D2_sign_adapted", xa0_rad=(0.0, tr.x[5]))
+    np.testing.assert_allclose(SixDofObserver(cfg, m6).gains, d2_gains(), atol=1e-12)
+
+
+def test_sign_adaptation_still_fixes_a_destabilising_coupling(trim_models):
+    """A model with Ĉm1 = +0.1 per rad (statically unstable; the rest of this model's lift
+    decay −ĈL1 q̄S/(m VT) ≈ −0.12 1/s keeps the printed D.1 Hurwitz up to Ĉm1 ≈ +0.07,
+    measured: −0.086 1/s at +0.0185, +0.062 1/s at +0.1): the printed D.1 gives a positive
+    eigenvalue, reported not raised; the adapted gains flip only the α̃-q̃ entry and are
+    Hurwitz (−0.31 1/s)."""
+    tr, _, ml = trim_models
+    unstable = AssumedModelLongitudinal(ml.coeffs.with_scalars({"Cm1": 0.1}),
+                                        ml.known.vehicle)
+    meas = _meas(tr.x)
+    out = LongitudinalObserver(LongitudinalObserverConfig(gains="D1", alpha0_rad=tr.x[5]),
+                               unstable).step(0.0, meas, tr.u)
+    assert out.diagnostics["HO_hurwitz"] == 0.0 and out.diagnostics["HO_max_real_eig"] > 0.0
+    obs = LongitudinalObserver(LongitudinalObserverConfig(gains="D1_sign_adapted",
+                                                          alpha0_rad=tr.x[5]), unstable)
+    out = obs.step(0.0, meas, tr.u)
+    assert out.diagnostics["HO_hurwitz"] == 1.0
+    assert [tuple(i) for i in np.argwhere(obs.gains != D1_GAINS)] == [(2, 2)]
 
 
 def test_d2_gain_blocks():

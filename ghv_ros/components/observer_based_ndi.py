@@ -33,7 +33,7 @@ from ghv_ros.control.reference_model import ReferenceModel
 from ghv_ros.models.ghv.assumed_model import (TABLE_4_1, TABLE_5_1, assumed_models_at_trim,
                                               perturbed)
 from ghv_ros.models.ghv.vt_pid import ghv_vt_pid
-from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn
+from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Step
 
 DEG = math.pi / 180.0
 #: ΓW,v of (5.144): 1e-5 (4), 1 (7), 1e-3 (6)
@@ -44,8 +44,51 @@ GAMMA_W_5_144 = tuple([1e-5] * 4 + [1.0] * 7 + [1e-3] * 6)
 GAMMA_W_4_6 = (1e-5, 1e-5, 1.0, 1.0, 1e-3, 1e-3)
 
 
+@dataclass(frozen=True)
+class RampedDoublet:
+    """Doublet with ramps: 0 → +A over ``ramp`` s from ``start``, hold, +A → −A over ``ramp``
+    centred on start + width, hold, −A → 0 over ``ramp`` ending at start + 2·width; else 0.
+
+    The attitude doublets of the robustness analyses (sections 4.7 / 5.7, Figures 4.5 / 5.9:
+    "each doublet command lasted for a total of 20 s"); the ramps keep θ̇*d (Φ̇*d) finite.
+    A pure step doublet asks q̇m = −aq·q̄d = 150 deg/s² at each jump, ~45 deg of surface on
+    this vehicle (measured: 50 deg commanded, and the observer loop diverged after the
+    return step), so the ramps are needed; ``ramp`` = 2 s gives at most 6 deg/s for a
+    6 deg doublet, inside q̄d = 10 deg/s.
+    """
+
+    amplitude: float
+    start: float = 5.0
+    width: float = 10.0
+    ramp: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.ramp <= self.width):
+            raise ValueError(f"ramp = {self.ramp!r} must be in (0, width = {self.width!r}]")
+
+    def __call__(self, t: float) -> float:
+        a, r = self.amplitude, self.ramp
+        pts = ((self.start, 0.0), (self.start + r, a), (self.start + self.width - r / 2, a),
+               (self.start + self.width + r / 2, -a), (self.start + 2 * self.width - r, -a),
+               (self.start + 2 * self.width, 0.0))
+        if t <= pts[0][0] or t >= pts[-1][0]:
+            return 0.0
+        for (t0, v0), (t1, v1) in zip(pts[:-1], pts[1:]):
+            if t0 <= t < t1:
+                return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+        return 0.0
+
+
 def profile_rate(profile, t: float, h: float = 1e-6) -> float:
-    """Forward-difference rate of a piecewise-linear profile (exact off the corners), per s."""
+    """Forward-difference rate of a piecewise-linear profile (exact off the corners), per s.
+
+    Piecewise-constant profiles (:class:`Doublet`, :class:`Step`) give 0: their jumps have no
+    finite rate, and a difference across a jump (a sample time a rounding error before it)
+    would feed an amplitude/h spike into θ̇*d, Φ̇*d and, through the saturated branch of
+    (4.41)/(5.33), into the offset of θd, Φd. The rate limit of (4.42)/(5.34) takes the step.
+    """
+    if isinstance(profile, (Doublet, Step)):
+        return 0.0
     return (profile(t + h) - profile(t)) / h
 
 
@@ -54,10 +97,11 @@ def cm_delta_bar_bound_20_percent(assumed, trim_surfaces_rad) -> float:
 
     (4.10) defines C̄m,δ as the effect of the trim deflections on Cm; the fitted model writes
     that effect as H·δ (total deflection, C̄m,δ ≈ 0, see ``assumed_model``), so the "at least
-    20 % of the assumed value" rule of section 4.6 is applied to |Ĥ δ̄|/c̄ (≈ 3.5e-3 at Mach 6,
-    80,000 ft → 7.1e-4). The printed absolute 0.018 is a pitch acceleration worth ~28 deg of
-    collective surface on this truth vehicle (``test_control_observer_based_longitudinal``
-    checks the number); the laws still track with it, with larger errors.
+    20 % of the assumed value" rule of section 4.6 is applied to |Ĥ δ̄|/c̄ (≈ 1.75e-3 at Mach 6,
+    80,000 ft → 3.5e-4). The printed absolute 0.018 is a pitch acceleration worth ~20 deg
+    (19.8) of collective surface on this truth vehicle (``test_control_observer_based_
+    longitudinal`` checks the number) and, through Ĉm1 = −0.063, the moment of 16 deg of α;
+    the laws still track with it, with larger errors.
     """
     delta = np.asarray(trim_surfaces_rad, dtype=float).reshape(4)
     return 0.2 * abs(float(assumed.coeffs.H[1] @ delta) / assumed.known.vehicle.c_ft)
@@ -77,9 +121,12 @@ class ObserverBasedNdiConfig:
     seed : seed of the Table 4.1 / 5.1 perturbation (None: the fitted model unperturbed).
     uncertainty : bounds by coefficient name (Table 4.1 / 5.1).
     cm_delta_bar_rule : "table" (ΔC̄m,δ = the printed 0.018) or "20_percent_of_trim" (ΔC̄m,δ =
-        20 % of |Ĥδ̄|/c̄ ≈ 7.1e-4, see :func:`cm_delta_bar_bound_20_percent`).
+        20 % of |Ĥδ̄|/c̄ ≈ 3.5e-4, see :func:`cm_delta_bar_bound_20_percent`).
     Profiles (``ghv_ros.scenarios.profiles``, offsets from trim, rad): theta_profile (E5),
-    roll_profile / pitch_profile (E7), alpha_doublet / beta_doublet (E9).
+    roll_profile / pitch_profile / yaw_profile (E7), alpha_doublet / beta_doublet (E9);
+    doublet_reference (E9): "trim" (α command = α_trim + doublet) or "zero" (the doublet's
+    value is the absolute α command while it is non-zero, α_trim otherwise: the text's trim
+    is α = 0, so its 6 deg α doublet commands +6 then −6 deg).
 
     Not printed in the dissertation, chosen here: period_s = 0.01 s; γ = gamma_tv = 1e-3 of
     (4.115)/(5.125) (keeps Kq1, Kr1 below ~1 in the tests; with γ = 1 the conservative bounds
@@ -129,8 +176,10 @@ class ObserverBasedNdiConfig:
     theta_profile: RampHoldReturn | None = None
     roll_profile: RampHoldReturn | None = None
     pitch_profile: RampHoldReturn | None = None
+    yaw_profile: RampHoldReturn | None = None
     alpha_doublet: Doublet | None = None
     beta_doublet: Doublet | None = None
+    doublet_reference: str = "trim"
 
     def validate(self) -> None:
         if self.experiment not in ("E5", "E7", "E9"):
@@ -142,6 +191,9 @@ class ObserverBasedNdiConfig:
                              f"got {self.cm_delta_bar_rule!r}")
         if not (0.0 <= self.delta_g_bar < 1.0):
             raise ValueError(f"delta_g_bar must lie in [0, 1); got {self.delta_g_bar!r}")
+        if self.doublet_reference not in ("trim", "zero"):
+            raise ValueError("doublet_reference must be 'trim' or 'zero'; "
+                             f"got {self.doublet_reference!r}")
 
 
 def e5_config(**over) -> ObserverBasedNdiConfig:
@@ -168,8 +220,9 @@ def e9_config(**over) -> ObserverBasedNdiConfig:
     """E9 (section 6.3): Ap,m = −I2, Bp,m = I2, Av,m = −10·I3, Bv,m = 10·I3, Kp = diag(1, 2),
     Kv = diag(5, 10, 5), ΓW,p = 1e-3·I5, ΓW,v (5.144), constraints (3.57) of section 3.6
     with ρα = 2, ρβ = 3; 6 deg α doublet about trim by default. (The text's 6 deg β doublet
-    needs more lateral authority than this truth vehicle has: holding β = 4 deg needs 33 deg
-    of surface, see ``test_control_observer_based_bfsc``.) ΔC̄m,δ defaults to the
+    is not flown on this truth vehicle: holding β = 6 deg needs 13.4 deg of surface, but the
+    step into the β reference model asks ~43 deg of yaw control at once; see
+    ``test_control_observer_based_bfsc``.) ΔC̄m,δ defaults to the
     "20_percent_of_trim" rule: with the printed 0.018 the pitch-moment error (up to 1.3 rad/s²)
     against Kv,q = 10 leaves a pitch-rate error of several deg/s that the α loop (Kp = 1, no
     integral action) cannot hold (measured: α 7.6 deg against a 5 deg αmax)."""
@@ -254,10 +307,13 @@ class ObserverBasedNdiComponent:
             return float(x0[2]) + v, r
         if c.experiment == "E7":
             ph, th = value_rate(c.roll_profile), value_rate(c.pitch_profile)
-            return (np.array([x0[1] + ph[0], x0[2] + th[0], x0[3]]),
-                    np.array([ph[1], th[1], 0.0]))
+            ps = value_rate(c.yaw_profile)
+            return (np.array([x0[1] + ph[0], x0[2] + th[0], x0[3] + ps[0]]),
+                    np.array([ph[1], th[1], ps[1]]))
         a = c.alpha_doublet(t) if c.alpha_doublet else 0.0
         b = c.beta_doublet(t) if c.beta_doublet else 0.0
+        if c.doublet_reference == "zero":
+            return np.array([a if a != 0.0 else x0[5], b if b != 0.0 else x0[4]])
         return np.array([x0[5] + a, x0[4] + b])
 
     def step(self, t: float, x_meas, alpha_hat: float, beta_hat: float = 0.0,

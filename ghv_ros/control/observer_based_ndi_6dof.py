@@ -28,8 +28,10 @@ demand into large spurious roll/pitch moments and the run diverges (measured: th
 
 where d = ẋr,m + (Kr + Kr1)er + eΦ is the acceleration demand (e_p, e_q, e_r unit vectors),
 and commands u_hold + λ u_acc with the largest λ ∈ [0, 1] keeping every surface within the
-limit. The pitch demand is never scaled because the pitch axis is open-loop unstable
-(λ ≈ +2.1 1/s): scaling it with the lateral demand lost pitch control in the same E9 run.
+limit. The pitch demand is never scaled: with the former 12 ft aft c.g. the pitch axis was
+open-loop unstable (λ ≈ +2.1 1/s) and scaling it with the lateral demand lost pitch control
+in the same E9 run (with the c.g. at the reference centre the short period is stable,
+−0.147 ± 2.15j, but the rule is kept: pitch holds the trim and the α command).
 λ = 1, i.e. the printed law, whenever the law is within the limits; if u_hold alone is
 outside, u is clipped. While λ < 1 the adaptive law is frozen (the error is then due to the
 limit, not to model error). ``surface_limit=None`` gives the printed law unchanged.
@@ -307,7 +309,7 @@ class ObserverBasedRateLaw:
         if e_phi is not None:
             demand = demand + np.asarray(e_phi, dtype=float).reshape(3)
         pseudo = -f_v + nu + demand                                      # bracket of (5.41)
-        # pitch first: the pitch axis is open-loop unstable, so its demand is never scaled
+        # pitch first: its demand is never scaled (module docstring)
         u_hold = right_inverse(g_v, nu - f_v + demand * np.array([0.0, 1.0, 0.0]))
         u_acc = right_inverse(g_v, demand * np.array([1.0, 0.0, 1.0]))
         lam = 1.0 if self.surface_limit is None else \
@@ -319,7 +321,8 @@ class ObserverBasedRateLaw:
             obs = np.zeros(3) if xr_hat is None else 2.0 * (np.asarray(xr_hat, float) - xr)
             # (5.65), normalised columns (module docstring)
             self.estimates.advance(np.outer(b, (e_r + obs) / self.i_diag), None, self.dt)
-        self.last = {"allocation_scale": lam, "x_rm": xm, "e_r": e_r, "nu": nu, "k_r1": k_r1,
+        self.last = {"allocation_scale": lam, "x_rm": xm, "e_r": e_r, "nu": nu, "nu1": nu - nu2, "nu2": nu2,
+                     "k_r1": k_r1,
                      "eta_bar_r": eta, "xa_bound": X, "pseudo_control": pseudo,
                      "w_col_norms": np.linalg.norm(W, axis=0),
                      "projection_active": float(projection_active(self.estimates))}

@@ -226,6 +226,7 @@ class ObserverBasedNDILongitudinal:
         w = self.estimates.W_hat[:, 0]
         nu = float(w @ b)                                                 # (4.59)
         nu2 = float(w[3:] @ b[3:])                                        # (4.61)
+        nu1 = nu - nu2                                                    # Ŵ1ᵀb1, (4.62)
         rho = 2.0 * qbar / (VT * VT)
         a = self.alpha_bound.step(rho, VT, qbar, g, float(np.linalg.norm(ft)), q)
         eta = self.eta_bar(qbar, alpha_hat, a, nu2)
@@ -238,7 +239,7 @@ class ObserverBasedNDILongitudinal:
         self.estimates.advance(b[:, None] * (e_q + obs), None, self.dt)   # (4.64)
         self.last = {"theta_d": self.command.last["theta_d"], "e_theta": e_theta,
                      "q_d": q_d, "q_m": float(qm[0]), "e_q": e_q, "pseudo_control": pseudo,
-                     "nu": nu, "k_q1": k_q1, "eta_bar_q": eta, "alpha_bound": a,
+                     "nu": nu, "nu1": nu1, "nu2": nu2, "k_q1": k_q1, "eta_bar_q": eta, "alpha_bound": a,
                      "w_norm": float(np.linalg.norm(self.estimates.W_hat)),
                      "projection_active": float(projection_active(self.estimates)),
                      "rate_saturated": self.command.last["saturated"]}

@@ -23,7 +23,12 @@ Internally ft/s, rad, rad/s, and ``EnkfConfig.qf`` / ``rf`` are in those units (
 sample). The dissertation prints Qf (4.131), (5.145), E9 and Rf (4.132), (5.146) without
 units; :func:`experiment_noise` converts them reading the angle entries as deg², deg²/s²
 (the same unit as its σq = 0.1 deg/s), per filter sample. With this reading, σ(α) of the
-E5 process noise is 0.1 deg per 10 ms sample. ``angle_unit="rad"`` gives the other reading.
+E5 process noise is 0.1 deg per 10 ms sample. ``angle_unit="rad"`` gives the other reading
+(σ(α) 5.7 deg per sample: not usable). Reading the entries as continuous-time intensities
+per second (per-sample Qf·T) was measured too (E5 α̂ converges, but NEES 15 for n = 4 and
+E7 NEES 32 for n = 9: over-confident) and is not used. ``experiment_noise(...,
+qf_variant="consistent")`` gives the Qf the closed loops use by default (its docstring has
+the measured reasons); ``"printed"`` the values as printed.
 
 Missing channels: a channel that is NaN at a sample is left out of that update (the filter
 uses the rows of C and Rf of the channels present); with none present the sample is a pure
@@ -41,7 +46,8 @@ from ghv_ros.estimation.batch_model import LongitudinalBatch, SixDofBatch
 from ghv_ros.estimation.interface import (EstimateOutput, altitude_for_qbar, fill_full_state,
                                           measured_vector, split_input)
 
-__all__ = ["EnkfConfig", "EnsembleKalmanFilter", "experiment_noise", "MODEL_LAYOUT"]
+__all__ = ["EnkfConfig", "EnsembleKalmanFilter", "experiment_noise", "MODEL_LAYOUT",
+           "QF_VARIANTS"]
 
 #: Per model: (filter state -> Ghv6Dof index, measured channels, filter-state index of each).
 MODEL_LAYOUT = {
@@ -147,8 +153,12 @@ class EnkfConfig:
             raise ValueError(f"seed = {self.seed!r} must be in [0, 2**63)")
 
 
-def experiment_noise(experiment: str, noise: str = "low", angle_unit: str = "deg"
-                     ) -> tuple[np.ndarray, np.ndarray]:
+#: Qf variants of :func:`experiment_noise`
+QF_VARIANTS = ("printed", "consistent")
+
+
+def experiment_noise(experiment: str, noise: str = "low", angle_unit: str = "deg",
+                     qf_variant: str = "printed") -> tuple[np.ndarray, np.ndarray]:
     """(Qf diag, Rf diag) of the dissertation's EnKF runs, internal units.
 
     Parameters
@@ -160,9 +170,27 @@ def experiment_noise(experiment: str, noise: str = "low", angle_unit: str = "deg
         one case (3.16 ft/s, 0.1 deg/s) and ignores it.
     angle_unit : str
         Unit the printed angle entries are read in: ``"deg"`` (default) or ``"rad"``.
+    qf_variant : str
+        ``"printed"``: Qf as printed for the experiment. ``"consistent"``: the E7 values
+        (5.145) for every experiment (E5: VT 1, α 1e−3 deg², q 4 (deg/s)² of (5.145) with
+        θ 1e−5 deg² of (4.131)); Rf unchanged. Why (measured in the closed loops of
+        ``ghv_ros.sim.observer_loops``, benchmarks/observer_closed_loop.py): the three
+        filters see the same vehicle and the same assumed-model errors, yet (4.131) and
+        section 6.3 print α entries of 1e−2 deg² per sample (10× (5.145)) and VT entries of
+        50 and 30 (ft/s)² (50×, 30×). With them α̂ random-walks at 1 deg/√s, faster than the
+        pitch-moment information in q̇ corrects it: E5 α̂ settles on the lift model alone
+        (last-quarter error 1.5 deg, the "does not converge" of the open-loop runs) and E9
+        is over-confident (NEES 33 against 9). With (5.145) the E7 filter is consistent in
+        closed loop (NEES 7.1 for n = 9); (5.145) on E5 and E9 gives converging α̂ with NEES
+        4-5 (n = 4) and 12-13 (n = 9). The one-step error of the assumed model the filter
+        really sees is far smaller than any of these (truth loop: 0.005-0.009 ft/s,
+        1-3e−4 deg, 0.02-0.06 deg/s per 10 ms sample); what Qf must cover is the slowly
+        varying bias of the perturbed coefficients, not white noise.
     """
     if angle_unit not in ("deg", "rad"):
         raise ValueError(f"angle_unit = {angle_unit!r} must be 'deg' or 'rad'")
+    if qf_variant not in QF_VARIANTS:
+        raise ValueError(f"qf_variant = {qf_variant!r} must be one of {QF_VARIANTS}")
     if noise not in ("low", "high"):
         raise ValueError(f"noise = {noise!r} must be 'low' or 'high'")
     sig_v, sig_w_deg = {"low": (7.07, 0.1), "high": (10.0, 0.5)}[noise]
@@ -181,6 +209,9 @@ def experiment_noise(experiment: str, noise: str = "low", angle_unit: str = "deg
         rf = [3.16 ** 2] + [1e-6 * s] * 3 + [0.1 ** 2 * d2] * 3
     else:
         raise ValueError(f"experiment = {experiment!r} must be 'E5', 'E7' or 'E9'")
+    if qf_variant == "consistent":
+        q7 = [1.0, 0.01 * s, 0.1 * s, 0.01 * s, 1e-4 * s, 1e-3 * s, 4.0 * s, 4.0 * s, 4.0 * s]
+        qf = [1.0, 1e-5 * s, 1e-3 * s, 4.0 * s] if experiment == "E5" else q7
     qf, rf_arr = np.array(qf), np.array(rf)
     return qf, rf_arr
 
@@ -215,6 +246,7 @@ class EnsembleKalmanFilter:
         self.model = batch(coeffs, vehicle)
         n = self.model.n_states
         self.n = n
+        self._rate_rows = [3] if config.model == "longitudinal" else [6, 7, 8]
         self._qf = _as_matrix("qf", config.qf, n)
         # Qf may be singular (PSD): factor it through its eigen-decomposition.
         w, v = np.linalg.eigh(self._qf)
@@ -242,11 +274,20 @@ class EnsembleKalmanFilter:
         a = self.ensemble - self.ensemble.mean(axis=0)
         return a.T @ a / (self.ensemble.shape[0] - 1)
 
-    def _forecast(self, dt: float, surf: np.ndarray, thr: float, h: float) -> None:
+    def _forecast(self, dt: float, surf: np.ndarray, thr: float, h: float,
+                  nu: np.ndarray | None = None) -> None:
         c = self.config
         x = self.ensemble
         sub = dt / int(c.n_substeps)
-        f = self.model.xdot
+        if nu is None:
+            f = self.model.xdot
+        else:
+            rows = self._rate_rows
+
+            def f(xx, surf_, thr_, h_):
+                d = self.model.xdot(xx, surf_, thr_, h_)
+                d[:, rows] -= nu
+                return d
         for _ in range(int(c.n_substeps)):
             k1 = f(x, surf, thr, h)
             if c.integrator == "euler":
@@ -291,16 +332,27 @@ class EnsembleKalmanFilter:
         return innov, float(innov[ok] @ sol[:, -1])
 
     # -- component interface -------------------------------------------------------------
-    def step(self, t: float, measurement: dict, u_applied) -> EstimateOutput:
+    def step(self, t: float, measurement: dict, u_applied, nu=None) -> EstimateOutput:
         """Forecast from the previous sample to t with ``u_applied``, update with the
-        measurement at t (the first call only updates)."""
+        measurement at t (the first call only updates).
+
+        ``nu``: optional adaptive term ν of the observer-based law ((4.59): scalar, the q
+        row; (5.60): (3,), the p, q, r rows), rad/s²; the forecast then uses
+        f̂ + ĝu − ν for the body rates, the prediction the law itself makes (see
+        ``longitudinal_observer``, (4.86)). None: the assumed model alone (the text's EnKF).
+        """
         surf, thr = split_input(u_applied)
         h = altitude_for_qbar(measurement, self.config.h_ft)
+        nu_arr = None
+        if nu is not None:
+            nu_arr = np.asarray(nu, dtype=float).reshape(-1)
+            if nu_arr.shape != (len(self._rate_rows),) or not np.all(np.isfinite(nu_arr)):
+                raise ValueError(f"nu must be finite with {len(self._rate_rows)} entries")
         if self._t is not None:
             dt = float(t) - self._t
             if not dt > 0.0:
                 raise ValueError(f"t = {t!r} must increase (previous {self._t!r})")
-            self._forecast(dt, surf, thr, h)
+            self._forecast(dt, surf, thr, h, nu_arr)
         self._t = float(t)
         y = measured_vector(measurement, self.channels)
         innov, nis = self._update(y)

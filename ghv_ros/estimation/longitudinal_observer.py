@@ -33,7 +33,7 @@ diagnostics (``HO_hurwitz``, ``HO_max_real_eig``, ``HO_sym_max_eig``), never rai
 
 Unknowns the text leaves open (config parameters): γ of (4.113)-(4.115); VT,min of (4.97);
 the altitude for q̄ when it is not measured. Choices: VT,min = 5000 ft/s (trim 5866); the
-bound a(t) is conservative (about 12-14 deg at the Mach 6 trim, where α = 1.84 deg), so
+bound a(t) is conservative (about 12-14 deg at the Mach 6 trim, where α = 2.40 deg), so
 η̄VT ≈ 26-42 ft/s² and γ = 0.01 (default) gives H_VT1 ≈ −7 to −17 1/s next to h1VT = 15;
 γ = 1 makes the observer stiff (H_VT1 ~ −1000 1/s). (4.111)'s "|α̂ᵏ + aᵏ|" is read as
 |α̂|ᵏ + aᵏ, the bound of |α̂ᵏ − αᵏ|, and its last term as Δḡq |−q̄Sc̄/Îy Σ Ĉmk α̂ᵏ + ν2|, the
@@ -89,9 +89,10 @@ class LongitudinalObserverConfig:
     Attributes
     ----------
     gains : ndarray (4, 3) or str
-        H (rows [VT, θ, α, q], columns [VT, θ, q]); ``"D1"`` = Appendix D.1 as printed,
-        ``"D1_sign_adapted"`` = D.1 with the α̃-q̃ coupling sign matched to Ĉm1 (default;
-        see :mod:`ghv_ros.estimation.observer_gains`).
+        H (rows [VT, θ, α, q], columns [VT, θ, q]); ``"D1"`` = Appendix D.1 as printed
+        (default: HO is Hurwitz at the Mach 6 trim with this truth model, max Re λ =
+        −0.238 1/s), ``"D1_sign_adapted"`` = D.1 with the α̃-q̃ coupling sign matched to Ĉm1
+        (identical to D.1 whenever Ĉm1 < 0; see :mod:`ghv_ros.estimation.observer_gains`).
     gamma : float
         γ >= 0 of (4.113)-(4.115) (not given in the text; 0 disables the time-varying gains).
     alpha0_rad : float
@@ -114,7 +115,7 @@ class LongitudinalObserverConfig:
         Altitude for q̄ when the altitude channel is not measured, ft.
     """
 
-    gains: object = "D1_sign_adapted"
+    gains: object = "D1"
     gamma: float = 0.01
     alpha0_rad: float = 0.0
     alpha_tilde0_max_rad: float = math.radians(1.0)

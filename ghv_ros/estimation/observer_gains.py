@@ -11,13 +11,17 @@ outputs) are read off them here:
   1 − h3α).
 * D.2 (chapter 5, y = [VT, Φ, xr], x̂ = [V̂T, Φ̂, x̂a, x̂r]): the h blocks as printed.
 
-Sign adaptation (deviation, see :func:`adapt_coupling_signs`): the printed gains were
-tuned for the dissertation's AFRL GHV. With this project's truth model the assumed
-Ĉm1 > 0 (static pitch instability, open-loop λ ≈ +2.1 1/s) and Ĉn1 < 0 (yaw instability),
-so the printed α̃-q̃ (and β̃-r̃) coupling entries of HO have the destabilising sign: HO of
-(4.91) evaluated at the Mach 6 trim has an eigenvalue +0.0185 1/s with the printed D.1
-gains (the check below reports it). The adapted gains keep every printed magnitude and flip
-only the sign of those coupling entries of HO.
+Sign adaptation (kept selectable, no longer the default): the printed gains were tuned for
+the dissertation's AFRL GHV. The α̃-q̃ (β̃-r̃) coupling entries of HO stabilise the slow α̃
+(β̃) mode only when they have the sign −sign(Ĉm1) (−sign(Ĉn1)). With the c.g. at the moment
+reference centre (``GhvVehicle.x_cg_ft = 0``) the fitted Ĉm1 = −0.063 and Ĉn1 = +0.035 per
+rad (statically stable in pitch and yaw), the printed signs are the stabilising ones and HO
+of (4.91)/(5.93) at the Mach 6 trim is Hurwitz with the printed D.1 / D.2 gains (max Re λ
+−0.238 / −0.226 1/s; ``test_estimation_observers`` measures it), so the printed gains are
+the observers' default. With the earlier c.g. 12 ft aft (Ĉm1 = +0.0185) the printed D.1 gave
++0.0185 1/s; the adapted gains (every printed magnitude kept, only the sign of those coupling
+entries flipped) remain for such models ("D1_sign_adapted", "D2_sign_adapted"). They equal
+the printed gains whenever the signs already agree (D.2 up to the rounding of cos α_ref).
 """
 
 from __future__ import annotations

@@ -26,8 +26,8 @@ prediction f̂r(xc) + ĝr(xc) u − ν when the control law (5.41) is applied;
 
 HO of (5.92)-(5.93) is evaluated every sample at xc with the estimated coefficients (Ĉl1,
 Ĉm1, Ĉn1 in place of the unknown ones) and its eigenvalues reported in the diagnostics.
-Gains: ``"D2"`` as printed or ``"D2_sign_adapted"`` (default; see
-:mod:`ghv_ros.estimation.observer_gains`). γ, VT,min and ε̄L, ε̄Y are config parameters
+Gains: ``"D2"`` as printed (default; HO Hurwitz at the Mach 6 trim, max Re λ = −0.226 1/s)
+or ``"D2_sign_adapted"`` (see :mod:`ghv_ros.estimation.observer_gains`). γ, VT,min and ε̄L, ε̄Y are config parameters
 (the text does not give γ). The bound Xa(t) of Lemma 5.5.1 is very conservative (about
 25-45 deg for β and α at the Mach 6 trim: the 1/dβ factor and the |p|, |r| terms of
 (5.104)), giving η̄VT ≈ 260-450 ft/s², hence the default γ = 1e-4 (H_VT1 ≈ −7 to −20 1/s).
@@ -82,7 +82,7 @@ class SixDofObserverConfig:
     Attributes
     ----------
     gains : ndarray (9, 7) or str
-        ``"D2"`` (Appendix D.2 as printed), ``"D2_sign_adapted"`` (default) or an array.
+        ``"D2"`` (Appendix D.2 as printed, default), ``"D2_sign_adapted"`` or an array.
     gamma : float
         γ >= 0 of (5.123)-(5.125) (not given in the text; 0 disables them).
     xa0_rad : (2,)
@@ -103,7 +103,7 @@ class SixDofObserverConfig:
         As :class:`~ghv_ros.estimation.longitudinal_observer.LongitudinalObserverConfig`.
     """
 
-    gains: object = "D2_sign_adapted"
+    gains: object = "D2"
     gamma: float = 1e-4
     xa0_rad: tuple = (0.0, 0.0)
     xa_tilde0_max_rad: tuple = (math.radians(0.5), math.radians(1.0))

@@ -1,0 +1,713 @@
+"""Closed loops of the observer-based NDI experiments E5, E7, E9 with the real estimators.
+
+ROS-free. One loop per experiment, each a pure function of its parameters (seeds included):
+
+* :func:`run_e5` (section 4.6): truth :class:`~ghv_ros.models.ghv.longitudinal.GhvLongitudinal`
+  (RK4, 1 ms) behind the 0.01 s input delay and the dissertation's actuators (ζ 0.7, 25 Hz,
+  ±30 deg, 100 deg/s); measured VT, θ, q (+ the altitude for q̄); the chapter 4 law
+  (:func:`~ghv_ros.components.observer_based_ndi.e5_config`);
+* :func:`run_e7` (section 5.6): the fused 6-DOF truth plant (same delay and actuators, RK4
+  1 ms, inlet unstart model on); measured VT, Φ = [φ, θ, ψ], p, q, r; the chapter 5 law;
+* :func:`run_e9` (section 6.3): the same plant and sensors; the chapter 6 law (BFSC on the
+  estimated α̂, β̂).
+
+``LoopParams.estimator`` selects what gives the laws α̂ (and β̂, x̂r):
+
+``"observer"``  the nonlinear observer of section 4.4 / 5.4 (``ghv_ros.estimation``);
+``"enkf"``      the EnKF of (4.133)-(4.137), N = 100;
+``"truth"``     the true α, β (the laws' perfect-information baseline);
+``"standin"``   a test device, no estimator: α̂ = α + 0.5 deg e^(−t/1 s) + n, β̂ likewise with
+                0.1 deg, n white (σ 0.05 / 0.02 deg) — isolates a control law from any
+                estimator in the unit tests of ``test_control_observer_based_*``.
+
+What the estimator is given (what an estimator node would have): at t_k = k·T the sensor
+sample y(t_k) and the input applied to the plant over [t_{k−1}, t_k) — the surface command
+of sample k − 1 − n_d (n_d = input delay / T = 1: the plant applies each command one sample
+late, "held/delayed as the plant gets it"; the actuators' 25 Hz lag is not modelled by the
+estimator) and the throttle of sample k − 1 (the throttle has no input delay). With
+``estimator_nu`` (default) it also gets the law's adaptive term ν = Ŵᵀb(xc) ((4.59) / (5.60))
+of that same delayed sample: the assumed-model prediction of the rate derivative the law
+itself works with is f̂ + ĝu − ν ((4.86) / (5.87) written with the applied input, see
+``longitudinal_observer``). Without ν a constant pitch-moment error of the assumed model
+(Ĉm0, C̄m,δ) is indistinguishable from an α offset of (moment error)/Ĉm1 (the observability
+caveat of ``longitudinal_observer``).
+
+Defaults that deviate from the component configs or the text, each measured (reasons in
+the :class:`LoopParams` attributes): ``law_rates="auto"`` (the observer's x̂r / q̂ replace
+the measured rates in the law when the observer is the estimator), ``gamma_tv = 1e-4``,
+``cm_delta_bar_rule="20_percent_of_trim"``, ``enkf_qf_variant="consistent"``.
+
+Per controller sample (T = 10 ms), in this order: sensors → estimator → law → plant over
+[t_k, t_{k+1}). One row per sample is recorded (the truth and the estimate at t_k).
+
+Noise: white, zero mean, one draw per sample, on VT and the body rates (E5: q only); the
+attitude and the altitude are measured exactly (the text assumes perfect Euler angles; q̄'s
+atmosphere is known, Assumptions 4.2.2 / 5.2.2). σ per ``LoopParams.noise``:
+``"low"`` (7.07 ft/s, 0.1 deg/s), ``"high"`` (10 ft/s, 0.5 deg/s), ``"e9"`` (3.16 ft/s,
+0.1 deg/s), or explicit ``sigma_vt_fps`` / ``sigma_rate_dps``. The EnKF's Rf uses the same σ.
+
+Experiment profiles (offsets from trim; the text gives no ramp or doublet timing):
+
+* E5 ``"ramp"``: θ ramp +8.5 deg over 8 s from t = 1 s, hold 20 s, ramp back over 8 s;
+  ``"sinusoid"``: θ = 8.5 deg sin(ω t), ω = 11.5 deg/s (the text's "frequency"), from 1 s;
+* E7 ``"case1"``: φ ramp 15 deg over 3 s from 1 s, hold 10 s, back; then θ ramp 5 deg over 3 s
+  from 19 s, hold 10 s, back; ``"case2"``: φ ramp 60 deg over ``roll_ramp_s`` = 12 s from 1 s,
+  hold 10 s, back (ψ*d held: the law keeps the heading, so β builds up to ~3 deg in the
+  bank). Over 6 s (10 deg/s) the stop at 60 deg asks more roll deceleration than the
+  surfaces give on this vehicle (0.147 deg of differential flap per deg/s² of roll
+  acceleration): the surfaces saturate at ±30 deg and the rate-limited (100 deg/s) roll
+  loop falls into a limit cycle, with the truth estimator too (measured in
+  benchmarks/observer_closed_loop.py); 12 s (5 deg/s) is flown;
+* E9 ``"alpha"`` / ``"beta"``: a doublet of ``amplitude_deg`` (3 or 6), +A on [1, 5) s, −A on
+  [5, 9) s, about trim (``doublet_about="trim"``) or about 0 deg (``"zero"``: the text's
+  trim, α(0) = 0, so a 6 deg α doublet commands α = +6 then −6 deg and crosses αmin = −4 deg).
+
+Units: ft, s, rad internally; the metrics in deg (deg/s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields, replace
+from functools import lru_cache
+
+import numpy as np
+
+from ghv_ros.components.observer_based_ndi import (ObserverBasedNdiComponent, RampedDoublet,
+                                                   e5_config, e7_config, e9_config)
+from ghv_ros.estimation.enkf import EnkfConfig, EnsembleKalmanFilter, experiment_noise
+from ghv_ros.estimation.longitudinal_observer import (LongitudinalObserver,
+                                                      LongitudinalObserverConfig)
+from ghv_ros.estimation.six_dof_observer import SixDofObserver, SixDofObserverConfig
+from ghv_ros.models.actuators import SecondOrderActuators
+from ghv_ros.models.delay import InputDelay
+from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
+from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
+from ghv_ros.models.ghv.plant_loop import FusedGhvPlant
+from ghv_ros.models.integrators import rk4_step
+from ghv_ros.models.sensors import SensorConfig, SensorModel
+from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Sinusoid
+
+__all__ = ["LoopParams", "LoopResult", "run_loop", "run_e5", "run_e7", "run_e9",
+           "models_at_trim", "simulate", "NOISE_CASES", "ESTIMATORS", "DivergedError"]
+
+DEG = math.pi / 180.0
+PLANT_DT = 1e-3
+INPUT_DELAY_S = 0.01
+#: σ(VT) ft/s, σ(p, q, r) deg/s of the dissertation's noise cases
+NOISE_CASES = {"low": (7.07, 0.1), "high": (10.0, 0.5), "e9": (3.16, 0.1)}
+ESTIMATORS = ("observer", "enkf", "truth", "standin")
+CASES = {"E5": ("ramp", "sinusoid", "doublet"), "E7": ("case1", "case2", "doublet"),
+         "E9": ("alpha", "beta")}
+#: stand-in estimator: initial errors (β, α) and white-noise σ (β, α), rad
+STANDIN_ERR0 = np.array([0.1, 0.5]) * DEG
+STANDIN_SIGMA = np.array([0.02, 0.05]) * DEG
+#: sensor channel of each Ghv6Dof state (None: not a sensor channel)
+_CHANNEL_OF_STATE = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r",
+                     None, None, "altitude")
+
+
+class DivergedError(FloatingPointError):
+    """The loop left the models' domain (non-finite or non-physical state) at time ``t``."""
+
+    def __init__(self, t: float, message: str):
+        super().__init__(f"closed loop diverged at t = {t:.2f} s: {message}")
+        self.t = float(t)
+
+
+@lru_cache(maxsize=4)
+def models_at_trim(mach: float = 6.0, altitude_ft: float = 80_000.0):
+    """(GhvTrim, AssumedModel6Dof, AssumedModelLongitudinal, FitReport) at the flight
+    condition, cached per process (the trim and the fit take ~1 s; they are deterministic)."""
+    return assumed_models_at_trim(mach, altitude_ft)
+
+
+@dataclass(frozen=True)
+class LoopParams:
+    """Everything one closed-loop run depends on (a run is a pure function of these).
+
+    Attributes
+    ----------
+    experiment : "E5", "E7" or "E9".
+    estimator : one of :data:`ESTIMATORS`.
+    case : profile (module docstring): E5 "ramp" | "sinusoid" | "doublet"; E7 "case1" |
+        "case2" | "doublet"; E9 "alpha" | "beta". "doublet" (the Monte Carlo episodes of
+        sections 4.7 / 5.7) uses ``doublet_axis``, ``amplitude_deg``, ``doublet_start_s``,
+        ``doublet_width_s``.
+    amplitude_deg : doublet amplitude, deg (E9 default 3; the Monte Carlo draws it).
+    doublet_about : E9 only: "trim" or "zero" (module docstring).
+    doublet_axis : E7 "doublet" case: "phi", "theta" or "psi".
+    doublet_start_s, doublet_width_s : the doublet's start and half-length, s (sections 4.7 /
+        5.7: "each doublet command lasted for a total of 20 s" in a 40 s episode; start 5 s).
+    doublet_ramp_s : ramp time of the Monte Carlo doublets
+        (:class:`~ghv_ros.components.observer_based_ndi.RampedDoublet`), s; 0: steps.
+    roll_ramp_s : E7 case 2 ramp time, s (module docstring: 12 s; 6 s is not flyable here).
+    tf_s : run length, s (> 0); None: 40 s (E5, E7), 12 s (E9).
+    plant : E5 only: "longitudinal" (default, GhvLongitudinal) or "six_dof" (the fused 6-DOF
+        plant in symmetric flight: the same longitudinal equations, ~20× faster; the Monte
+        Carlo episodes use it, ``test_observer_closed_loop`` checks the two agree).
+    noise : key of :data:`NOISE_CASES`, used unless ``sigma_vt_fps`` / ``sigma_rate_dps``
+        are given.
+    sigma_vt_fps, sigma_rate_dps : explicit 1-σ of the VT and rate sensors, ft/s, deg/s.
+    model_seed : seed of the Table 4.1 / 5.1 perturbation of the assumed model (None: the
+        fitted model, or ``assumed_scale`` alone).
+    assumed_scale : {coefficient name: 1 + Δ} multiplying fitted coefficients before the
+        perturbation, e.g. {"CL1": 1.125, "Cmq": 0.75} (sections 4.7 / 5.7).
+    sensor_seed, enkf_seed, standin_seed : seeds of the sensor noise, of the EnKF's own
+        random stream, of the stand-in's noise.
+    cm_delta_bar_rule : ΔC̄m,δ rule of the perturbation and of the laws' bounds
+        ("20_percent_of_trim", default: 20 % of |Ĥδ̄|/c̄, see
+        ``cm_delta_bar_bound_20_percent``; "table": the printed 0.018, a pitch-moment bias
+        worth 19.8 deg of collective surface and, through Ĉm1 = −0.063, 16 deg of α;
+        None: the experiment config's default).
+    observer_gains : None (the printed Appendix D gains, "D1" / "D2") or a preset name or
+        an array (see the observer configs).
+    gamma_tv : γ of the laws' time-varying gains Kq1 (4.115) / Kr1 (5.125) (not printed);
+        default 1e-4 (the component default is 1e-3: with it Kr1 = 5γη̄ᵀη̄ ran away in E7
+        case 2 — the bound Xa(t) of (5.101)-(5.105) grows to 40-70 deg in the 60 deg bank,
+        Kr1 reached 130 and the loop diverged at 17 s, measured; and Kq1 reached 1e5 on a 3 s
+        θ ramp of E5). None: the component's.
+    observer_gamma : γ of (4.113)-(4.115) / (5.123)-(5.125) in the observer; None: the
+        law's ``gamma_tv`` (one γ for both, as in the text).
+    estimator_nu : True: pass the law's ν (and ν2) to the estimator (module docstring);
+        "nu1": only ν1 = Ŵ1ᵀb1 ((4.62) / (5.63), the α̂-independent part); False: none.
+    law_rates : "measured" (the text: xc = [VT, Φ, x̂a, xr] (4.29), (5.19) with the measured
+        rates), "estimated" (deviation: the estimator's q̂ / x̂r replace the measured rates in
+        the law; with "truth" / "standin" it changes nothing) or "auto" (default:
+        "estimated" with the observer, "measured" otherwise). Why (measured, see
+        benchmarks/observer_closed_loop.py): with the measured rates the term 2(q̂ − q) of
+        (4.64) (2(x̂r − xr) of (5.65)) feeds the observer's rate error — its lag behind q in
+        a manoeuvre and the full sensor noise — into the adaptive law (ΓW = 1 on the α̂
+        weights); ν then runs away: E5 with the observer diverges at high noise (15 s) and,
+        at low noise, on a θ ramp of 4 s instead of 8 s (6.6 s); E7 case 1 at high noise
+        diverges at 8.6 s. With the observer's rates in the law the term is zero, the law
+        sees filtered rates, and all of these fly. (With the EnKF, x̂r ≈ the measurement:
+        Qf of the rates ≫ Rf.) At high noise the measured-rate law also fails with the truth
+        estimator in E7 (surface-command noise 5.9 deg per 10 ms sample against the 1 deg
+        the 100 deg/s actuators can follow; diverged at 16 s).
+    enkf_qf_variant : "consistent" (default) or "printed", see
+        :func:`~ghv_ros.estimation.enkf.experiment_noise` (angle entries read as deg² per
+        sample); Rf of VT and rates is the sensor σ², Rf of the exact channels as printed.
+    enkf_qf, enkf_rf : diagonal Qf / Rf overrides (internal units, per sample).
+    enkf_qf_scale : multiplies the Qf that is used (1.0: as printed).
+    enkf_members : ensemble size N (text: 100).
+    component : overrides of the experiment's ``ObserverBasedNdiConfig`` (e.g. Kr, box).
+    """
+
+    experiment: str = "E5"
+    estimator: str = "observer"
+    case: str | None = None
+    amplitude_deg: float | None = None
+    doublet_about: str = "trim"
+    doublet_axis: str = "theta"
+    doublet_start_s: float = 5.0
+    doublet_width_s: float = 10.0
+    doublet_ramp_s: float = 2.0
+    roll_ramp_s: float = 12.0
+    tf_s: float | None = None
+    plant: str | None = None
+    noise: str = "low"
+    sigma_vt_fps: float | None = None
+    sigma_rate_dps: float | None = None
+    model_seed: int | None = 1
+    assumed_scale: dict = field(default_factory=dict)
+    sensor_seed: int = 7
+    enkf_seed: int = 3
+    standin_seed: int = 11
+    cm_delta_bar_rule: str | None = "20_percent_of_trim"
+    gamma_tv: float | None = 1e-4
+    observer_gains: object = None
+    observer_gamma: float | None = None
+    estimator_nu: bool = True
+    law_rates: str = "auto"
+    enkf_qf_variant: str = "consistent"
+    enkf_qf: tuple | None = None
+    enkf_rf: tuple | None = None
+    enkf_qf_scale: float = 1.0
+    enkf_members: int = 100
+    component: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.experiment not in CASES:
+            raise ValueError(f"experiment = {self.experiment!r} must be one of {sorted(CASES)}")
+        if self.estimator not in ESTIMATORS:
+            raise ValueError(f"estimator = {self.estimator!r} must be one of {ESTIMATORS}")
+        if self.case is not None and self.case not in CASES[self.experiment]:
+            raise ValueError(f"case = {self.case!r} must be one of {CASES[self.experiment]} "
+                             f"for {self.experiment}")
+        if self.noise not in NOISE_CASES:
+            raise ValueError(f"noise = {self.noise!r} must be one of {sorted(NOISE_CASES)}")
+        if self.tf_s is None:
+            object.__setattr__(self, "tf_s", 12.0 if self.experiment == "E9" else 40.0)
+        if not (self.tf_s > 0.0 and math.isfinite(self.tf_s)):
+            raise ValueError(f"tf_s = {self.tf_s!r} must be > 0 s")
+        if self.plant is None:
+            object.__setattr__(self, "plant", "longitudinal" if self.experiment == "E5"
+                               else "six_dof")
+        if self.plant not in ("longitudinal", "six_dof") or (
+                self.experiment != "E5" and self.plant != "six_dof"):
+            raise ValueError(f"plant = {self.plant!r}: 'longitudinal' or 'six_dof' (E5), "
+                             "'six_dof' (E7, E9)")
+        if not (self.roll_ramp_s > 0.0):
+            raise ValueError(f"roll_ramp_s = {self.roll_ramp_s!r} must be > 0 s")
+        if self.doublet_about not in ("trim", "zero"):
+            raise ValueError(f"doublet_about = {self.doublet_about!r} must be 'trim' or 'zero'")
+        if self.doublet_axis not in ("phi", "theta", "psi"):
+            raise ValueError(f"doublet_axis = {self.doublet_axis!r} must be phi, theta or psi")
+        for name in ("sigma_vt_fps", "sigma_rate_dps"):
+            v = getattr(self, name)
+            if v is not None and not (v >= 0.0 and math.isfinite(v)):
+                raise ValueError(f"{name} = {v!r} must be finite and >= 0")
+        if self.law_rates not in ("measured", "estimated", "auto"):
+            raise ValueError(f"law_rates = {self.law_rates!r} must be 'measured', 'estimated' "
+                             "or 'auto'")
+        if self.law_rates == "auto":
+            object.__setattr__(self, "law_rates", "estimated" if self.estimator == "observer"
+                               else "measured")
+        if self.estimator_nu not in (True, False, "nu1"):
+            raise ValueError(f"estimator_nu = {self.estimator_nu!r} must be True, False or 'nu1'")
+        if not (self.enkf_qf_scale >= 0.0):
+            raise ValueError(f"enkf_qf_scale = {self.enkf_qf_scale!r} must be >= 0")
+
+    @classmethod
+    def from_dict(cls, params: dict) -> "LoopParams":
+        """Build from a plain dict (unknown keys are refused)."""
+        names = {f.name for f in fields(cls)}
+        unknown = set(params) - names
+        if unknown:
+            raise ValueError(f"unknown loop parameters {sorted(unknown)}; allowed: {sorted(names)}")
+        return cls(**params)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    @property
+    def sigmas(self) -> tuple[float, float]:
+        """(σ VT ft/s, σ rates rad/s) of the sensors."""
+        sv, sw = NOISE_CASES[self.noise]
+        sv = sv if self.sigma_vt_fps is None else float(self.sigma_vt_fps)
+        sw = sw if self.sigma_rate_dps is None else float(self.sigma_rate_dps)
+        return sv, sw * DEG
+
+
+# -- plants -------------------------------------------------------------------------------
+class _LongitudinalPlant:
+    """GhvLongitudinal + input delay + actuators, RK4 at PLANT_DT; state also as 12-vector."""
+
+    def __init__(self, trim):
+        self.model = GhvLongitudinal()
+        self.x5 = GhvLongitudinal.from_six_dof_state(trim.x)
+        self.act = SecondOrderActuators(n=4, initial_position_rad=trim.u[:4])
+        self.delay = InputDelay(INPUT_DELAY_S, PLANT_DT, initial=trim.u[:4])
+
+    @property
+    def x(self) -> np.ndarray:
+        return GhvLongitudinal.to_six_dof_state(self.x5)
+
+    def advance(self, t: float, surfaces, throttle: float, n_sub: int) -> None:
+        for j in range(n_sub):
+            cmd = self.delay.push(surfaces)
+            self.x5 = rk4_step(self.model.derivatives, t + j * PLANT_DT, self.x5,
+                               np.r_[self.act.position, throttle], PLANT_DT)
+            self.act.step(cmd, PLANT_DT)
+
+
+class _SixDofPlant:
+    def __init__(self, trim):
+        self.plant = FusedGhvPlant(trim.x, trim.u[:4], trim.u[4], PLANT_DT,
+                                   delay_s=INPUT_DELAY_S)
+        self.x = self.plant.x.copy()
+
+    def advance(self, t: float, surfaces, throttle: float, n_sub: int) -> None:
+        self.plant.set_command(surfaces, throttle)
+        self.x = self.plant.advance(n_sub)
+
+
+def _check_state(t: float, x: np.ndarray) -> None:
+    if not np.all(np.isfinite(x)):
+        raise DivergedError(t, "non-finite truth state")
+    if not (1000.0 < x[0] < 20000.0 and -10_000.0 < x[11] < 250_000.0):
+        raise DivergedError(t, f"VT = {x[0]:.0f} ft/s, h = {x[11]:.0f} ft out of range")
+    if abs(x[5]) > 45 * DEG or abs(x[4]) > 45 * DEG:
+        raise DivergedError(t, f"alpha {x[5] / DEG:.1f} deg, beta {x[4] / DEG:.1f} deg")
+
+
+# -- estimators ---------------------------------------------------------------------------
+class _Estimator:
+    """Adapter: step(t, meas, u_applied, nu, nu2, truth_x) -> (x̂ (12,), rates_hat, P, idx)."""
+
+    def __init__(self, p: LoopParams, comp: ObserverBasedNdiComponent, x0: np.ndarray):
+        self.kind = p.estimator
+        self.six = p.experiment != "E5"
+        self.use_nu = p.estimator_nu
+        self.idx = list(range(9)) if self.six else [0, 2, 5, 7]
+        cfgc = comp.config
+        xa0 = np.array([x0[4], x0[5]]) + np.asarray(cfgc.xa_hat0_offset)  # [β̂(0), α̂(0)]
+        self.xa0 = xa0
+        gamma = cfgc.gamma_tv if p.observer_gamma is None else float(p.observer_gamma)
+        sv, sw = p.sigmas
+        if self.kind == "observer":
+            if self.six:
+                gains = "D2" if p.observer_gains is None else p.observer_gains
+                self.est = SixDofObserver(SixDofObserverConfig(
+                    gains=gains, gamma=gamma, xa0_rad=tuple(xa0),
+                    xa_tilde0_max_rad=tuple(cfgc.xa_err0_max), vt_min_fps=cfgc.vt_min_fps,
+                    d_beta=cfgc.d_beta, delta_g_bar=cfgc.delta_g_bar,
+                    bounds=dict(comp.uncertainty), period_s=cfgc.period_s,
+                    h_ft=cfgc.altitude_ft), comp.assumed)
+            else:
+                gains = "D1" if p.observer_gains is None else p.observer_gains
+                self.est = LongitudinalObserver(LongitudinalObserverConfig(
+                    gains=gains, gamma=gamma, alpha0_rad=float(xa0[1]),
+                    alpha_tilde0_max_rad=float(cfgc.xa_err0_max[1]),
+                    vt_min_fps=cfgc.vt_min_fps, delta_g_bar=cfgc.delta_g_bar,
+                    bounds=dict(comp.uncertainty), period_s=cfgc.period_s,
+                    h_ft=cfgc.altitude_ft), comp.assumed)
+        elif self.kind == "enkf":
+            qf, rf = experiment_noise(p.experiment, "high" if p.noise == "high" else "low",
+                                      qf_variant=p.enkf_qf_variant)
+            if not self.six:
+                rf[0], rf[2] = sv * sv, sw * sw
+            else:
+                rf[0], rf[4:7] = sv * sv, sw * sw
+            qf = np.asarray(p.enkf_qf, float) if p.enkf_qf is not None else qf
+            rf = np.asarray(p.enkf_rf, float) if p.enkf_rf is not None else rf
+            qf = qf * float(p.enkf_qf_scale)
+            x_init = np.asarray(x0, float)[self.idx].copy()
+            if self.six:
+                x_init[4:6] = xa0
+                p0 = np.array([sv, 1e-4, 1e-4, 1e-4, *cfgc.xa_err0_max, sw, sw, sw])
+            else:
+                x_init[2] = xa0[1]
+                p0 = np.array([sv, 1e-4, cfgc.xa_err0_max[1], sw])
+            p0 = np.maximum(p0, 1e-6)
+            self.est = EnsembleKalmanFilter(EnkfConfig(
+                model="six_dof" if self.six else "longitudinal", qf=qf, rf=rf, x0=x_init,
+                p0_std=p0, n_members=int(p.enkf_members), period_s=cfgc.period_s,
+                h_ft=cfgc.altitude_ft, seed=int(p.enkf_seed)),
+                comp.assumed.coeffs, comp.assumed.known.vehicle)
+        elif self.kind == "standin":
+            self.rng = np.random.default_rng(int(p.standin_seed))
+
+    def step(self, t, meas, u_applied, nu, nu2, truth_x):
+        if self.kind == "truth":
+            return truth_x.copy(), None, None
+        if self.kind == "standin":
+            x = truth_x.copy()
+            err = STANDIN_ERR0 * math.exp(-t / 1.0) + self.rng.standard_normal(2) * STANDIN_SIGMA
+            x[4] += err[0] if self.six else 0.0
+            x[5] += err[1]
+            return x, None, None
+        if self.kind == "observer":
+            kw = {}
+            if self.use_nu:
+                kw = {"nu": nu, "nu2": nu2}
+            out = self.est.step(t, meas, u_applied, **kw)
+            rates = out.x_hat[6:9] if self.six else float(out.x_hat[7])
+            return out.x_hat, rates, None
+        out = self.est.step(t, meas, u_applied, nu=nu if self.use_nu else None)
+        rates = out.x_hat[6:9] if self.six else float(out.x_hat[7])
+        return out.x_hat, rates, self.est.covariance()
+
+
+# -- the loop -----------------------------------------------------------------------------
+def _component(p: LoopParams) -> ObserverBasedNdiComponent:
+    tr, m6, ml, fit = models_at_trim()
+    if p.assumed_scale:
+        vals = m6.coeffs.scalar_items()
+        new = m6.coeffs.with_scalars({k: vals[k] * float(s) for k, s in p.assumed_scale.items()})
+        m6 = type(m6)(new, m6.known.vehicle)
+        ml = type(ml)(new, ml.known.vehicle)
+    over = dict(p.component)
+    over.setdefault("seed", p.model_seed)
+    if p.gamma_tv is not None:
+        over.setdefault("gamma_tv", float(p.gamma_tv))
+    if p.cm_delta_bar_rule is not None:
+        over.setdefault("cm_delta_bar_rule", p.cm_delta_bar_rule)
+    case = p.case or CASES[p.experiment][0]
+    if p.experiment == "E5":
+        if case == "sinusoid":
+            over.setdefault("theta_profile", Sinusoid(8.5 * DEG, 1.0, 360.0 / 11.5))
+        elif case == "doublet":
+            over.setdefault("theta_profile", _mc_doublet(p))
+        cfg = e5_config(**over)
+    elif p.experiment == "E7":
+        if case == "case2":
+            over.setdefault("roll_profile", RampHoldReturn(60 * DEG, 1.0, p.roll_ramp_s, 10.0))
+            over.setdefault("pitch_profile", None)
+        elif case == "doublet":
+            d = _mc_doublet(p)
+            over.setdefault("roll_profile", d if p.doublet_axis == "phi" else None)
+            over.setdefault("pitch_profile", d if p.doublet_axis == "theta" else None)
+            over.setdefault("yaw_profile", d if p.doublet_axis == "psi" else None)
+        cfg = e7_config(**over)
+    else:
+        d = Doublet(_amp(p, 3.0), 1.0, 4.0)
+        over.setdefault("doublet_reference", p.doublet_about)
+        if case == "alpha":
+            over.setdefault("alpha_doublet", d)
+        else:
+            over.setdefault("alpha_doublet", None)
+            over.setdefault("beta_doublet", d)
+        cfg = e9_config(**over)
+    return ObserverBasedNdiComponent(cfg, (tr, m6, ml, fit))
+
+
+def _mc_doublet(p: LoopParams):
+    amp = _amp(p, 3.0)
+    if p.doublet_ramp_s == 0.0:
+        return Doublet(amp, p.doublet_start_s, p.doublet_width_s)
+    return RampedDoublet(amp, p.doublet_start_s, p.doublet_width_s, p.doublet_ramp_s)
+
+
+def _amp(p: LoopParams, default_deg: float) -> float:
+    return (default_deg if p.amplitude_deg is None else float(p.amplitude_deg)) * DEG
+
+
+def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "LoopResult":
+    """Run ``comp`` in the closed loop of ``p`` (estimator, sensors, plant, horizon).
+
+    ``record(t, x, out)``, if given, adds one row per sample (the truth x after the sample,
+    the component output) to ``LoopResult.extra`` (the legacy test helpers use it).
+    """
+    tr = comp.trim
+    six = comp.config.experiment != "E5"
+    if six != (p.experiment != "E5"):
+        raise ValueError("component and params are for different experiments")
+    plant = _SixDofPlant(tr) if p.plant == "six_dof" else _LongitudinalPlant(tr)
+    sv, sw = p.sigmas
+    std = {"airspeed": sv, "q": sw}
+    if six:
+        std.update({"p": sw, "r": sw})
+    sensors = SensorModel(SensorConfig(measured=("airspeed", "attitude", "rates", "altitude"),
+                                       std=std, seed=int(p.sensor_seed)))
+    x = plant.x
+    est = _Estimator(p, comp, x)
+    T = comp.period_s
+    n_sub = int(round(T / PLANT_DT))
+    n_delay = int(round(INPUT_DELAY_S / T))
+    n = int(round(p.tf_s / T))
+    n_w = 3 if six else 1
+    # history of (surfaces, throttle, ν, ν2) per sample; index −1 is sample k − 1
+    hist = [(tr.u[:4].copy(), float(tr.u[4]), np.zeros(n_w), np.zeros(n_w))] * (n_delay + 1)
+    rows = {k: np.full((n, w), np.nan) for k, w in
+            (("x", 12), ("x_hat", 12), ("surfaces", 4), ("cmd", 3 if six else 1),
+             ("ref", 3 if six else 1), ("err_ref", 3 if six else 1), ("rate_err", n_w),
+             ("rate_err_meas", n_w),
+             ("throttle", 1), ("nu", n_w), ("x_std", 12), ("nees", 1), ("nees_aero", 1), ("k_1", 1), ("f_prime", 2),
+             ("xa_bound", 2))}
+    extra = []
+    est_idx = np.array(est.idx)
+    aero_f = [4, 5] if six else [2]  # α̂ (β̂) inside the filter state
+    k = 0
+    try:
+        for k in range(n):
+            t = k * T
+            _check_state(t, x)
+            truth = {c: float(x[i]) for i, c in enumerate(_CHANNEL_OF_STATE) if c}
+            meas = sensors.measure(truth)
+            surf_a = hist[-1 - n_delay][0]
+            thr_a = hist[-1][1]
+            nu_a, nu2_a = hist[-1 - n_delay][2], hist[-1 - n_delay][3]
+            x_hat, rates_hat, cov = est.step(t, meas, (surf_a, thr_a),
+                                             nu_a if six else float(nu_a[0]),
+                                             nu2_a if six else float(nu2_a[0]), x)
+            if not (np.all(np.isfinite(x_hat)) and abs(x_hat[5]) < 45 * DEG
+                    and abs(x_hat[4]) < 45 * DEG):
+                raise DivergedError(t, "estimate left |alpha|, |beta| < 45 deg")
+            x_meas = np.array([meas[c] if c else 0.0 for c in _CHANNEL_OF_STATE])
+            if p.law_rates == "estimated" and rates_hat is not None:
+                x_meas[6:9] = x_hat[6:9] if six else (0.0, float(rates_hat), 0.0)
+            if six:
+                out = comp.step(t, x_meas, float(x_hat[5]), float(x_hat[4]), rates_hat)
+            else:
+                out = comp.step(t, GhvLongitudinal.from_six_dof_state(x_meas),
+                                float(x_hat[5]), 0.0, rates_hat)
+            d = out.diagnostics
+            nu = np.atleast_1d(np.asarray(d.get("nu1" if p.estimator_nu == "nu1" else "nu",
+                                                np.zeros(n_w)), float))
+            nu2 = np.atleast_1d(np.asarray(d.get("nu2", np.zeros(n_w)), float))
+            hist = hist[1:] + [(out.surfaces_rad.copy(), out.throttle, nu, nu2)]
+            rows["x"][k], rows["x_hat"][k] = x, x_hat
+            rows["surfaces"][k], rows["throttle"][k] = out.surfaces_rad, out.throttle
+            rows["nu"][k] = nu
+            _record_experiment(rows, k, comp, t, x, d)
+            if cov is not None:
+                rows["x_std"][k, est_idx] = np.sqrt(np.diag(cov))
+                e = x_hat[est_idx] - x[est_idx]
+                rows["nees"][k] = float(e @ np.linalg.solve(cov, e))
+                ea = e[aero_f]
+                rows["nees_aero"][k] = float(ea @ np.linalg.solve(cov[np.ix_(aero_f, aero_f)], ea))
+            plant.advance(t, out.surfaces_rad, out.throttle, n_sub)
+            x = plant.x
+            if record is not None:
+                extra.append(record(t, x, out))
+    except (DivergedError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        if isinstance(exc, DivergedError):
+            div = exc
+        else:
+            div = DivergedError(k * T, f"{type(exc).__name__}: {exc}")
+        res = LoopResult(p, np.arange(k) * T, {kk: v[:k] for kk, v in rows.items()},
+                         np.array(extra), comp, diverged_at_s=div.t, divergence=str(div))
+        return res
+    return LoopResult(p, np.arange(n) * T, rows, np.array(extra), comp)
+
+
+def _record_experiment(rows, k, comp, t, x, d) -> None:
+    """Commands, reference-model outputs and tracking errors (truth) of one sample."""
+    exp = comp.config.experiment
+    if exp == "E5":
+        cmd = comp.command(t)[0]
+        rows["cmd"][k] = cmd
+        rows["ref"][k] = d["theta_d"]
+        rows["err_ref"][k] = d["theta_d"] - x[2]                    # eθ = θd − θ (4.34)
+        rows["rate_err"][k] = d["q_m"] - x[7]                         # eq = qm − q (4.33)
+        rows["rate_err_meas"][k] = d["e_q"]                           # with the measured q
+        rows["k_1"][k] = d["k_q1"]
+        rows["xa_bound"][k] = (math.nan, d["alpha_bound"])
+    elif exp == "E7":
+        rows["cmd"][k] = comp.command(t)[0]
+        rows["ref"][k] = d["phi_d"]
+        rows["err_ref"][k] = d["phi_d"] - x[1:4]                      # eΦ = Φd − Φ (5.26)
+        rows["rate_err"][k] = d["x_rm"] - x[6:9]                      # er = xr,m − xr (5.25)
+        rows["rate_err_meas"][k] = d["e_r"]
+        rows["k_1"][k] = d["k_r1"]
+        rows["xa_bound"][k] = d["xa_bound"]
+    else:
+        cmd = comp.command(t)
+        rows["cmd"][k, :2] = cmd
+        rows["ref"][k, :2] = d["yp_m"]
+        rows["err_ref"][k, :2] = d["yp_m"] - x[[5, 4]]                # yp,m − yp, [α, β]
+        rows["rate_err"][k] = d["x_rm"] - x[6:9]
+        rows["rate_err_meas"][k] = d["e_r"]
+        rows["k_1"][k] = d["k_r1"]
+        rows["f_prime"][k] = d["f_prime"]
+        rows["xa_bound"][k] = d["xa_bound"]
+
+
+def _rms(v) -> float:
+    v = np.asarray(v, float)
+    return float(np.sqrt(np.mean(v * v))) if v.size else math.nan
+
+
+def _peak(v) -> float:
+    v = np.asarray(v, float)
+    return float(np.max(np.abs(v))) if v.size else math.nan
+
+
+@dataclass
+class LoopResult:
+    """One run: per-sample rows (``rows[name]`` arrays, sample k at ``t[k]``) and metrics.
+
+    rows: ``x`` truth (12, Ghv6Dof order), ``x_hat`` estimate (12), ``surfaces`` (4) rad,
+    ``throttle``, ``nu`` the law's adaptive term ν (rad/s²), ``cmd`` the experiment's command (E5 θ*d; E7 Φ*d; E9 [αcmd, βcmd]),
+    ``ref`` what the law tracks (θd; Φd; yp,m = [αm, βm]), ``err_ref`` = ref − truth,
+    ``rate_err`` = rate reference − truth rate (eq; er), ``rate_err_meas`` the same with the
+    measured rates (the law's own eq, er), ``nees`` / ``nees_aero`` (EnKF:
+    (x̂ − x)ᵀP⁻¹(x̂ − x) over the filter state / over α (and β)), ``x_std`` (EnKF: the
+    ensemble 1-σ of the filter states, NaN elsewhere), ``k_1`` Kq1 or Kr1,
+    ``f_prime`` (E9 bounding functions), ``xa_bound`` ([Xβ, Xα] or a(t)).
+    """
+
+    params: LoopParams
+    t: np.ndarray
+    rows: dict
+    extra: np.ndarray
+    component: ObserverBasedNdiComponent = field(repr=False, default=None)
+    diverged_at_s: float | None = None
+    divergence: str = ""
+
+    @property
+    def diverged(self) -> bool:
+        return self.diverged_at_s is not None
+
+    def alpha_error_deg(self) -> np.ndarray:
+        """α̂ − α, deg, per sample."""
+        return (self.rows["x_hat"][:, 5] - self.rows["x"][:, 5]) / DEG
+
+    def beta_error_deg(self) -> np.ndarray:
+        return (self.rows["x_hat"][:, 4] - self.rows["x"][:, 4]) / DEG
+
+    def settled_mask(self, after_s: float = 3.0) -> np.ndarray:
+        """Samples at which the experiment's command has been constant for ``after_s``
+        (the holds of the ramps and doublets, and the level flight before and after)."""
+        cmd = self.rows["cmd"]
+        n = cmd.shape[0]
+        T = self.component.period_s if self.component is not None else 0.01
+        w = int(round(after_s / T))
+        change = np.zeros(n, dtype=bool)
+        change[1:] = np.any(np.abs(np.diff(np.nan_to_num(cmd), axis=0)) > 1e-12, axis=1)
+        last = np.maximum.accumulate(np.where(change, np.arange(n), -w - 1))
+        return (np.arange(n) - last) >= w
+
+    def metrics(self) -> dict:
+        """Errors (deg, deg/s): RMS, peak, RMS over the last quarter of the run ("late"), RMS
+        over the settled samples (:meth:`settled_mask`), ISE (4.138) in deg²·s; EnKF mean
+        NEES and its expected value (the state dimension)."""
+        T = self.component.period_s if self.component is not None else 0.01
+        p = self.params
+        out = {"experiment": p.experiment, "estimator": p.estimator, "case": p.case,
+               "noise": p.noise, "tf_s": p.tf_s, "n_samples": int(self.t.size),
+               "diverged": self.diverged, "diverged_at_s": self.diverged_at_s}
+        if self.t.size == 0:
+            return out
+        late = slice(3 * self.t.size // 4, None)
+        errs = {"alpha": self.alpha_error_deg()}
+        if p.experiment != "E5":
+            errs["beta"] = self.beta_error_deg()
+        ref = self.rows["err_ref"] / DEG
+        rate = self.rows["rate_err"] / DEG
+        if p.experiment == "E5":
+            errs.update({"theta": ref[:, 0], "q": rate[:, 0]})
+        elif p.experiment == "E7":
+            errs.update({"phi": ref[:, 0], "theta": ref[:, 1], "psi": ref[:, 2],
+                         "p": rate[:, 0], "q": rate[:, 1], "r": rate[:, 2]})
+        else:
+            errs.update({"alpha_track": ref[:, 0], "beta_track": ref[:, 1],
+                         "p": rate[:, 0], "q": rate[:, 1], "r": rate[:, 2]})
+        settled = self.settled_mask()
+        for name, e in errs.items():
+            out[f"{name}_rms"] = _rms(e)
+            out[f"{name}_peak"] = _peak(e)
+            out[f"{name}_late_rms"] = _rms(e[late])
+            out[f"{name}_settled_rms"] = _rms(e[settled])
+            out[f"ise_{name}"] = float(np.sum(e * e) * T)
+        out["settled_fraction"] = float(np.mean(settled))
+        meas = self.rows["rate_err_meas"] / DEG
+        for j, name in enumerate(("q",) if p.experiment == "E5" else ("p", "q", "r")):
+            out[f"ise_{name}_meas"] = float(np.sum(meas[:, j] ** 2) * T)
+        out["alpha_err0_deg"] = float(errs["alpha"][0])
+        nees = self.rows["nees"][:, 0]
+        if np.any(np.isfinite(nees)):
+            out["nees_mean"] = float(np.nanmean(nees))
+            out["nees_dim"] = 9 if p.experiment != "E5" else 4
+            out["nees_aero_mean"] = float(np.nanmean(self.rows["nees_aero"][:, 0]))
+            out["nees_aero_dim"] = 2 if p.experiment != "E5" else 1
+        x = self.rows["x"]
+        out["alpha_min_deg"] = float(x[:, 5].min() / DEG)
+        out["alpha_max_deg"] = float(x[:, 5].max() / DEG)
+        out["beta_peak_deg"] = _peak(x[:, 4] / DEG)
+        out["surface_peak_deg"] = _peak(self.rows["surfaces"] / DEG)
+        return out
+
+
+def run_loop(params) -> LoopResult:
+    """Build the component of ``params`` (LoopParams or dict) and run its closed loop."""
+    p = params if isinstance(params, LoopParams) else LoopParams.from_dict(params)
+    return simulate(_component(p), p)
+
+
+def run_e5(**params) -> LoopResult:
+    """E5 closed loop; keyword arguments as :class:`LoopParams`."""
+    return run_loop(LoopParams(experiment="E5", **params))
+
+
+def run_e7(**params) -> LoopResult:
+    """E7 closed loop; keyword arguments as :class:`LoopParams`."""
+    return run_loop(LoopParams(experiment="E7", **params))
+
+
+def run_e9(**params) -> LoopResult:
+    """E9 closed loop; keyword arguments as :class:`LoopParams` (noise defaults to "e9")."""
+    params.setdefault("noise", "e9")
+    return run_loop(LoopParams(experiment="E9", **params))
