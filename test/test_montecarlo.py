@@ -27,28 +27,27 @@ def test_plan_draws_within_the_stated_ranges_with_common_random_numbers():
     by_k = {}
     for s in specs:
         p = s.params
-        assert 1.0 <= p["doublet_deg"] <= 6.0 and 50.0 <= p["var_vt_fps2"] <= 100.0
-        assert 0.01 <= p["var_q_deg2ps2"] <= 0.25 and p["tf_s"] == 40.0
+        assert 1.0 <= p["amplitude_deg"] <= 6.0 and 50.0 <= p["var_vt_fps2"] <= 100.0
+        assert 0.01 <= p["var_rate_dps2"] <= 0.25 and p["tf_s"] == 40.0
         assert p["delta_mq"] == GRID[s.row] and p["delta_L1"] == GRID[s.col]
         draws = {k: v for k, v in p.items() if k not in ("delta_mq", "delta_L1")}
         # episode k is the same doublet, noise variances and seed in every cell
         assert by_k.setdefault(s.k, draws) == draws
     assert len({d["seed"] for d in by_k.values()}) == 30
-    assert len({round(d["doublet_deg"], 9) for d in by_k.values()}) == 30
+    assert len({round(d["amplitude_deg"], 9) for d in by_k.values()}) == 30
     # the same seed plans the same study; another seed another one
     assert [s.params for s in plan(E6, seed=7)] == [s.params for s in specs]
-    assert plan(E6, seed=8)[0].params["doublet_deg"] != specs[0].params["doublet_deg"]
+    assert plan(E6, seed=8)[0].params["amplitude_deg"] != specs[0].params["amplitude_deg"]
 
 
 def test_e8_splits_its_60_episodes_evenly_over_roll_pitch_yaw():
     specs = [s for s in plan(E8, seed=1) if (s.row, s.col) == (0, 0)]
-    axes = Counter(s.params["doublet_axis"] for s in specs)
+    axes = Counter(s.params["axis"] for s in specs)
     assert axes == {"phi": 20, "theta": 20, "psi": 20}
     for s in specs:
-        hi = 3.0 if s.params["doublet_axis"] == "psi" else 6.0
-        assert 1.0 <= s.params["doublet_deg"] <= hi
-        for r in ("p", "q", "r"):
-            assert 0.01 <= s.params[f"var_{r}_deg2ps2"] <= 0.25
+        hi = 3.0 if s.params["axis"] == "psi" else 6.0
+        assert 1.0 <= s.params["amplitude_deg"] <= hi
+        assert 0.01 <= s.params["var_rate_dps2"] <= 0.25
 
 
 def test_reduced_study_and_bad_names():
@@ -69,7 +68,7 @@ def test_tables_average_per_cell_and_mark_failed_episodes(tmp_path):
             ok = not (i == 1 and k == 2)
             rows.append({"row": i, "col": 0, "k": k, "delta_mq": s.rows.values[i], "delta_L1": 0.0,
                          "ise_alpha_tilde": (i + 1) * (k + 1) if ok else "",
-                         "ise_e_theta": 1.0, "ise_e_q": 2.0,
+                         "ise_e_theta": 1.0, "ise_e_q": 2.0, "ise_e_q_meas": 3.0,
                          "status": "ok" if ok else "error",
                          "message": "" if ok else "DivergedError: test", "wall_s": 0.1})
     with open(path, "w", newline="") as fh:
@@ -85,3 +84,42 @@ def test_tables_average_per_cell_and_mark_failed_episodes(tmp_path):
     assert "3.00*" in text and "1 failed" in text
     assert not math.isnan(res["ise_e_q"][1, 0])
     assert np.all(res["ise_e_q"] == 2.0)
+
+
+def test_e6_study_runs_real_episodes_resumes_and_gives_the_same_numbers_on_dask(tmp_path):
+    """A reduced E6 (1 x 2 cells, 2 episodes of 6 s) through `ghv montecarlo`: the real
+    observer-based closed loop per episode, on the local pool; the file cut after two rows is
+    resumed by the same command; the same study on a Dask LocalCluster gives the same values."""
+    import subprocess
+    import sys
+
+    base = [sys.executable, "-m", "ghv_ros.cli.main", "montecarlo", "e6", "--episodes", "2",
+            "--tf", "6", "--rows=0", "--cols=-0.25,0.25", "--seed", "3", "--workers", "2"]
+    local = tmp_path / "local.csv"
+    r = subprocess.run(base + ["--out", str(local)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "ΔL1 = -0.25" in r.stdout and "4 of 4 done" in r.stdout, r.stdout
+    rows = list(csv.DictReader(open(local)))
+    assert len(rows) == 4 and all(x["status"] == "ok" for x in rows), rows
+    assert all(float(x["ise_alpha_tilde"]) > 0.0 for x in rows)
+    # common random numbers: episode k is the same doublet in both cells, yet the parameter
+    # error changes the result
+    by = {(x["col"], x["k"]): float(x["ise_alpha_tilde"]) for x in rows}
+    assert by[("0", "0")] != by[("1", "0")]
+    # stop after two episodes (cut the file), resume
+    lines = open(local).read().splitlines()
+    open(local, "w").write("\n".join(lines[:3]) + "\n")
+    r = subprocess.run(base + ["--out", str(local)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and "resuming" in r.stderr and "2 of 4 episodes already done" in r.stderr
+    resumed = {(x["col"], x["k"]): float(x["ise_alpha_tilde"]) for x in csv.DictReader(open(local))}
+    assert resumed == by
+    # Dask distributed, a LocalCluster of 2 worker processes
+    dask_csv = tmp_path / "dask.csv"
+    r = subprocess.run(base + ["--out", str(dask_csv), "--engine", "dask"], capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr[-3000:]
+    on_dask = {(x["col"], x["k"]): float(x["ise_alpha_tilde"]) for x in csv.DictReader(open(dask_csv))}
+    assert on_dask == by
+    # a different definition on the same file is refused
+    r = subprocess.run(base + ["--out", str(local), "--tf", "7"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "another study definition" in r.stderr

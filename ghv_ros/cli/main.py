@@ -372,7 +372,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=1, help="base seed of the study (default 1)")
     p.add_argument("--episodes", type=int, help="episodes per cell (default: the dissertation's 30 / 60)")
     p.add_argument("--tf", type=float, help="simulated seconds per episode (default 40)")
-    p.add_argument("--rows", help="row values, comma-separated (default -0.25,-0.125,0,0.125,0.25)")
+    p.add_argument("--rows", help="row values, comma-separated, e.g. --rows=-0.25,0.25 (default -0.25,-0.125,0,0.125,0.25)")
     p.add_argument("--cols", help="column values (Delta L1), comma-separated")
     p.add_argument("--estimator", choices=("observer", "enkf", "truth"),
                    help="estimator in the loop (default: the nonlinear observer)")

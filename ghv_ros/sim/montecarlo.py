@@ -18,9 +18,10 @@ the CSV at once, so a run that is stopped (Ctrl-C, a lost machine) resumes where
 same command skips the episodes already in the file. A sidecar ``<csv>.study.json`` holds the
 study's definition; resuming with a different definition is refused.
 
-An episode that raises (a diverged closed loop, say) is recorded with ``status = error`` and
-its message; its metrics are NaN, the cell's average leaves it out and the table marks the
-cell, so a failure is never silently averaged away.
+An episode that raises is recorded with its message and ``status = diverged`` (a
+FloatingPointError: the closed loop diverged) or ``status = error`` (anything else); its
+metrics are empty, the cell's average leaves it out and the table marks the cell and counts
+the failures, so a failure is never silently averaged away.
 """
 
 from __future__ import annotations
@@ -177,7 +178,9 @@ def run_episode(episode: str, spec: EpisodeSpec) -> dict:
         row["status"] = "ok"
         row["message"] = ""
     except Exception as exc:  # noqa: BLE001 - recorded in the row, counted, reported
-        row["status"] = "error"
+        # A diverged closed loop (a FloatingPointError by this package's convention) is a
+        # result of the study; anything else is an error of the episode.
+        row["status"] = "diverged" if isinstance(exc, FloatingPointError) else "error"
         row["message"] = f"{type(exc).__name__}: {exc}".replace("\n", " ")[:300]
         tb = traceback.format_exc(limit=3).replace("\n", " | ")
         row["message"] += f" [{tb[-200:]}]"
@@ -235,7 +238,7 @@ def _read_done(path: Path) -> dict[tuple[int, int, int], dict]:
     if path.is_file() and path.stat().st_size > 0:
         with open(path, newline="") as fh:
             for rec in csv.DictReader(fh):
-                if rec.get("status") in ("ok", "error"):
+                if rec.get("status") in ("ok", "error", "diverged"):
                     done[(int(rec["row"]), int(rec["col"]), int(rec["k"]))] = rec
     return done
 
@@ -409,8 +412,8 @@ def format_tables(study: Study, csv_path: str | os.PathLike) -> str:
             lines.append(f"{study.rows.label} = {rv:+g}".ljust(w) + "".join(cells))
         lines.append("")
     total = int(n_ok.sum() + n_err.sum())
-    lines.append(f"episodes: {total} of {study.n_episodes} done, {int(n_err.sum())} failed"
-                 + (" (cells marked *)" if n_err.sum() else ""))
+    lines.append(f"episodes: {total} of {study.n_episodes} done, {int(n_err.sum())} failed "
+                 "(diverged or error)" + (", their cells marked *" if n_err.sum() else ""))
     return "\n".join(lines)
 
 
