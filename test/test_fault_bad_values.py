@@ -81,7 +81,10 @@ INJECTOR = textwrap.dedent('''
         m.header.stamp = Time(nanoseconds=now[0] // 10**7 * 10**7 + 50 * 10**9).to_msg()
         pubs["estimate/state"].publish(m)
         k += 1
-        time.sleep(0.01)
+        # 20 Hz of bad messages per topic: enough to hit every node often; a faster flood can
+        # push genuine samples out of a subscription's history on a loaded machine (the limit
+        # of a lockstep graph against a flooding publisher, README "Faults").
+        time.sleep(0.05)
 ''')
 
 FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r")
