@@ -89,3 +89,23 @@ def test_validation():
         BoundingFunction(0.2, 0.19, 2.0)
     with pytest.raises(ValueError, match="delta"):
         OutputBoundingFunction(0.2, -0.1, 0.0, 2.0, 2.0)
+
+
+def test_f_prime_star_slope_is_the_derivative_of_3_17_in_y():
+    """∂F′*/∂y = 2y f″/(1 + f′)² (1/rad) against a central difference of F′*(y), on both sides of
+    both outputs, in and beyond the transition bands; zero inside the constraints."""
+    h = 1e-8
+    for y_deg in ([-4.3, 4.2], [13.2, -4.45], [-4.6, 4.49], [14.0, -6.0], [5.0, 1.0]):
+        y = np.deg2rad(np.array(y_deg, dtype=float))
+        num = np.array([(E3.f_prime_star(y + h * np.eye(2)[i])[i]
+                         - E3.f_prime_star(y - h * np.eye(2)[i])[i]) / (2 * h) for i in range(2)])
+        np.testing.assert_allclose(E3.f_prime_star_slope(y), num, rtol=1e-5, atol=1e-9)
+    assert np.all(E3.f_prime_star_slope(np.deg2rad([5.0, 1.0])) == 0.0)
+    # in the β band F′* climbs by f′/(1 + f′) = 3.06/4.06 = 0.75 over δ = 0.5 deg: a mean slope
+    # of 86 1/rad, peaking at 188 1/rad near β = 4.1 deg (times K ym, this is the loop gain of
+    # BFSC.loop_gain)
+    band = np.deg2rad(np.linspace(4.0, 4.5, 201))
+    slope = np.array([E3.outputs[1].f_prime_star_slope(b) for b in band])
+    mean = E3.f_prime_star(np.array([0.0, band[-1]]))[1] / (band[-1] - band[0])
+    assert 80.0 < mean < 90.0
+    assert 2.0 * mean < slope.max() < 2.4 * mean

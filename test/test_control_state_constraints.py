@@ -245,3 +245,56 @@ def test_smsc_validation():
     with pytest.raises(ValueError, match="K1"):
         SMSC(np.eye(2), np.ones((2, 2)), np.eye(2), ref, estimates(), T, Y_MAX, Y_MIN, DELTA,
              [1, 1], 0.2)
+
+
+def _hold_equilibrium(y_ref_deg):
+    """β at which (3.16) with ẏm = 0 and perfect inversion commands ẏ = 0:
+    (1 − F′*(y)) ym = y, by bisection inside the β band [4, 4.5] deg."""
+    ob = E3_SET.outputs[1]
+    ym = y_ref_deg * D2R
+    lo, hi = 4.0 * D2R, 4.5 * D2R
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        fp = ob.d1(mid)
+        lo, hi = (mid, hi) if (ym / (1.0 + fp) - mid) > 0.0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def test_bfsc_loop_gain_is_the_slope_of_3_16_and_large_in_the_e3_beta_band():
+    """BFSC.loop_gain is −∂v/∂y of the bracket of (3.16) (central difference of the law's own
+    output, with f̂, b held), and with the E3 values (Kβ = 2, ρβ = 3, δβ = 0.5 deg) it is
+    35-39 1/s at the hold equilibria of 6 and 10 deg references (β = 4.13 / 4.24 deg) and up to
+    41 / 68 1/s inside [4, 4.5] deg, i.e. 17-34 Kβ: the cause of the GHV limit cycle
+    (test_ghv_closed_loop)."""
+    import copy
+    T = 0.01
+    law = make("bfsc", T, known=True)
+
+    def bracket(y, ym):
+        w = copy.deepcopy(law)
+        w.reference.ym = ym.copy()
+        x = y.copy()
+        u = w.step(ym, x, np.zeros(2), G, basis(np.zeros(2)))      # r = ym: ẏm = 0
+        return LAM @ u                                             # CgΛ̂u = v (toy: g = I)
+
+    gains = {}
+    for y_ref in (6.0, 10.0):
+        ym = np.array([0.0, y_ref]) * D2R
+        y_eq = _hold_equilibrium(y_ref)
+        for yb in (y_eq, 4.1 * D2R, 4.3 * D2R, -4.2 * D2R):
+            y = np.array([0.0, yb])
+            ym_s = ym * (1.0 if yb > 0 else -1.0)
+            h = 1e-7
+            num = -(bracket(y + [0, h], ym_s)[1] - bracket(y - [0, h], ym_s)[1]) / (2 * h)
+            g = law.loop_gain(y, ym_s, np.zeros(2))[1]
+            assert num == pytest.approx(g, rel=1e-5)
+        g_eq = law.loop_gain(np.array([0.0, y_eq]), ym, np.zeros(2))[1]
+        band = np.linspace(4.0, 4.5, 501) * D2R
+        g_band = [law.loop_gain(np.array([0.0, b]), ym, np.zeros(2))[1] for b in band]
+        gains[y_ref] = (np.degrees(y_eq), g_eq, max(g_band))
+    assert 4.1 < gains[6.0][0] < 4.15 and 4.2 < gains[10.0][0] < 4.3
+    assert 37.0 < gains[6.0][1] < 41.0 and 33.0 < gains[10.0][1] < 37.0
+    assert gains[6.0][2] > 40.0 and gains[10.0][2] > 65.0
+    # outside the bands the law presents K itself (the tracking law of section 1.3)
+    assert law.loop_gain(np.array([0.0, 3.9 * D2R]), np.array([0.0, 6.0 * D2R]),
+                         np.zeros(2))[1] == 2.0

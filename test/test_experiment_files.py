@@ -9,9 +9,9 @@ from ghv_ros.sim.runner import run
 BASE = str(REPO / "config/default.yaml")
 
 
-def sim(name):
-    """``ghv sim`` of config/default.yaml + config/experiments/<name>.yaml."""
-    return run([BASE, str(REPO / "config/experiments" / f"{name}.yaml")])
+def sim(name, *layers):
+    """``ghv sim`` of config/default.yaml + config/experiments/<name>.yaml (+ <layer>.yaml ...)."""
+    return run([BASE] + [str(REPO / "config/experiments" / f"{n}.yaml") for n in (name,) + layers])
 
 
 def angles_deg(res):
@@ -76,19 +76,35 @@ def test_e2_e3_beta_doublets_constraint_laws_hold_beta_where_tracking_leaves(bet
 
 
 def test_e3_bfsc_limit_cycles_in_its_transition_band_on_this_vehicle(beta_doublets):
-    """Not as in section 3.6.1 ("less chattering"): measured surface activity (total variation
-    of the four commands) of BFSC is 3-4 times SMSC's (about 4150 vs 1020 / 1310 deg) because it
-    limit-cycles (about 1.4 Hz, 0.5 deg peak to peak) while β sits in its transition band
-    [4, 4.5] deg, where the slope of F′*(y)(ẏm + K ym) in (3.16) is 30-50 1/s against the
-    velocity level's 10 rad/s reference model. Asserted so that a change shows up."""
+    """Not as in section 3.6.1 ("less chattering"), with the law as printed (checked against
+    (3.7)-(3.21)): the surface activity (total variation of the four commands) of BFSC is 4 times
+    SMSC's (measured 4134 / 4184 vs 1022 / 1306 deg, 6 / 10 deg) because it limit-cycles (0.6 deg
+    peak to peak, 1.25 Hz) while β sits in its transition band [4, 4.5] deg. There (3.16)
+    presents the output gain Kβ + (ẏm + Kβ ym)∂F′*/∂β = 35-41 / 35-68 1/s (Kβ = 2, ρβ = 3,
+    δβ = 0.5 deg), above what this β loop carries (test_ghv_closed_loop: the tracking law with
+    Kβ = 40 cycles the same way, with 16 it does not). Asserted so that a change shows up."""
     for amp in (6, 10):
         tv_smsc = surface_activity_deg(beta_doublets[("smsc", amp)])
         tv_bfsc = surface_activity_deg(beta_doublets[("bfsc", amp)])
-        assert tv_bfsc > 2.0 * tv_smsc
+        assert tv_bfsc > 3.0 * tv_smsc
         _, b = angles_deg(beta_doublets[("bfsc", amp)])
         t = beta_doublets[("bfsc", amp)].streams["truth/state"]["t"]
         hold = (t > 5.0) & (t < 9.0)                      # β held at the + limit
         assert 0.3 < np.ptp(b[hold]) < 1.0 and b[hold].min() > 3.5
+
+
+def test_e3_bfsc_with_a_wider_beta_band_is_smoother_than_smsc(beta_doublets):
+    """e03_bfsc_beta_wide_band.yaml (not the text's (3.57)): δβ = 1.5 deg, βmax = 3 deg, the same
+    Y = ±4.5 deg. The band's gain drops to ≤ 14 1/s and the cycle goes: measured total variation
+    778 / 840 deg against SMSC's 1022 / 1306 deg, |β| ≤ 3.60 / 3.92 deg, α 2.3-3.9 deg."""
+    for amp in (6, 10):
+        res = sim(f"e03_bfsc_beta{amp}", "e03_bfsc_beta_wide_band")
+        a, b = angles_deg(res)
+        t = res.streams["truth/state"]["t"]
+        assert surface_activity_deg(res) < surface_activity_deg(beta_doublets[("smsc", amp)])
+        assert np.ptp(b[(t > 5.0) & (t < 9.0)]) < 0.05          # no cycle in the hold
+        assert np.abs(b).max() < 4.5 and b.max() > 3.0 and b.min() < -3.0
+        assert a.min() > -4.5 and a.max() < 13.5
 
 
 @pytest.fixture(scope="module")

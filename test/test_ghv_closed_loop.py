@@ -17,6 +17,7 @@ from ghv_ros.components.velocity_ndi import VelocityNdiConfig, DirectionPreservi
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.reference_model import ReferenceModel
 from ghv_ros.models.ghv.unstart import InletUnstartModel
+from ghv_ros.scenarios.profiles import Step
 from ghv_ros.sim.closed_loop import (DivergedError, build_assumed, e1_config, e2_config, e3_config,
                                      e4_config, run)
 
@@ -268,7 +269,66 @@ def test_state_constraints_hold_alpha_where_tracking_is_stopped_by_the_surfaces(
         assert abs(r.alpha_deg[k] - trk.alpha_deg[k]) < 0.5
 
 
-def test_beta_doublets_need_the_beta_rate_and_ruddervator_differential_limits():
+@pytest.fixture(scope="module")
+def beta6():
+    """6 deg β doublet: BFSC as printed, BFSC with the β band widened (same Y), SMSC."""
+    base = e3_config("bfsc", "beta", 6.0)
+    wide = replace(base, position=replace(base.position, constraints_deg=WIDE_BETA_BAND))
+    return {"bfsc": run(base), "bfsc_wide": run(wide), "smsc": run(e2_config("smsc", "beta", 6.0))}
+
+
+#: [αmax αmin δα βmax βmin δβ] deg with the β transition band widened from 0.5 to 1.5 deg and
+#: βmax lowered to 3 deg, so that Y = βmax + δβ = ±4.5 deg is unchanged. Not the text's (3.57):
+#: used to show that the band's loop gain is the cause of the limit cycle.
+WIDE_BETA_BAND = (13.0, -4.0, 0.5, 3.0, -3.0, 1.5)
+
+
+def _dominant_hz(t, y, t0, t1):
+    w = (t >= t0) & (t < t1)
+    yy = y[w] - y[w].mean()
+    p = np.abs(np.fft.rfft(yy))
+    return float(np.fft.rfftfreq(yy.size, t[1] - t[0])[1 + np.argmax(p[1:])])
+
+
+def test_bfsc_beta_limit_cycle_is_the_loop_gain_of_its_transition_band(beta6):
+    """Why BFSC is not smoother than SMSC on the β doublets (section 3.6.1 says it is).
+
+    The law is (3.16) as printed; in the band [4, 4.5] deg it presents the output feedback gain
+    g = Kβ + (ẏm + Kβ ym) ∂F′*/∂β (``BFSC.loop_gain``), 35-41 1/s in the hold of the 6 deg
+    doublet with Kβ = 2, ρβ = 3, δβ = 0.5 deg. The inner loop cannot carry that: the plain
+    tracking law with Kβ = 40 and β held at 4.2 deg limit-cycles exactly like BFSC (measured:
+    0.61 vs 0.59 deg peak to peak, 1.29 vs 1.25 Hz, surfaces at ±30 deg), with Kβ = 16 it does
+    not (0.01 deg). Widening the β band to δβ = 1.5 deg (βmax = 3, the same Y = ±4.5 deg) brings
+    the band's gain to ≤ 14 1/s: no cycle (0.006 deg in the hold) and a surface activity of 776
+    deg against SMSC's 1050 (BFSC as printed: 4159)."""
+    bfsc, wide, smsc = beta6["bfsc"], beta6["bfsc_wide"], beta6["smsc"]
+    hold = _window(bfsc, 5.0, 9.0)                       # β held at the + limit
+    g = bfsc.diagnostics["position/loop_gain"][:, 1]
+    assert g[hold].max() > 35.0 and np.all(g[~_window(bfsc, 3.0, 18.0)] == 2.0)
+    ptp = np.ptp(bfsc.beta_deg[hold])
+    f_cycle = _dominant_hz(bfsc.t, bfsc.beta_deg, 5.0, 9.0)
+    assert 0.3 < ptp < 1.0 and 1.0 < f_cycle < 1.6
+    # the same gain in a linear law on the same loop
+    tr = e2_config("tracking", "beta", 6.0, t_final_s=14.0)
+    cycles = {}
+    for k_beta in (16.0, 40.0):
+        r = run(replace(tr, beta_profile=Step(4.2 * D2R, 1.0),
+                        position=replace(tr.position, k_diag=(1.0, k_beta))))
+        w = _window(r, 7.0, 14.0)
+        cycles[k_beta] = (np.ptp(r.beta_deg[w]), _dominant_hz(r.t, r.beta_deg, 7.0, 14.0),
+                          np.degrees(np.abs(r.surfaces_cmd[w]).max()))
+    assert cycles[16.0][0] < 0.05
+    ptp40, f40, surf40 = cycles[40.0]
+    assert abs(ptp40 - ptp) < 0.2 and abs(f40 - f_cycle) < 0.3 and surf40 > 29.9
+    # a wider band, lower gain: smooth, and smoother than SMSC, inside Y
+    g_wide = wide.diagnostics["position/loop_gain"][:, 1]
+    assert g_wide.max() < 20.0
+    assert np.ptp(wide.beta_deg[hold]) < 0.05
+    assert wide.surface_activity()[0] < smsc.surface_activity()[0] < bfsc.surface_activity()[0]
+    assert np.abs(wide.beta_deg).max() < 4.5 and wide.beta_deg.max() > 3.0
+
+
+def test_beta_doublets_need_the_beta_rate_and_ruddervator_differential_limits(beta6):
     """Why the β cases use the two additions (measured, seed 1, with the truth's equivalent
     rudder held at the fitted ±20 deg, aero.py "Deflection range").
 
@@ -281,7 +341,7 @@ def test_beta_doublets_need_the_beta_rate_and_ruddervator_differential_limits():
     with pytest.raises(DivergedError):
         run(replace(base, position=replace(base.position, output_rate_limit_dps=(0.0, 0.0))))
     base = e3_config("bfsc", "beta", 6.0)
-    limited = run(base)
+    limited = beta6["bfsc"]
     wide = run(replace(base, velocity=replace(base.velocity, ruddervator_differential_limit_deg=60.0)))
     assert np.abs(limited.beta_deg).max() < 4.5
     assert np.abs(wide.beta_deg).max() > np.abs(limited.beta_deg).max() + 0.2

@@ -4,7 +4,7 @@
 # and the tracking velocity-level law; constraint set [alpha_max alpha_min delta_alpha beta_max
 # beta_min delta_beta] = [13 -4 0.5 4 -4 0.5] deg; no unstart model (section 2.5.1). Full state
 # feedback, assumed model perturbed per Table 5.1 (seed 1). Layer on config/default.yaml.
-# Measured (ghv sim): beta -4.53 to 4.68 deg.
+# Measured (ghv sim): beta -4.53 to 4.68 deg; total variation of the surface commands 1306 deg.
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1

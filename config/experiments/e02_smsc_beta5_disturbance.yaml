@@ -4,7 +4,7 @@
 # here, 1.1e6 lbf (beta-dot -0.03 rad/s), is sized so that the tracking law passes the HIFiRE
 # unstart value -5.4 deg (sim/closed_loop.py E2_BETA_DISTURBANCE_LBF).
 # Outer law: the SMSC position-level law (K1 = K2 = diag(1, 4), eps_th = 0.05 deg, eps_m = 0.2). Seed 1.
-# Measured (ghv sim): beta min -4.94 deg.
+# Measured (ghv sim): beta min -4.94 deg; total variation of the surface commands 861 deg.
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1

@@ -4,7 +4,8 @@
 # and the tracking velocity-level law; constraint set [alpha_max alpha_min delta_alpha beta_max
 # beta_min delta_beta] = [13 -4 0.5 4 -4 0.5] deg; no unstart model (section 2.5.1). Full state
 # feedback, assumed model perturbed per Table 5.1 (seed 1). Layer on config/default.yaml.
-# Measured (ghv sim): beta -4.53 to 4.61 deg (SMSC aims at +-4.5 deg; inner-loop lag carries it slightly past).
+# Measured (ghv sim): beta -4.53 to 4.61 deg (SMSC aims at +-4.5 deg; inner-loop lag carries it slightly past);
+# total variation of the surface commands 1022 deg.
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1

@@ -4,7 +4,9 @@
 # and the tracking velocity-level law; constraint set [alpha_max alpha_min delta_alpha beta_max
 # beta_min delta_beta] = [13 -4 0.5 4 -4 0.5] deg; no unstart model (section 2.5.1). Full state
 # feedback, assumed model perturbed per Table 5.1 (seed 1). Layer on config/default.yaml.
-# Measured (ghv sim): beta -4.45 to 4.45 deg; limit cycle in the transition band as in the 6 deg case.
+# Measured (ghv sim): beta -4.45 to 4.45 deg; limit cycle in the transition band as in the 6 deg case
+# (in-band output gain of (3.16) 35 1/s at the hold equilibrium, up to 68 1/s): total variation
+# of the surface commands 4184 deg (SMSC 1306).
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1

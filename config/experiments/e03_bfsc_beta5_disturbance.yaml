@@ -4,7 +4,7 @@
 # here, 1.1e6 lbf (beta-dot -0.03 rad/s), is sized so that the tracking law passes the HIFiRE
 # unstart value -5.4 deg (sim/closed_loop.py E2_BETA_DISTURBANCE_LBF).
 # Outer law: the BFSC position-level law (Kp = diag(1, 2), rho_alpha = 2, rho_beta = 3). Seed 1.
-# Measured (ghv sim): beta min -4.61 deg (0.11 deg past -4.5).
+# Measured (ghv sim): beta min -4.61 deg (0.11 deg past -4.5); total variation 4971 deg (SMSC 861): the band's limit cycle.
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1

@@ -4,7 +4,10 @@
 # and the tracking velocity-level law; constraint set [alpha_max alpha_min delta_alpha beta_max
 # beta_min delta_beta] = [13 -4 0.5 4 -4 0.5] deg; no unstart model (section 2.5.1). Full state
 # feedback, assumed model perturbed per Table 5.1 (seed 1). Layer on config/default.yaml.
-# Measured (ghv sim): beta -4.34 to 4.35 deg; limit cycle of ~0.5 deg p-p in the transition band (surface activity 4x SMSC).
+# Measured (ghv sim): beta -4.35 to 4.35 deg; limit cycle of 0.6 deg p-p, 1.25 Hz in the transition band
+# [4, 4.5] deg, surfaces at +-30 deg: total variation of the surface commands 4134 deg (SMSC 1022).
+# Cause: there (3.16) presents an output gain Kb + (ym_dot + Kb ym) dF'*/dbeta of 35-41 1/s
+# (BFSC.loop_gain), above what this beta loop carries; see e03_bfsc_beta_wide_band.yaml.
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1

@@ -308,5 +308,5 @@ class PositionNdiComponent:
         if "f_prime" in last:  # BFSC
             bset = self.law.active_set(recovery_active)
             d.update(f_prime=last["f_prime"], f_prime_star=last["f_prime_star"],
-                     bounding_value=bset.values(last["y"]))
+                     bounding_value=bset.values(last["y"]), loop_gain=last["loop_gain"])
         return d

@@ -8,6 +8,18 @@ recovery switch of section 3.7.2.
 with F′ = diag(f′b,ᵢ(yᵢ²)) (3.21) and F′* = F′(I + F′)⁻¹ (3.17); the bounding functions are
 built in ``bounding_function``. Where every f′b,ᵢ = 0 the law is the tracking law of section 1.3.
 
+Loop gain in the transition band (a consequence of (3.16), not a deviation): with perfect
+inversion and ν ≈ 0 the law commands ẏd = ẏm + K(ym − y) − F′*(y)(ẏm + K ym), so the output
+feedback gain it presents, linearised at fixed ym, ẏm, is
+
+    gᵢ = −∂ẏd,ᵢ/∂yᵢ = Kᵢᵢ + (ẏm,ᵢ + Kᵢᵢ ym,ᵢ) ∂F′*ᵢ/∂yᵢ,   ∂F′*ᵢ/∂yᵢ = 2yᵢ f″b,ᵢ/(1 + f′b,ᵢ)²   (1/s)
+
+(:meth:`BFSC.loop_gain`, recorded as ``last["loop_gain"]``). Outside the bands it is K; inside,
+F′* climbs from 0 to about ρ/(1 + ρ) across δ, so the second term is about
+K ym ρ/((1 + ρ)δ) times a shape factor. With the E3 values (Kβ = 2, ρβ = 3, δβ = 0.5 deg) and
+a reference held at 6 or 10 deg it is 39 / 35 1/s at the hold equilibrium (β = 4.13 / 4.24 deg)
+and up to 41 / 68 1/s inside [4, 4.5] deg, i.e. 17-34 times Kβ.
+
 Recovery (section 3.7.2): while the inlet is unstarted the law uses a second, tighter set of
 bounding functions (the inner ellipse; E4: (3.58)-(3.59)); after restart it returns to the
 nominal set. The switch is the ``unstarted`` input flag of :meth:`BFSC.step`, set by whoever
@@ -79,6 +91,7 @@ class BFSC(TrackingNDI):
         fp = bset.f_prime(y)                                              # (3.21)
         fps = fp / (1.0 + fp)                                             # (3.17)
         k = np.diag(self.K)
+        gain = self.loop_gain(y, ym, ymdot, unstarted)                    # −∂(3.16)/∂y
         nu = self.estimates.nu(b)
         v = ymdot - self.C @ f_hat + k * e + nu - fps * (ymdot + k * ym)
         u = self._invert(g, self._limit_rate(v, f_hat))                   # (3.16)
@@ -86,5 +99,25 @@ class BFSC(TrackingNDI):
                                np.outer(g.T @ (self.C.T @ (-e + fp * y)), u),  # (3.20)
                                self.dt)
         self.last = {"y": y, "ym": ym, "ymdot": ymdot, "e": e, "f_prime": fp,
-                     "f_prime_star": fps, "nu": nu, "u": u, "unstarted": bool(unstarted)}
+                     "f_prime_star": fps, "loop_gain": gain, "nu": nu, "u": u,
+                     "unstarted": bool(unstarted)}
         return u
+
+    def loop_gain(self, y, ym, ymdot, unstarted: bool = False) -> np.ndarray:
+        """Output feedback gain of (3.16) linearised in y at fixed ym, ẏm (module docstring), 1/s.
+
+        Parameters
+        ----------
+        y, ym, ymdot : array_like, shape (p,)
+            Output, reference-model output (rad) and its derivative (rad/s).
+        unstarted : bool
+            Selects the recovery bounding functions, as in :meth:`step`.
+
+        Returns
+        -------
+        ndarray, shape (p,)
+            gᵢ = Kᵢᵢ + (ẏm,ᵢ + Kᵢᵢ ym,ᵢ) ∂F′*ᵢ/∂yᵢ.
+        """
+        y, ym, ymdot = (np.asarray(v, dtype=float).reshape(self.p) for v in (y, ym, ymdot))
+        k = np.diag(self.K)
+        return k + (ymdot + k * ym) * self.active_set(bool(unstarted)).f_prime_star_slope(y)

@@ -176,6 +176,13 @@ class OutputBoundingFunction:
         """f″b(y²)."""
         return self._eval(y, "d2")
 
+    def f_prime_star_slope(self, y):
+        """∂F′*/∂y = 2y f″b(y²) / (1 + f′b(y²))², 1/rad: the slope of the diagonal entry of (3.17)
+        with respect to the output itself (chain rule through a = y²)."""
+        y = np.asarray(y, dtype=float)
+        out = 2.0 * y * self.d2(y) / (1.0 + self.d1(y)) ** 2
+        return out if np.ndim(out) else float(out)
+
 
 class BoundingFunctionSet:
     """Bounding functions of all p constrained outputs: F′(y) (3.21) and F′*(y) (3.17).
@@ -224,3 +231,7 @@ class BoundingFunctionSet:
         """Diagonal of F′*(y) = F′(I + F′)⁻¹ (3.17), values in [0, 1), shape (p,)."""
         fp = self.f_prime(y)
         return fp / (1.0 + fp)
+
+    def f_prime_star_slope(self, y) -> np.ndarray:
+        """Diagonal of ∂F′*/∂y (1/rad), shape (p,); see :meth:`OutputBoundingFunction.f_prime_star_slope`."""
+        return np.array([o.f_prime_star_slope(y[i]) for i, o in enumerate(self.outputs)])

@@ -380,9 +380,19 @@ def e2_config(law: str = "smsc", channel: str = "alpha", amplitude_deg: float = 
     overshoots the constraint by 0.5-4 deg or departs). With both: tracking β ±6.0 / −6.1 to
     +10.0 deg, SMSC within [−4.53, 4.68] deg, BFSC within ±4.45 deg (6 and 10 deg doublets).
     SMSC aims at yth = ±(βmax + δ) = ±4.5 deg itself, so its inner-loop lag carries it
-    0.1-0.2 deg beyond Y; BFSC holds inside with margin but limit-cycles (about 1.4 Hz,
-    0.5 deg peak to peak) in its transition band, where the slope of F′*(y)(ẏm + K ym) reaches
-    30-50 1/s, above the inner loop's bandwidth: its surface activity is 3-4 times SMSC's.
+    0.1-0.2 deg beyond Y; BFSC holds inside with margin but limit-cycles in its transition band
+    (1.25 Hz, 0.59 deg peak to peak in the hold of the 6 deg doublet), so its surface activity
+    is 4 times SMSC's (total variation 4159 / 4144 deg against 1050 / 1306 deg, 6 / 10 deg).
+    Cause (measured, see ``control/bfsc`` and test_ghv_closed_loop): (3.16) as printed presents
+    in the band the output gain Kβ + (ẏm + Kβ ym)∂F′*/∂β (``BFSC.loop_gain``), 39 / 35 1/s at
+    the hold equilibrium and up to 41 / 68 1/s inside [4, 4.5] deg; this vehicle's β loop
+    (velocity level, 0.01 s delay, 25 Hz actuators, yaw authority) carries about 35 1/s
+    small-signal (inner-loop phase −90 deg at 20 rad/s with gain 0.59) and falls into the same
+    cycle from about 20 1/s when β arrives at the 2 deg/s limit: the tracking law with Kβ = 40
+    held at β = 4.2 deg cycles identically (0.61 deg, 1.29 Hz). Parameters the text leaves open
+    do not change it (controller period 2 ms: 4237 deg; β̇ limit 1 deg/s: 1643 deg, and the
+    −6 deg half no longer reaches the limit); widening the band to δβ = 1.5 deg with
+    βmax = 3 deg (the same Y; not the text's (3.57)) does: 776 / 839 deg, |β| ≤ 3.6 / 3.9 deg.
 
     α cases: the negative half is authority-limited: α = −4.47 deg already takes +30 deg of
     surface (the database's pitch moment at negative α), so the tracking law stops there
@@ -473,10 +483,12 @@ def _cases():
 
 
 def _main() -> None:  # pragma: no cover - report
-    """Print peaks, surface activity, VT drop and unstart times of every E1-E4 case.
+    """Print peaks (α, β, surface command "cmd pk" and actuator "act pk", deg), surface activity
+    (total variation of the four commands "TV", deg; RMS actuator rate, deg/s), VT drop and
+    unstart times of every E1-E4 case.
 
     Run as ``python -m ghv_ros.sim.closed_loop``."""
-    print(f"{'case':42s} {'alpha min/max':>15s} {'beta min/max':>15s} {'act pk':>6s} "
+    print(f"{'case':42s} {'alpha min/max':>15s} {'beta min/max':>15s} {'cmd pk':>6s} {'act pk':>6s} "
           f"{'TV deg':>7s} {'rate rms':>8s} {'VT drop':>7s} {'phi pk':>6s}  unstart/restart")
     for name, cfg in _cases():
         try:
@@ -485,7 +497,8 @@ def _main() -> None:  # pragma: no cover - report
             print(f"{name:42s} DIVERGED after t = {err.t:.2f} s")
             continue
         print(f"{name:42s} {s['alpha_min_deg']:7.2f}/{s['alpha_max_deg']:6.2f} "
-              f"{s['beta_min_deg']:7.2f}/{s['beta_max_deg']:6.2f} {s['actuator_peak_deg']:6.1f} "
+              f"{s['beta_min_deg']:7.2f}/{s['beta_max_deg']:6.2f} {s['surface_cmd_peak_deg']:6.1f} "
+              f"{s['actuator_peak_deg']:6.1f} "
               f"{s['surface_total_variation_deg']:7.0f} {s['actuator_rate_rms_dps']:8.1f} "
               f"{s['vt_drop_fps']:7.1f} {s['phi_peak_deg']:6.1f}  "
               f"{s['unstart_time_s']}/{s['restart_time_s']}")
