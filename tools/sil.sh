@@ -1,15 +1,11 @@
 #!/usr/bin/env bash
-# The main job: a SIL run of the default experiment (E1, config/experiments/e01_tracking.yaml) on
-# the ROS 2 node graph (each node its own process over DDS, lockstep), recorded to MCAP and
-# analysed (runs/<name>_report/report.md). Bootstraps first.
+# The main job: a SIL run of the default experiment (E4, the BFSC unstart prevention and recovery
+# case: config/experiments/e04_bfsc_unstart_recovery.yaml) on the ROS 2 node graph (each node its
+# own process over DDS, lockstep), recorded to MCAP and analysed (runs/<name>_report/report.md).
+# Bootstraps first.
 # Extra arguments go to `ghv launch` (e.g. --params config/experiments/<other>.yaml).
 set -euo pipefail
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$root/tools/bootstrap.sh"
-# shellcheck disable=SC1091
-source "$root/.venv/setup.bash"
-# Local runs stay on this host unless the caller opened discovery (README, "Several hosts").
-export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
-cd "$root"
-exec ghv launch --params config/experiments/e01_tracking.yaml --analyze \
-  --record "runs/e01_tracking_$(date +%Y%m%d_%H%M%S).mcap" "$@"
+# shellcheck source=tools/_graph_env.sh
+source "$(dirname "${BASH_SOURCE[0]}")/_graph_env.sh"
+exec ghv launch --params config/experiments/e04_bfsc_unstart_recovery.yaml --analyze \
+  --record "runs/e04_bfsc_unstart_recovery_$(date +%Y%m%d_%H%M%S).mcap" "$@"

@@ -294,7 +294,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ghv", description="ghv_ros: SIL runs of NDI adaptive flight control")
     sub = parser.add_subparsers(dest="verb", required=True)
 
-    p = sub.add_parser("launch", help="start the node graph, each node its own process, and record it")
+    p = sub.add_parser("launch", aliases=["run"],
+                       help="start the node graph, each node its own process, and record it (alias: run)")
     p.add_argument("--params", action="append",
                    help="ROS-format parameter YAML layered on config/default.yaml; repeat to layer "
                         "more files, later ones win (e.g. config/experiments/e01_tracking.yaml)")

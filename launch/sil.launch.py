@@ -1,0 +1,50 @@
+"""Launch file for a real ROS 2 installation: the SIL graph of one experiment.
+
+    ros2 launch ghv_ros sil.launch.py experiment:=e04_bfsc_unstart_recovery
+
+Starts the same executables as `ghv launch` (plant, sensors, estimator, position_ndi,
+velocity_ndi, unstart_monitor, reference, recorder), each with `config/default.yaml` and then the
+experiment's file from `config/experiments/` (later files win, as in `ghv launch`); only the nodes
+the experiment lists under `launcher: nodes` (all by default). No `launch` package exists on
+PyPI, so this file is not exercised on the venv; `ghv launch` does the same there.
+"""
+
+import os
+
+import yaml
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+NODES = ["plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor",
+         "reference"]
+
+
+def _nodes(context):
+    share = get_package_share_directory("ghv_ros")
+    files = [os.path.join(share, "config", "default.yaml")]
+    name = LaunchConfiguration("experiment").perform(context)
+    chosen = NODES
+    if name:
+        path = name if os.path.isfile(name) else os.path.join(share, "config", "experiments", f"{name}.yaml")
+        files.append(path)
+        with open(path, encoding="utf-8") as f:
+            doc = yaml.safe_load(f) or {}
+        chosen = (doc.get("launcher", {}).get("ros__parameters", {}) or {}).get("nodes", NODES)
+    record = LaunchConfiguration("record").perform(context)
+    recorder = {"expected_publishers": list(chosen), "output": record}
+    return [Node(package="ghv_ros", executable=n, name=n, output="screen", parameters=files)
+            for n in chosen] + [
+        Node(package="ghv_ros", executable="recorder", name="recorder", output="screen",
+             parameters=files + [recorder])]
+
+
+def generate_launch_description():
+    return LaunchDescription([
+        DeclareLaunchArgument("experiment", default_value="e04_bfsc_unstart_recovery",
+                              description="experiment file in config/experiments (name or path)"),
+        DeclareLaunchArgument("record", default_value="ghv_run.mcap", description="MCAP file to write"),
+        OpaqueFunction(function=_nodes),
+    ])
