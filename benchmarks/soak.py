@@ -28,24 +28,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-import psutil
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _graph_procs import sample  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-NODE_NAMES = ("plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor",
-              "reference", "recorder")
-
-
-def _node_of(proc: psutil.Process) -> str | None:
-    try:
-        argv = proc.cmdline()
-    except (psutil.NoSuchProcess, psutil.AccessDenied):
-        return None
-    # The launcher starts each node by its executable name (a console script on PATH).
-    for arg in argv[:2]:
-        name = os.path.basename(arg)
-        if name in NODE_NAMES:
-            return name
-    return None
 
 
 def main(argv=None) -> int:
@@ -75,16 +62,8 @@ def main(argv=None) -> int:
     try:
         while launcher.poll() is None:
             time.sleep(args.every_s)
-            rss = {}
-            try:
-                for child in psutil.Process(launcher.pid).children(recursive=True):
-                    name = _node_of(child)
-                    if name:
-                        try:
-                            rss[name] = child.memory_info().rss / 2**20
-                        except psutil.NoSuchProcess:
-                            pass
-            except psutil.NoSuchProcess:
+            rss = {k: v[0] for k, v in sample(launcher.pid).items()}
+            if not rss and launcher.poll() is not None:
                 break
             if rss:
                 series.append((time.monotonic() - t0, rss))
