@@ -43,6 +43,10 @@ GLOBAL_PARAMETERS = frozenset(
     # every stage's input guard and fault injection (nodes/stage.py, nodes/base.py)
     | {"fault.drop_topics", "fault.drop_fraction", "fault.drop_seed", "max_stamp_ahead_s",
        "stale_timeout_s", "lost_sample_policy"}
+    # the observer-based law settings, read by the estimator and velocity nodes
+    # (nodes/ndi_common.OBSERVER_BASED_PARAMETERS)
+    | {f"observer_based.{k}" for k in ("preset", "case", "amplitude_deg", "doublet_about", "roll_ramp_s",
+                                       "model_seed", "gamma_tv", "cm_delta_bar_rule")}
     # both NDI levels' command limits (nodes/ndi_common.py)
     | {"reference_limits.alpha_deg", "reference_limits.beta_deg", "reference_limits.rate_dps"})
 

@@ -39,3 +39,21 @@ def test_same_instant_producer_is_required_and_slower_one_uses_its_last_sample()
 def test_optional_inputs_never_block():
     tick = TickInputs([InputSpec("disturbance", period_ns(rate_hz=100.0), required=False)])
     assert tick.ready(0) and tick.get("disturbance", 0) is None
+
+
+def test_a_lagged_input_needs_the_previous_sample_and_nothing_before_the_first():
+    """The estimator of the observer-based experiments reads the velocity stage's command of
+    t − P (InputSpec.lag_samples = 1): at t = 0 it needs none, at t = k·P the one of (k − 1)·P,
+    never the one of t (which does not exist yet when the estimator runs)."""
+    p = period_ns(rate_hz=100.0)
+    tick = TickInputs([InputSpec("meas", p), InputSpec("cmd", p, lag_samples=1)])
+    assert tick.missing(0) == ["meas"] and tick.get("cmd", 0) is None and not tick.needed("cmd", 0)
+    tick.add("meas", 0, "y0")
+    assert tick.ready(0)
+    tick.add("meas", p, "y1")
+    tick.add("cmd", p, "u1")           # the command of t = P: not what t = P needs
+    assert tick.missing(p) == ["cmd"]
+    tick.add("cmd", 0, "u0")
+    assert tick.ready(p) and tick.get("cmd", p) == "u0"
+    tick.release(p)
+    assert tick.get("cmd", 2 * p) == "u1" and tick.needed_stamp("cmd", 2 * p) == p

@@ -213,6 +213,10 @@ def cmd_sim(args: argparse.Namespace) -> int:
     print(f"  alpha {np.min(x[:, 5]) * d:+.3f} .. {np.max(x[:, 5]) * d:+.3f} deg, "
           f"beta {np.min(x[:, 4]) * d:+.3f} .. {np.max(x[:, 4]) * d:+.3f} deg, "
           f"VT {np.min(x[:, 0]):.1f} .. {np.max(x[:, 0]):.1f} ft/s")
+    e = (res.streams["estimate/state"]["x"][:, 5] - x[:, 5]) * d
+    if np.any(e != 0.0):  # an estimator other than truth (observer-based experiments)
+        print(f"  alpha_hat - alpha: max |.| {np.max(np.abs(e)):.3f} deg, RMS over the last quarter "
+              f"{np.sqrt(np.mean(e[3 * e.size // 4:] ** 2)):.3f} deg")
     if args.save:
         np.savez_compressed(args.save, **{f"{s}/{k}": v for s, st in res.streams.items() for k, v in st.items()})
         print(f"  arrays written to {args.save}")

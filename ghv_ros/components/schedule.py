@@ -61,6 +61,10 @@ class InputSpec:
     topic: str
     producer_period_ns: int
     required: bool = True  # False: use the latest value, never wait (e.g. an optional disturbance)
+    #: the stage consumes the producer's sample ``lag_samples`` producer periods before the
+    #: latest one at or before t (the estimator's use of the surface command applied one sample
+    #: late); before the producer's first sample (t − lag·P < 0) nothing is needed (None).
+    lag_samples: int = 0
 
 
 class TickInputs:
@@ -141,13 +145,21 @@ class TickInputs:
         return True
 
     def needed_stamp(self, topic: str, t_ns: int) -> int:
-        return latest_sample(t_ns, self.inputs[topic].producer_period_ns)
+        """Stamp of the sample of ``topic`` that instant t uses (negative: none exists yet)."""
+        spec = self.inputs[topic]
+        return latest_sample(t_ns, spec.producer_period_ns) - spec.lag_samples * spec.producer_period_ns
+
+    def needed(self, topic: str, t_ns: int) -> bool:
+        """Whether instant t uses a sample of ``topic`` at all (False only for a lagged input
+        before its producer's first sample)."""
+        return self.needed_stamp(topic, t_ns) >= 0
 
     def missing(self, t_ns: int) -> list[str]:
         """Required inputs whose sample for t has not arrived."""
         return [
             topic for topic, spec in self.inputs.items()
-            if spec.required and self.needed_stamp(topic, t_ns) not in self._by_topic[topic]
+            if spec.required and self.needed(topic, t_ns)
+            and self.needed_stamp(topic, t_ns) not in self._by_topic[topic]
             and self.needed_stamp(topic, t_ns) not in self._lost[topic]
         ]
 
@@ -159,7 +171,9 @@ class TickInputs:
         one not after t (None if there is none)."""
         store = self._by_topic[topic]
         want = self.needed_stamp(topic, t_ns)
+        if want < 0:
+            return None
         if want in store:
             return store[want]
-        older = [s for s in store if s <= t_ns]
+        older = [s for s in store if s <= want]
         return store[max(older)] if older else None

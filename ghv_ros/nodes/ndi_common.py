@@ -96,6 +96,51 @@ def diagnostics_msg(law: str, level: str, d: dict, t_ns: int, stamp_fn, health: 
     msg.recovery_mode = bool(d.get("recovery_active", 0.0))
     terms = [k for k in sorted(d) if k.startswith(("bounding", "f_prime", "modulation", "b_sc", "eth"))]
     msg.constraint_terms = [float(a) for k in terms for a in np.atleast_1d(d[k])]
+    if law == "observer_based":  # the adaptive term ν = Ŵᵀb and its parts, for the estimator
+        msg.adaptive_term, msg.adaptive_term1, msg.adaptive_term2 = vec("nu"), vec("nu1"), vec("nu2")
     if any(not math.isfinite(v) for v in msg.tracking_error):
         raise ValueError(f"{level}-level law produced a non-finite tracking error")
     return msg
+
+
+def declare_observer_based_law(node, estimator: str = "observer"):
+    """Declare ``observer_based.*`` and build the experiment's law component exactly as the
+    in-process loop does (``observer_loops.law_component``) -> (LoopParams, component).
+    The loops fly at the Mach 6, 80,000 ft trim only; another flight condition is refused."""
+    from ghv_ros.sim.observer_loops import OBSERVER_BASED_PARAMETERS, law_component, loop_params_from_graph
+
+    v = {}
+    for key, (default, desc) in OBSERVER_BASED_PARAMETERS.items():
+        if isinstance(default, float):
+            v[key] = node.declare_float(key, default, desc, 0.0, 1e3)
+        elif isinstance(default, int):
+            v[key] = node.declare_int(key, default, desc, -1, 2**62)
+        elif key == "observer_based.preset":
+            v[key] = node.declare_choice(key, default, desc, ("e5", "e7", "e9"))
+        elif key == "observer_based.doublet_about":
+            v[key] = node.declare_choice(key, default, desc, ("trim", "zero"))
+        elif key == "observer_based.cm_delta_bar_rule":
+            v[key] = node.declare_choice(key, default, desc, ("20_percent_of_trim", "table"))
+        else:
+            v[key] = node.declare_choice(key, default, desc, ("", "ramp", "sinusoid", "case1", "case2",
+                                                              "alpha", "beta"))
+    mach, h = declare_flight_condition(node)
+    if (mach, h) != (6.0, 80_000.0):
+        raise ConfigurationError(f"node '{node.get_name()}': the observer-based laws are built at the Mach 6, "
+                                 f"80,000 ft trim only (flight.mach = {mach:g}, flight.altitude_ft = {h:g})")
+    try:
+        p = loop_params_from_graph(v, estimator)
+        comp = law_component(p)
+    except ValueError as exc:
+        raise ConfigurationError(f"node '{node.get_name()}' observer_based.*: {exc}") from None
+    if abs(comp.period_s * 1e9 - node.period_ns) > 1:
+        raise ConfigurationError(f"node '{node.get_name()}': the observer-based laws run at T = "
+                                 f"{comp.period_s:g} s; its stage rate gives {node.period_ns * 1e-9:g} s")
+    return p, comp
+
+
+def measurement_dict(m) -> dict:
+    """Measurement message -> the sensor model's channel dict (NaN for unmeasured channels)."""
+    from ghv_ros.models.sensors import CHANNELS
+
+    return {c: float(getattr(m, c)) for c in CHANNELS}

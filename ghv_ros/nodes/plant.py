@@ -1,4 +1,9 @@
-"""Plant node: integrates the truth plant (GHV 6-DOF or F-16) and owns /clock.
+"""Plant node: integrates the truth plant (GHV 6-DOF, GHV longitudinal or F-16) and owns /clock.
+
+``vehicle: ghv_longitudinal`` is the chapter-4 truth plant of E5
+(``components/longitudinal_plant.py``); it has no inlet unstart model and no disturbance
+input, so ``unstart_enabled`` must be false and ``disturbance_pulses`` empty (a configuration
+error naming the parameter otherwise).
 
 The plant is the only /clock publisher. At every output instant t_k = k·P (``graph.plant_rate_hz``,
 100 Hz by default) it publishes /clock, ``truth/state`` and ``truth/actuators`` stamped t_k; then it
@@ -33,6 +38,7 @@ from rclpy.time import Time
 
 from ghv_ros.components.input_guard import ACCEPT, REJECT, checker_for
 from ghv_ros.components.f16_plant import F16PlantComponent, F16PlantConfig
+from ghv_ros.components.longitudinal_plant import LongitudinalPlantComponent
 from ghv_ros.components.plant import PlantComponent, PlantConfig
 from ghv_ros.components.schedule import InputSpec, TickInputs
 from ghv_ros.graph import PRODUCER
@@ -46,7 +52,9 @@ from ghv_ros.topics import BY_NAME, DATA_TOPICS
 class PlantNode(StageNode):
     def __init__(self) -> None:
         super().__init__("plant")
-        vehicle = self.declare_choice("vehicle", "ghv6dof", "vehicle model", ("ghv6dof", "f16"))
+        vehicle = self.declare_choice(
+            "vehicle", "ghv6dof", "vehicle model: GHV 6-DOF (1.30)-(1.36), GHV longitudinal (4.1)-(4.14) "
+            "(E5/E6; no unstart model, no disturbances), F-16", ("ghv6dof", "ghv_longitudinal", "f16"))
         f16 = (self.declare_float("f16.vt_fps", 750.0, "F-16 trim airspeed, ft/s", 300.0, 1000.0),
                self.declare_float("f16.altitude_ft", 20_000.0, "F-16 trim altitude, ft", 0.0, 40_000.0),
                self.declare_float("f16.xcg", 0.25, "F-16 c.g., fraction of the mean chord", 0.1, 0.5))
@@ -61,6 +69,18 @@ class PlantNode(StageNode):
             raise ConfigurationError(f"parameter 'disturbance_pulses' of node 'plant'{self._where('disturbance_pulses')}: {exc}") from None
         unstart = bool(self.declare_parameter(
             "unstart_enabled", True, ParameterDescriptor(description="inlet unstart model on/off")).value)
+        if vehicle == "ghv_longitudinal":
+            # The longitudinal component refuses these; say which parameter to change.
+            if unstart:
+                raise ConfigurationError(
+                    f"parameter 'unstart_enabled' of node 'plant'{self._where('unstart_enabled')} must be false "
+                    "with vehicle 'ghv_longitudinal': the inlet unstart model needs the sideslip angle "
+                    "(section 3.7.1), which the longitudinal model does not have")
+            if disturbance.pulses:
+                raise ConfigurationError(
+                    f"parameter 'disturbance_pulses' of node 'plant'{self._where('disturbance_pulses')} must be "
+                    "empty with vehicle 'ghv_longitudinal': disturbance pulses are modelled by the 6-DOF plant "
+                    "only (vehicle: ghv6dof)")
         cfg = PlantConfig(
             mach=mach, altitude_ft=altitude_ft, disturbance=disturbance, unstart_enabled=unstart,
             dt_s=self.declare_float("dt_s", 0.001, "integration step, s", 1e-4, 0.01),
@@ -88,8 +108,12 @@ class PlantNode(StageNode):
                 f"parameter 'graph.plant_rate_hz' = {1e9 / self.period_ns:g} Hz must divide 1/dt_s = {1 / cfg.dt_s:g} Hz")
         self.steps_per_output = steps
         try:
-            self.plant = PlantComponent(cfg) if vehicle == "ghv6dof" else F16PlantComponent(
-                F16PlantConfig(*f16, dt_s=cfg.dt_s))
+            if vehicle == "ghv6dof":
+                self.plant = PlantComponent(cfg)
+            elif vehicle == "ghv_longitudinal":
+                self.plant = LongitudinalPlantComponent(cfg)
+            else:
+                self.plant = F16PlantComponent(F16PlantConfig(*f16, dt_s=cfg.dt_s))
         except ValueError as exc:
             raise ConfigurationError(f"node 'plant': {exc}") from None
 

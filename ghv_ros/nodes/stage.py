@@ -70,11 +70,14 @@ class StageNode(GhvNode):
         self.computed_instants = 0
 
     # -- set-up ---------------------------------------------------------------------------
-    def add_input(self, topic: str, msg_cls, required: bool = True, check=None, clip_to=None) -> None:
+    def add_input(self, topic: str, msg_cls, required: bool = True, check=None, clip_to=None,
+                  lag_samples: int = 0) -> None:
         """Subscribe to an input; ``check`` (default: the message type's physical bounds) and
-        ``clip_to`` (reference command limits) go to the stage's input gate."""
+        ``clip_to`` (reference command limits) go to the stage's input gate; ``lag_samples``:
+        instant t uses the producer's sample that many periods before its latest one
+        (``InputSpec``)."""
         producer = PRODUCER[topic]
-        spec = InputSpec(topic, self.stage_periods_ns[producer], required)
+        spec = InputSpec(topic, self.stage_periods_ns[producer], required, lag_samples)
         self.inputs.add_spec(spec)
         self.gate.add(topic, check or checker_for(msg_cls.__name__), clip_to)
         self.create_subscription(msg_cls, topic, lambda m, t=topic: self._on_input(t, m),
@@ -138,7 +141,8 @@ class StageNode(GhvNode):
                 self.late_instants += 1
             values = {topic: self.inputs.get(topic, t) for topic in self.inputs.inputs}
             self._next_ns += self.period_ns
-            if any(values[k] is None for k, s in self.inputs.inputs.items() if s.required):
+            if any(values[k] is None for k, s in self.inputs.inputs.items()
+                   if s.required and self.inputs.needed(k, t)):
                 continue  # realtime start-up: nothing (valid) received yet
             stale = self.stale.check(t, {k: self.inputs.latest_valid_stamp(k)
                                          for k, s in self.inputs.inputs.items() if s.required})

@@ -19,18 +19,22 @@ instant, so the plant keeps it) and the law is not stepped (adaptation and the V
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from ghv_msgs.msg import AdaptiveDiagnostics, BodyRateCommand, ReferenceCommand, StateEstimate, SurfaceCommand
+from ghv_msgs.msg import (AdaptiveDiagnostics, BodyRateCommand, Measurement, ReferenceCommand, StateEstimate,
+                          SurfaceCommand)
 
 from ghv_ros.components.input_guard import BODY_RATES, reference_checker
 from ghv_ros.components.plant import SURFACE_NAMES
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
-from ghv_ros.nodes.ndi_common import declare_assumed_model, declare_command_limits, diagnostics_msg, state_vector
+from ghv_ros.nodes.ndi_common import (declare_assumed_model, declare_command_limits, declare_observer_based_law,
+                                      diagnostics_msg, state_vector)
 from ghv_ros.nodes.runtime import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
 
 
-LAWS = ("tracking", "sampled_data", "continuous_zoh")
+LAWS = ("tracking", "sampled_data", "continuous_zoh", "observer_based")
 
 
 class VelocityNdiNode(StageNode):
@@ -39,6 +43,9 @@ class VelocityNdiNode(StageNode):
         self.law = self.declare_choice("law", "tracking", "velocity-level law", LAWS)
         self.declare_lost_sample_policy()
         self._held = None  # (surface names, deflections, throttle, law name, diagnostics) of the last instant
+        if self.law == "observer_based":
+            self._init_observer_based()
+            return
         if self.law != "tracking":
             self._init_sampled_data()
             return
@@ -79,6 +86,55 @@ class VelocityNdiNode(StageNode):
         self.diag_pub = self.publisher(AdaptiveDiagnostics, "control/velocity_diagnostics")
         self.start_timer()
 
+    def _init_observer_based(self) -> None:
+        """Chapters 4-6: the whole observer-based law (E5: θ loop + q loop; E7: Φ loop + rate
+        loop; E9: BFSC position level on α̂, β̂ + rate loop) in this node, as the in-process
+        loop runs it (``observer_loops.simulate``): the position level of E9 needs the rate
+        level's assumed-model terms and α̂, β̂ of the same instant, so the two are one component
+        (``ObserverBasedNdiComponent``) and the position_ndi node is not part of these runs.
+        The experiment's command profile is the component's (``observer_based.case``)."""
+        self.params, self.component = declare_observer_based_law(self)
+        self.law_rates = self.declare_choice(
+            "law_rates", "auto", "rates in the law's xc: measured (the text, (4.29)/(5.19)), estimated (the "
+            "observer's q̂ / x̂r) or auto (estimated with the observer, measured otherwise; "
+            "observer_loops.LoopParams.law_rates)", ("auto", "measured", "estimated"))
+        self.six = self.component.config.experiment != "E5"
+        self.add_input("estimate/state", StateEstimate)
+        self.add_input("sensors/measurement", Measurement)
+        self.pub = self.publisher(SurfaceCommand, "control/surface_command")
+        self.diag_pub = self.publisher(AdaptiveDiagnostics, "control/velocity_diagnostics")
+        self.start_timer()
+
+    def _compute_observer_based(self, t_ns: int, inputs: dict) -> None:
+        from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
+        from ghv_ros.nodes.ndi_common import measurement_dict
+
+        est, y = inputs["estimate/state"], measurement_dict(inputs["sensors/measurement"])
+        x_meas = np.array([y["airspeed"], y["phi"], y["theta"], y["psi"], math.nan, math.nan,
+                           y["p"], y["q"], y["r"], 0.0, 0.0, y["altitude"]])
+        has_rates = est.estimator in ("observer", "enkf")
+        rates_hat = None
+        if has_rates:
+            rates_hat = np.array([est.p, est.q, est.r]) if self.six else float(est.q)
+        mode = self.law_rates if self.law_rates != "auto" else (
+            "estimated" if est.estimator == "observer" else "measured")
+        if mode == "estimated" and rates_hat is not None:
+            x_meas[6:9] = rates_hat if self.six else (0.0, rates_hat, 0.0)
+        # k·T as the in-process loop computes it (t_ns·1e-9 differs from it in the last bit)
+        t = (t_ns // self.period_ns) * self.component.period_s
+        if self.six:
+            out = self.component.step(t, x_meas, float(est.alpha), float(est.beta), rates_hat)
+        else:
+            out = self.component.step(t, GhvLongitudinal.from_six_dof_state(x_meas), float(est.alpha), 0.0,
+                                      rates_hat)
+        d = dict(out.diagnostics)
+        for key in ("nu", "nu1", "nu2"):
+            d[key] = np.atleast_1d(np.asarray(d.get(key, np.zeros(3 if self.six else 1)), float))
+        d["tracking_error"] = d.get("e_r", d.get("e_q"))
+        self._held = (list(SURFACE_NAMES), [float(v) for v in out.surfaces_rad], float(out.throttle),
+                      "observer_based", d)
+        self._publish(t_ns)
+
     def _compute_sampled_data(self, t_ns: int, inputs: dict) -> None:
         est = inputs["estimate/state"]
         x = np.array([est.airspeed, est.alpha, est.beta, est.phi, est.theta, est.psi, est.p, est.q, est.r,
@@ -96,6 +152,9 @@ class VelocityNdiNode(StageNode):
     stale_action = "holding the last surface command, adaptation frozen"
 
     def compute(self, t_ns: int, inputs: dict) -> None:
+        if self.law == "observer_based":
+            self._compute_observer_based(t_ns, inputs)
+            return
         if self.law != "tracking":
             self._compute_sampled_data(t_ns, inputs)
             return

@@ -75,10 +75,7 @@ import numpy as np
 
 from ghv_ros.components.observer_based_ndi import (ObserverBasedNdiComponent, RampedDoublet,
                                                    e5_config, e7_config, e9_config)
-from ghv_ros.estimation.enkf import EnkfConfig, EnsembleKalmanFilter, experiment_noise
-from ghv_ros.estimation.longitudinal_observer import (LongitudinalObserver,
-                                                      LongitudinalObserverConfig)
-from ghv_ros.estimation.six_dof_observer import SixDofObserver, SixDofObserverConfig
+from ghv_ros.components.estimator import EstimatorComponent, EstimatorConfig
 from ghv_ros.models.actuators import SecondOrderActuators
 from ghv_ros.models.delay import InputDelay
 from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
@@ -89,7 +86,8 @@ from ghv_ros.models.sensors import SensorConfig, SensorModel
 from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Sinusoid
 
 __all__ = ["LoopParams", "LoopResult", "run_loop", "run_e5", "run_e7", "run_e9",
-           "models_at_trim", "simulate", "NOISE_CASES", "ESTIMATORS", "DivergedError"]
+           "models_at_trim", "simulate", "estimator_config", "law_component", "NOISE_CASES",
+           "ESTIMATORS", "DivergedError"]
 
 DEG = math.pi / 180.0
 PLANT_DT = 1e-3
@@ -333,84 +331,38 @@ def _check_state(t: float, x: np.ndarray) -> None:
 
 
 # -- estimators ---------------------------------------------------------------------------
-class _Estimator:
-    """Adapter: step(t, meas, u_applied, nu, nu2, truth_x) -> (x̂ (12,), rates_hat, P, idx)."""
+_NU_CHOICE = {True: "nu", "nu1": "nu1", False: "none"}
 
-    def __init__(self, p: LoopParams, comp: ObserverBasedNdiComponent, x0: np.ndarray):
-        self.kind = p.estimator
-        self.six = p.experiment != "E5"
-        self.use_nu = p.estimator_nu
-        self.idx = list(range(9)) if self.six else [0, 2, 5, 7]
-        cfgc = comp.config
-        xa0 = np.array([x0[4], x0[5]]) + np.asarray(cfgc.xa_hat0_offset)  # [β̂(0), α̂(0)]
-        self.xa0 = xa0
-        gamma = cfgc.gamma_tv if p.observer_gamma is None else float(p.observer_gamma)
-        sv, sw = p.sigmas
-        if self.kind == "observer":
-            if self.six:
-                gains = "D2" if p.observer_gains is None else p.observer_gains
-                self.est = SixDofObserver(SixDofObserverConfig(
-                    gains=gains, gamma=gamma, xa0_rad=tuple(xa0),
-                    xa_tilde0_max_rad=tuple(cfgc.xa_err0_max), vt_min_fps=cfgc.vt_min_fps,
-                    d_beta=cfgc.d_beta, delta_g_bar=cfgc.delta_g_bar,
-                    bounds=dict(comp.uncertainty), period_s=cfgc.period_s,
-                    h_ft=cfgc.altitude_ft), comp.assumed)
-            else:
-                gains = "D1" if p.observer_gains is None else p.observer_gains
-                self.est = LongitudinalObserver(LongitudinalObserverConfig(
-                    gains=gains, gamma=gamma, alpha0_rad=float(xa0[1]),
-                    alpha_tilde0_max_rad=float(cfgc.xa_err0_max[1]),
-                    vt_min_fps=cfgc.vt_min_fps, delta_g_bar=cfgc.delta_g_bar,
-                    bounds=dict(comp.uncertainty), period_s=cfgc.period_s,
-                    h_ft=cfgc.altitude_ft), comp.assumed)
-        elif self.kind == "enkf":
-            qf, rf = experiment_noise(p.experiment, "high" if p.noise == "high" else "low",
-                                      qf_variant=p.enkf_qf_variant)
-            if not self.six:
-                rf[0], rf[2] = sv * sv, sw * sw
-            else:
-                rf[0], rf[4:7] = sv * sv, sw * sw
-            qf = np.asarray(p.enkf_qf, float) if p.enkf_qf is not None else qf
-            rf = np.asarray(p.enkf_rf, float) if p.enkf_rf is not None else rf
-            qf = qf * float(p.enkf_qf_scale)
-            x_init = np.asarray(x0, float)[self.idx].copy()
-            if self.six:
-                x_init[4:6] = xa0
-                p0 = np.array([sv, 1e-4, 1e-4, 1e-4, *cfgc.xa_err0_max, sw, sw, sw])
-            else:
-                x_init[2] = xa0[1]
-                p0 = np.array([sv, 1e-4, cfgc.xa_err0_max[1], sw])
-            p0 = np.maximum(p0, 1e-6)
-            self.est = EnsembleKalmanFilter(EnkfConfig(
-                model="six_dof" if self.six else "longitudinal", qf=qf, rf=rf, x0=x_init,
-                p0_std=p0, n_members=int(p.enkf_members), period_s=cfgc.period_s,
-                h_ft=cfgc.altitude_ft, seed=int(p.enkf_seed)),
-                comp.assumed.coeffs, comp.assumed.known.vehicle)
-        elif self.kind == "standin":
-            self.rng = np.random.default_rng(int(p.standin_seed))
 
-    def step(self, t, meas, u_applied, nu, nu2, truth_x):
-        if self.kind == "truth":
-            return truth_x.copy(), None, None
-        if self.kind == "standin":
-            x = truth_x.copy()
-            err = STANDIN_ERR0 * math.exp(-t / 1.0) + self.rng.standard_normal(2) * STANDIN_SIGMA
-            x[4] += err[0] if self.six else 0.0
-            x[5] += err[1]
-            return x, None, None
-        if self.kind == "observer":
-            kw = {}
-            if self.use_nu:
-                kw = {"nu": nu, "nu2": nu2}
-            out = self.est.step(t, meas, u_applied, **kw)
-            rates = out.x_hat[6:9] if self.six else float(out.x_hat[7])
-            return out.x_hat, rates, None
-        out = self.est.step(t, meas, u_applied, nu=nu if self.use_nu else None)
-        rates = out.x_hat[6:9] if self.six else float(out.x_hat[7])
-        return out.x_hat, rates, self.est.covariance()
+def estimator_config(p: LoopParams) -> EstimatorConfig:
+    """The :class:`~ghv_ros.components.estimator.EstimatorConfig` of a loop (the estimator
+    node's parameters for the same run)."""
+    sv, sw = p.sigmas
+    gains = p.observer_gains if isinstance(p.observer_gains, str) else ""
+    return EstimatorConfig(
+        estimator=p.estimator, model="longitudinal" if p.experiment == "E5" else "six_dof",
+        experiment=p.experiment, gains=gains,
+        gamma=-1.0 if p.observer_gamma is None else float(p.observer_gamma),
+        use_nu=_NU_CHOICE[p.estimator_nu], input_delay_samples=int(round(INPUT_DELAY_S / 0.01)),
+        noise_case="high" if p.noise == "high" else "low", sigma_vt_fps=sv, sigma_rate_dps=sw / DEG,
+        enkf_qf_variant=p.enkf_qf_variant, enkf_qf=tuple(p.enkf_qf or ()), enkf_rf=tuple(p.enkf_rf or ()),
+        enkf_qf_scale=float(p.enkf_qf_scale), enkf_members=int(p.enkf_members),
+        enkf_seed=int(p.enkf_seed), standin_seed=int(p.standin_seed))
+
+
+def _estimator(p: LoopParams, comp: ObserverBasedNdiComponent, x0) -> EstimatorComponent:
+    cfg = estimator_config(p)
+    cfg = replace(cfg, input_delay_samples=int(round(INPUT_DELAY_S / comp.period_s)))
+    override = None if p.observer_gains is None or isinstance(p.observer_gains, str) else p.observer_gains
+    return EstimatorComponent(cfg, comp, x0, gains_override=override)
 
 
 # -- the loop -----------------------------------------------------------------------------
+def law_component(p: LoopParams) -> ObserverBasedNdiComponent:
+    """The experiment's law component of ``p`` (also built by the graph's nodes)."""
+    return _component(p)
+
+
 def _component(p: LoopParams) -> ObserverBasedNdiComponent:
     tr, m6, ml, fit = models_at_trim()
     if p.assumed_scale:
@@ -482,14 +434,13 @@ def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "Lo
     sensors = SensorModel(SensorConfig(measured=("airspeed", "attitude", "rates", "altitude"),
                                        std=std, seed=int(p.sensor_seed)))
     x = plant.x
-    est = _Estimator(p, comp, x)
+    est = _estimator(p, comp, x)
     T = comp.period_s
     n_sub = int(round(T / PLANT_DT))
-    n_delay = int(round(INPUT_DELAY_S / T))
     n = int(round(p.tf_s / T))
     n_w = 3 if six else 1
-    # history of (surfaces, throttle, ν, ν2) per sample; index −1 is sample k − 1
-    hist = [(tr.u[:4].copy(), float(tr.u[4]), np.zeros(n_w), np.zeros(n_w))] * (n_delay + 1)
+    # the law's (surfaces, throttle, ν, ν2) per sample, from which the estimator's inputs come
+    hist = est.history(tr.u[:4], float(tr.u[4]))
     rows = {k: np.full((n, w), np.nan) for k, w in
             (("x", 12), ("x_hat", 12), ("surfaces", 4), ("cmd", 3 if six else 1),
              ("ref", 3 if six else 1), ("err_ref", 3 if six else 1), ("rate_err", n_w),
@@ -506,12 +457,8 @@ def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "Lo
             _check_state(t, x)
             truth = {c: float(x[i]) for i, c in enumerate(_CHANNEL_OF_STATE) if c}
             meas = sensors.measure(truth)
-            surf_a = hist[-1 - n_delay][0]
-            thr_a = hist[-1][1]
-            nu_a, nu2_a = hist[-1 - n_delay][2], hist[-1 - n_delay][3]
-            x_hat, rates_hat, cov = est.step(t, meas, (surf_a, thr_a),
-                                             nu_a if six else float(nu_a[0]),
-                                             nu2_a if six else float(nu2_a[0]), x)
+            surf_a, thr_a, nu_a, nu2_a = hist.applied()
+            x_hat, rates_hat, cov = est.step(t, meas, surf_a, thr_a, nu_a, nu2_a, x)
             if not (np.all(np.isfinite(x_hat)) and abs(x_hat[5]) < 45 * DEG
                     and abs(x_hat[4]) < 45 * DEG):
                 raise DivergedError(t, "estimate left |alpha|, |beta| < 45 deg")
@@ -527,7 +474,7 @@ def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "Lo
             nu = np.atleast_1d(np.asarray(d.get("nu1" if p.estimator_nu == "nu1" else "nu",
                                                 np.zeros(n_w)), float))
             nu2 = np.atleast_1d(np.asarray(d.get("nu2", np.zeros(n_w)), float))
-            hist = hist[1:] + [(out.surfaces_rad.copy(), out.throttle, nu, nu2)]
+            hist.push(out.surfaces_rad, out.throttle, nu, nu2)
             rows["x"][k], rows["x_hat"][k] = x, x_hat
             rows["surfaces"][k], rows["throttle"][k] = out.surfaces_rad, out.throttle
             rows["nu"][k] = nu
@@ -711,3 +658,41 @@ def run_e9(**params) -> LoopResult:
     """E9 closed loop; keyword arguments as :class:`LoopParams` (noise defaults to "e9")."""
     params.setdefault("noise", "e9")
     return run_loop(LoopParams(experiment="E9", **params))
+
+
+#: The observer-based experiments' law settings in the graph's parameter files
+#: (``observer_based.*``, normally in the ``/**`` section), read by the velocity node (which runs
+#: the law), the estimator node (which uses the law's assumed model and bounds) and ``ghv sim``.
+#: Name -> (default, description).
+OBSERVER_BASED_PARAMETERS = {
+    "observer_based.preset": ("e5", "observer-based experiment: e5 (chapter 4), e7 (chapter 5), e9 (chapter 6)"),
+    "observer_based.case": ("", "profile: e5 ramp | sinusoid; e7 case1 | case2; e9 alpha | beta "
+                                "('': the experiment's first)"),
+    "observer_based.amplitude_deg": (3.0, "E9 doublet amplitude, deg"),
+    "observer_based.doublet_about": ("trim", "E9: doublet about the trim α, β ('trim') or about 0 deg ('zero')"),
+    "observer_based.roll_ramp_s": (12.0, "E7 case 2 roll ramp time, s"),
+    "observer_based.model_seed": (1, "seed of the Table 4.1 / 5.1 perturbation of the assumed model (-1: none)"),
+    "observer_based.gamma_tv": (1e-4, "γ of the time-varying gains Kq1 (4.115) / Kr1 (5.125)"),
+    "observer_based.cm_delta_bar_rule": ("20_percent_of_trim", "ΔC̄m,δ rule: 20_percent_of_trim or table"),
+}
+#: ``observer_based.*`` parameter (graph files) -> LoopParams field
+GRAPH_PARAMETERS = {"observer_based.preset": "experiment", "observer_based.case": "case",
+                    "observer_based.amplitude_deg": "amplitude_deg",
+                    "observer_based.doublet_about": "doublet_about",
+                    "observer_based.roll_ramp_s": "roll_ramp_s", "observer_based.model_seed": "model_seed",
+                    "observer_based.gamma_tv": "gamma_tv",
+                    "observer_based.cm_delta_bar_rule": "cm_delta_bar_rule"}
+
+
+def loop_params_from_graph(values: dict, estimator: str = "observer") -> LoopParams:
+    """The LoopParams of the law settings of a graph parameter file (``observer_based.*``,
+    missing keys at the nodes' defaults): what the estimator and velocity nodes and ``ghv sim``
+    build the law component from."""
+    v = {k: values.get(k, d) for k, (d, _desc) in OBSERVER_BASED_PARAMETERS.items()}
+    kw = {GRAPH_PARAMETERS[k]: val for k, val in v.items()}
+    kw["experiment"] = str(kw["experiment"]).upper()
+    kw["case"] = kw["case"] or None
+    kw["model_seed"] = None if int(kw["model_seed"]) < 0 else int(kw["model_seed"])
+    for f in ("amplitude_deg", "roll_ramp_s", "gamma_tv"):
+        kw[f] = float(kw[f])
+    return LoopParams(estimator=estimator, **kw)

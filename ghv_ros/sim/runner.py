@@ -12,8 +12,11 @@ each stage stepping only at the instants of its own period and reading its produ
 samples at or before t. A lockstep graph run with the same files gives the same numbers.
 
 Scope today: the GHV 6-DOF graph with the truth estimator and the two-loop NDI laws (tracking,
-SMSC, BFSC), i.e. experiments E1-E4. The observer/EnKF estimators and the observer-based and
-sampled-data laws have in-process loops of their own (``sim/sampled_data_loop.py``, tests).
+SMSC, BFSC), i.e. experiments E1-E4; and the observer-based experiments E5, E7, E9
+(``velocity_ndi: law: observer_based``, :func:`_run_observer_based`): plant (GHV longitudinal
+or 6-DOF) -> sensors -> estimator (truth, observer, EnKF; fed the velocity stage's command
+and ν of t − P) -> the observer-based law, the same components as the graph's nodes.
+The sampled-data laws (E10) have an in-process loop of their own (``sim/sampled_data_loop.py``).
 """
 
 from __future__ import annotations
@@ -75,6 +78,8 @@ def run(files: list[str], progress=None) -> SimResult:
     mach = float(g.get("flight.mach", 6.0))
     h = float(g.get("flight.altitude_ft", 80_000.0))
 
+    if _strip(p_all["velocity_ndi"]).get("law", "tracking") == "observer_based":
+        return _run_observer_based(p_all, periods, progress)
     pp = _strip(p_all["plant"])
     if pp.get("vehicle", "ghv6dof") != "ghv6dof":
         raise ValueError(f"ghv sim runs vehicle ghv6dof only; got {pp.get('vehicle')!r}")
@@ -168,6 +173,120 @@ def run(files: list[str], progress=None) -> SimResult:
             if not np.all(np.isfinite(plant.x)):
                 raise FloatingPointError(f"the closed loop diverged at t = {t:.3f} s")
         t_ns += min(periods.values()) if len(set(periods.values())) == 1 else _gcd_step(periods)
+        if progress is not None and t_ns >= next_report:
+            progress(t_ns * 1e-9, duration_ns * 1e-9)
+            next_report += 1_000_000_000
+    return out.finish()
+
+
+def _sensors(sp: dict) -> SensorModel:
+    std_v = float(sp.get("std_airspeed_fps", 0.0))
+    std_att = math.radians(float(sp.get("std_attitude_deg", 0.0)))
+    std_rate = math.radians(float(sp.get("std_rates_dps", 0.0)))
+    std_ab = math.radians(float(sp.get("std_alpha_beta_deg", 0.0)))
+    return SensorModel(SensorConfig(
+        measured=tuple(sp.get("measured", ("airspeed", "attitude", "rates"))),
+        std={"airspeed": std_v, "phi": std_att, "theta": std_att, "psi": std_att, "p": std_rate,
+             "q": std_rate, "r": std_rate, "alpha": std_ab, "beta": std_ab}, seed=int(sp.get("seed", 0))))
+
+
+def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
+    """E5 / E7 / E9 files: every stage at the one common period T (the law's, 10 ms), as the
+    lockstep graph runs them. At t_k: plant output x(t_k) -> sensors -> estimator (its applied
+    input and ν from the velocity stage's outputs up to t_{k−1}, ``AppliedInputHistory``) ->
+    the observer-based law (``nodes/velocity_ndi.py``) -> the plant holds the command over
+    [t_k, t_{k+1})."""
+    from ghv_ros.components.estimator import EstimatorComponent, EstimatorConfig
+    from ghv_ros.components.longitudinal_plant import LongitudinalPlantComponent
+    from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
+    from ghv_ros.sim.observer_loops import law_component, loop_params_from_graph
+
+    used = {periods[s] for s in ("plant", "sensors", "estimator", "velocity_ndi")}
+    if len(used) != 1:
+        raise ValueError("ghv sim runs the observer-based experiments with one rate for plant, sensors, "
+                         f"estimator and velocity_ndi; got periods {sorted(used)} ns")
+    P = used.pop()
+    g = p_all["plant"]
+    if (float(g.get("flight.mach", 6.0)), float(g.get("flight.altitude_ft", 80_000.0))) != (6.0, 80_000.0):
+        raise ValueError("the observer-based laws are built at the Mach 6, 80,000 ft trim only")
+    pp = _strip(p_all["plant"])
+    vehicle = pp.get("vehicle", "ghv6dof")
+    cfg = PlantConfig(dt_s=float(pp.get("dt_s", 0.001)), delay_s=float(pp.get("delay_s", 0.01)),
+                      unstart_enabled=bool(pp.get("unstart_enabled", True)),
+                      disturbance=parse_pulses(str(pp.get("disturbance_pulses", ""))))
+    if vehicle == "ghv_longitudinal":
+        plant = LongitudinalPlantComponent(cfg)
+    elif vehicle == "ghv6dof":
+        plant = PlantComponent(cfg)
+    else:
+        raise ValueError(f"observer-based experiments fly the GHV; got vehicle {vehicle!r}")
+    steps = int(round(P * 1e-9 / cfg.dt_s))
+    duration_ns = int(round(float(pp.get("duration_s", 10.0)) * 1e9))
+    sensors = _sensors(_strip(p_all["sensors"]))
+
+    ep = _strip(p_all["estimator"], prefixes=("graph.", "flight.", "assumed.", "fault.", "reference_limits.",
+                                              "observer_based."))
+    kind = ep.pop("estimator", "truth")
+    vp = p_all["velocity_ndi"]
+    params = loop_params_from_graph(vp, kind if kind in ("observer", "enkf", "truth") else "observer")
+    law = law_component(params)
+    if abs(law.period_s * 1e9 - P) > 1:
+        raise ValueError(f"the observer-based laws run at T = {law.period_s:g} s; the graph's period is {P * 1e-9:g} s")
+    six = law.config.experiment != "E5"
+    est = hist = None
+    if kind != "truth":
+        model = ep.pop("model", "longitudinal")
+        ecfg = config_from_params(EstimatorConfig, ep, " (estimator)",
+                                  {"estimator": kind, "model": model, "experiment": params.experiment})
+        est = EstimatorComponent(ecfg, law, law.trim.x)
+        hist = est.history(law.trim.u[:4], float(law.trim.u[4]))
+    law_rates = _strip(vp).get("law_rates", "auto")
+    if law_rates == "auto":
+        law_rates = "estimated" if kind == "observer" else "measured"
+    n_w = 3 if six else 1
+    out = SimResult()
+    t_ns, k = 0, 0
+    next_report = 1_000_000_000
+    last_out = None
+    while True:
+        t = t_ns * 1e-9
+        tk = k * law.period_s  # the loop's (and the nodes') k·T
+        x = plant.x.copy()
+        truth = dict(zip(TRUTH_FIELDS, x))
+        truth["mach"] = plant.mach
+        out.add("truth/state", t, x=x, mach=truth["mach"], throttle=plant.throttle)
+        y = sensors.measure(truth)
+        out.add("sensors/measurement", t, **y)
+        if est is None:
+            x_hat, rates_hat, cov = x.copy(), None, None
+        else:
+            if last_out is not None:
+                d = last_out.diagnostics
+                nu = d.get("nu1" if est.config.use_nu == "nu1" else "nu", np.zeros(n_w))
+                hist.push(last_out.surfaces_rad, last_out.throttle, nu, d.get("nu2", np.zeros(n_w)))
+            surf, thr, nu_a, nu2_a = hist.applied()
+            x_hat, rates_hat, cov = est.step(tk, y, surf, thr, nu_a, nu2_a)
+        out.add("estimate/state", t, x=np.asarray(x_hat, float).copy(),
+                std=np.full(len(est.idx), np.nan) if cov is None else np.sqrt(np.diag(cov)))
+        x_meas = np.array([y["airspeed"], y["phi"], y["theta"], y["psi"], math.nan, math.nan,
+                           y["p"], y["q"], y["r"], 0.0, 0.0, y["altitude"]])
+        if law_rates == "estimated" and rates_hat is not None:
+            x_meas[6:9] = rates_hat if six else (0.0, float(rates_hat), 0.0)
+        if six:
+            lo = law.step(tk, x_meas, float(x_hat[5]), float(x_hat[4]), rates_hat)
+        else:
+            lo = law.step(tk, GhvLongitudinal.from_six_dof_state(x_meas), float(x_hat[5]), 0.0, rates_hat)
+        last_out = lo
+        out.add("control/surface_command", t, deflection=lo.surfaces_rad.copy(), throttle=lo.throttle)
+        if t_ns >= duration_ns:
+            break
+        plant.set_command(lo.surfaces_rad, lo.throttle)
+        for _ in range(steps):
+            plant.step()
+        if not np.all(np.isfinite(plant.x)):
+            raise FloatingPointError(f"the closed loop diverged at t = {t:.3f} s")
+        t_ns += P
+        k += 1
         if progress is not None and t_ns >= next_report:
             progress(t_ns * 1e-9, duration_ns * 1e-9)
             next_report += 1_000_000_000

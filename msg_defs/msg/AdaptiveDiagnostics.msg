@@ -24,3 +24,11 @@ uint64 clipped_references       # reference commands clipped to the command limi
 bool stale                      # an input is stale at this instant: last command held, adaptation frozen
 string[] stale_inputs           # the inputs that are stale at this instant
 uint64 stale_instants           # instants spent stale since the start
+
+# Observer-based laws (chapters 4-6): the adaptive term nu = W hat^T b(xc) of (4.59) / (5.60)
+# and its alpha-hat-independent part nu1 (4.62) / (5.63) and nu2 = nu - nu1, per rate axis
+# (E5: q; E7/E9: p, q, r), rad/s^2. The estimator node feeds them to the observer / EnKF (the
+# assumed-model rate prediction f hat + g hat u - nu). Empty for the other laws.
+float64[] adaptive_term         # nu
+float64[] adaptive_term1        # nu1
+float64[] adaptive_term2        # nu2
