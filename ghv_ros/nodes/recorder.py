@@ -35,6 +35,10 @@ from ghv_ros.recording.mcap_writer import RunWriter
 from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, TOPICS
 
 
+#: Reader history of the recorder's subscriptions, samples per topic (about 1 MB per topic at most).
+RECORDER_HISTORY_DEPTH = 5000
+
+
 def _qos_yaml(profile) -> str:
     """rosbag2's offered_qos_profiles metadata (one profile, integer enum form)."""
     return (
@@ -125,8 +129,14 @@ class RecorderNode(GhvNode):
             qos = qos_for(name, self.clock_mode)
             resolved = self.resolve_topic_name(name)
             self.writer.add_channel(resolved, topic.msg_type, _qos_yaml(qos))
+            # The recorder is the one subscriber nobody waits for: on a loaded machine it can
+            # fall more than a history (100) behind its 12 streams, and a KEEP_LAST reader then
+            # drops the oldest samples. A deep reader history (same offered QoS otherwise)
+            # absorbs that: measured loss of 114 of 301 surface commands under load before.
+            sub_qos = qos_for(name, self.clock_mode)
+            sub_qos.depth = max(sub_qos.depth, RECORDER_HISTORY_DEPTH)
             self.create_subscription(cls, name, lambda data, n=resolved: self._on_message(n, data),
-                                     qos, raw=True)
+                                     sub_qos, raw=True)
         self.get_logger().info(f"recording {len(topics)} topics to {output}")
 
     def _on_message(self, topic: str, data: bytes) -> None:
