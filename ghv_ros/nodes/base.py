@@ -55,7 +55,7 @@ class GhvNode(Node):
     end-of-run publish counts."""
 
     #: Wall time, s, a node waits at the end of its run for the recorder to acknowledge its counts.
-    COUNTS_ACK_TIMEOUT_S = 2.0
+    COUNTS_ACK_TIMEOUT_S = 5.0   # a loaded recorder, 12 streams behind, can take seconds to ack
 
     def __init__(self, name: str, report_counts: bool = True) -> None:
         super().__init__(name)
