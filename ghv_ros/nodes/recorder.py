@@ -35,8 +35,8 @@ from ghv_ros.recording.mcap_writer import RunWriter
 from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, TOPICS
 
 
-#: Reader history of the recorder's subscriptions, samples per topic (about 1 MB per topic at most).
-RECORDER_HISTORY_DEPTH = 5000
+#: Reader history of the recorder's subscriptions, samples per topic (10 s of a 100 Hz stream).
+RECORDER_HISTORY_DEPTH = 1000
 
 
 def _qos_yaml(profile) -> str:
@@ -123,7 +123,10 @@ class RecorderNode(GhvNode):
         self.writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"])})
         self.writer.add_metadata("ghv_ros.parameters", {
             "files": json.dumps(params["files"]), "resolved": json.dumps(params["resolved"])})
-        for name in topics:
+        # truth/state last: the plant starts t = 0 once its truth/state subscribers (the recorder
+        # among them) have matched, so every other subscription of the recorder exists by then
+        # and no early sample of a stage's stream is missed (a late match lost ~100 in CI).
+        for name in sorted(topics, key=lambda n: n.lstrip("/") == "truth/state"):
             topic = BY_NAME[name]
             cls = message_class(topic.msg_type)
             qos = qos_for(name, self.clock_mode)
