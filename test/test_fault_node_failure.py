@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
+import time
 import pytest
 from mcap.reader import make_reader
 
@@ -49,6 +50,7 @@ def test_sigkill_of_a_node_is_reported_and_the_rest_shut_down(ros_env, tmp_path,
         proc, mcap, marker = _start(ros_env, tmp_path)
         try:
             clock.wait_until(1.0, timeout=180.0, proc=proc)
+            time.sleep(1.0)           # discovery of the end-of-run counts topic has settled
             os.kill(child_pids(proc.pid)[role], signal.SIGKILL)
             out, _ = proc.communicate(timeout=90)
         finally:

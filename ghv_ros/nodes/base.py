@@ -55,6 +55,8 @@ class GhvNode(Node):
     end-of-run publish counts."""
 
     #: Wall time, s, a node waits at the end of its run for the recorder to acknowledge its counts.
+    #: Wall time, s, a node waits at the end of its run for its counts publisher to match one.
+    COUNTS_MATCH_TIMEOUT_S = 1.5
     COUNTS_ACK_TIMEOUT_S = 5.0   # a loaded recorder, 12 streams behind, can take seconds to ack
 
     def __init__(self, name: str, report_counts: bool = True) -> None:
@@ -116,6 +118,11 @@ class GhvNode(Node):
         msg.reason = reason
         msg.topics = list(counts)
         msg.counts = [int(v) for v in counts.values()]
+        # A node stopped early in a run may not have matched the recorder's counts subscription
+        # yet (discovery): give it a moment, then publish; no match at all means no recorder.
+        match_deadline = time.monotonic() + self.COUNTS_MATCH_TIMEOUT_S
+        while self._counts_pub.get_subscription_count() == 0 and time.monotonic() < match_deadline:
+            time.sleep(0.05)
         self._counts_pub.publish(msg)
         if self._counts_pub.get_subscription_count() == 0:
             return False  # no recorder: nobody to wait for
