@@ -15,13 +15,18 @@ PUBLISH_COUNTS = "/ghv/publish_counts"
 #: The recorder's acknowledgement of each node's counts (``std_msgs/msg/String``: the node's name),
 #: which the node waits for (bounded) before it exits. Not a graph topic: not recorded.
 PUBLISH_COUNTS_ACK = "/ghv/publish_counts_ack"
+#: The recorder's announcement (``std_msgs/msg/String``, transient-local) that each of its
+#: subscriptions has matched the publisher of every launched node; the plant does not advance
+#: t = 0 before it (``start_when_recorder_ready``), so no early sample escapes the file.
+#: Not a graph topic: not recorded.
+RECORDER_READY = "/ghv/recorder_ready"
 
 
 class Topic(NamedTuple):
     name: str
     msg_type: str  # "package/msg/Type"
     qos: str  # "sensor", "command" or "report"
-    publisher: str  # node that publishes it ("*": every node)
+    publisher: str  # node that publishes it ("*": every node; "external": no graph node)
     doc: str
 
 
@@ -37,7 +42,9 @@ TOPICS: tuple[Topic, ...] = (
     Topic("control/position_diagnostics", "ghv_msgs/msg/AdaptiveDiagnostics", "sensor", "position_ndi", "adaptive state, position level"),
     Topic("control/velocity_diagnostics", "ghv_msgs/msg/AdaptiveDiagnostics", "sensor", "velocity_ndi", "adaptive state, velocity level"),
     Topic("inlet/status", "ghv_msgs/msg/InletStatus", "command", "unstart_monitor", "inlet started/unstarted, margins, events"),
-    Topic("disturbance", "ghv_msgs/msg/Disturbance", "command", "reference", "exogenous force and moment"),
+    Topic("disturbance", "ghv_msgs/msg/Disturbance", "command", "external",
+          "exogenous force and moment from a user's tool (the experiments use the plant's "
+          "disturbance_pulses instead); recorded if anyone publishes it"),
     Topic(PUBLISH_COUNTS, "ghv_msgs/msg/PublishCounts", "report", "*",
           "per node, once at the end of its run: messages published per topic (loss accounting)"),
 )

@@ -35,7 +35,10 @@ def _nodes(context):
         chosen = (doc.get("launcher", {}).get("ros__parameters", {}) or {}).get("nodes", NODES)
     record = LaunchConfiguration("record").perform(context)
     recorder = {"expected_publishers": list(chosen), "output": record}
-    return [Node(package="ghv_ros", executable=n, name=n, output="screen", parameters=files)
+    # The plant holds t = 0 until the recorder has matched every stream (as `ghv launch` does).
+    extra = {"plant": [{"start_when_recorder_ready": True}]}
+    return [Node(package="ghv_ros", executable=n, name=n, output="screen",
+                 parameters=files + extra.get(n, []))
             for n in chosen] + [
         Node(package="ghv_ros", executable="recorder", name="recorder", output="screen",
              parameters=files + [recorder])]

@@ -99,6 +99,9 @@ def cmd_launch(args: argparse.Namespace) -> int:
     # included) has matched, so that no node misses the start of the run.
     n_truth = sum(1 for s in specs if s.executable in TRUTH_SUBSCRIBERS)
     specs[0].args += ["-p", f"start_when_subscribed:={n_truth}"]
+    if record is not None:
+        # ... and until the recorder has matched every stream of the launched nodes.
+        specs[0].args += ["-p", "start_when_recorder_ready:=true"]
     launcher = Launcher(specs, params)
     launcher.start()
     status = launcher.wait(args.duration)

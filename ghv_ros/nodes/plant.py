@@ -46,7 +46,7 @@ from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.runtime import ConfigurationError, RunComplete, message_class, qos_for, run
 from ghv_ros.nodes.stage import StageNode, stamp_ns
-from ghv_ros.topics import BY_NAME, DATA_TOPICS
+from ghv_ros.topics import BY_NAME, DATA_TOPICS, PUBLISH_COUNTS, RECORDER_READY
 
 
 class PlantNode(StageNode):
@@ -94,6 +94,16 @@ class PlantNode(StageNode):
         self.start_subscribers = self.declare_int(
             "start_when_subscribed", 0, "t = 0 does not advance until truth/state has this many subscribers "
             "(the launcher sets it, so that no node, the recorder included, misses the start)", 0, 1000)
+        self.wait_for_recorder = self.declare_parameter(
+            "start_when_recorder_ready", False, ParameterDescriptor(
+                description="t = 0 does not advance until the recorder has announced on "
+                f"{RECORDER_READY} that all its subscriptions matched their publishers (the launcher "
+                "sets it when it records)")).value
+        if not isinstance(self.wait_for_recorder, bool):
+            raise ConfigurationError(
+                f"parameter 'start_when_recorder_ready' of node 'plant'{self._where('start_when_recorder_ready')} "
+                f"must be true or false; got {self.wait_for_recorder!r}")
+        self._recorder_ready = not self.wait_for_recorder
         self.stall_warning_s = self.declare_float("stall_warning_s", 5.0, "lockstep: warn after waiting, s", 0.1, 3600.0)
         wait_for = self.declare_parameter(
             "lockstep_wait_for", ["control/surface_command"],
@@ -129,6 +139,10 @@ class PlantNode(StageNode):
             self.gate.add(topic, checker_for(BY_NAME[topic].msg_type.rsplit("/", 1)[1]))
             self.create_subscription(message_class(BY_NAME[topic].msg_type), topic,
                                      lambda m, t=topic: self._on_input(t, m), self._qos(topic))
+        if self.wait_for_recorder:
+            from std_msgs.msg import String
+
+            self.create_subscription(String, RECORDER_READY, self._on_recorder_ready, qos_for(PUBLISH_COUNTS))
         self.rejected_commands = 0
         self.late_instants = 0
         self.t_ns = 0
@@ -150,6 +164,11 @@ class PlantNode(StageNode):
     def _wall_clock():
         # The plant paces (or watches) itself on the wall clock: it is the source of /clock.
         return RclClock(clock_type=ClockType.STEADY_TIME)
+
+    def _on_recorder_ready(self, _msg) -> None:
+        if not self._recorder_ready:
+            self._recorder_ready = True
+            self.get_logger().info("recorder ready: every stream it records has matched its publisher")
 
     # -- inputs --------------------------------------------------------------------------
     def _on_input(self, topic: str, msg) -> None:
@@ -196,9 +215,18 @@ class PlantNode(StageNode):
             raise RunComplete()
 
     def _graph_ready(self) -> bool:
-        if self.t_ns > 0 or self.start_subscribers == 0:
+        if self.t_ns > 0:
             return True
-        return self.state_pub.get_subscription_count() >= self.start_subscribers
+        return self._recorder_ready and self.state_pub.get_subscription_count() >= self.start_subscribers
+
+    def _not_ready_reason(self) -> str:
+        why = []
+        if not self._recorder_ready:
+            why.append(f"the recorder's announcement on {RECORDER_READY}")
+        n = self.state_pub.get_subscription_count()
+        if n < self.start_subscribers:
+            why.append(f"truth/state subscribers ({n} of {self.start_subscribers} matched)")
+        return " and ".join(why)
 
     def _lockstep_advance(self) -> None:
         while self._graph_ready() and self.waits.ready(self.t_ns):
@@ -214,13 +242,18 @@ class PlantNode(StageNode):
             self.clock_pub.publish(Clock(clock=Time(nanoseconds=self.t_ns).to_msg()))
         if waited > self.stall_warning_s and not self._warned:
             self._warned = True
+            missing = self.waits.missing(self.t_ns) if self._graph_ready() else self._not_ready_reason()
             self.get_logger().warning(
-                f"lockstep: waited {waited:.1f} s at t = {self.t_ns * 1e-9:.3f} s for "
-                f"{self.waits.missing(self.t_ns)}")
+                f"lockstep: waited {waited:.1f} s at t = {self.t_ns * 1e-9:.3f} s for {missing}")
 
     def _realtime_tick(self) -> None:
         if time.monotonic() < self._start_wall or not self._graph_ready():
             self._publish()  # keep t = 0 visible while the graph discovers itself
+            waited = time.monotonic() - self._start_wall
+            if waited > self.stall_warning_s and not self._warned:
+                self._warned = True
+                self.get_logger().warning(f"realtime: t = 0 held {waited:.1f} s past start_delay_s, "
+                                          f"waiting for {self._not_ready_reason()}")
             return
         if not self.waits.ready(self.t_ns):
             self.late_instants += 1

@@ -10,6 +10,11 @@ at most ``counts_timeout_s`` of wall time, then compares the counts with what it
 (``ghv_ros.recording.loss``), prints the table (naming the nodes that did not report) and stores
 it in the file as the metadata record ``ghv_loss``.
 
+Start: once each recorded stream of a launched node (``expected_publishers``) has matched its
+publisher, the recorder announces it on /ghv/recorder_ready (transient-local); the plant holds
+t = 0 until then (``start_when_recorder_ready``, set by the launcher), so a stream discovered
+late cannot lose its first samples. After 10 s without a match it names the streams it waits for.
+
 Parameters:
   output                path of the MCAP file (default run.mcap)
   topics                topics to record (default: every topic of ghv_ros.topics; the publish
@@ -26,17 +31,20 @@ import time
 
 import yaml
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock as RclClock, ClockType
 
 from ghv_ros import __version__
 from ghv_ros.nodes.base import GhvNode
 from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run
 from ghv_ros.recording import loss
 from ghv_ros.recording.mcap_writer import RunWriter
-from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, TOPICS
+from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_READY, TOPICS
 
 
 #: Reader history of the recorder's subscriptions, samples per topic (10 s of a 100 Hz stream).
 RECORDER_HISTORY_DEPTH = 1000
+#: Wall time, s, after which the recorder warns that a launched node's stream has no publisher.
+READY_WARNING_S = 10.0
 
 
 def _qos_yaml(profile) -> str:
@@ -123,10 +131,11 @@ class RecorderNode(GhvNode):
         self.writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"])})
         self.writer.add_metadata("ghv_ros.parameters", {
             "files": json.dumps(params["files"]), "resolved": json.dumps(params["resolved"])})
-        # truth/state last: the plant starts t = 0 once its truth/state subscribers (the recorder
-        # among them) have matched, so every other subscription of the recorder exists by then
-        # and no early sample of a stage's stream is missed (a late match lost ~100 in CI).
-        for name in sorted(topics, key=lambda n: n.lstrip("/") == "truth/state"):
+        # The plant holds t = 0 until the recorder announces that every subscription has matched
+        # the publisher of each launched node (_check_ready): a stream matched late loses its
+        # first samples past the writer's history (CI lost 94 surface commands that way).
+        self._awaiting: dict[str, object] = {}
+        for name in topics:
             topic = BY_NAME[name]
             cls = message_class(topic.msg_type)
             qos = qos_for(name, self.clock_mode)
@@ -138,9 +147,32 @@ class RecorderNode(GhvNode):
             # absorbs that: measured loss of 114 of 301 surface commands under load before.
             sub_qos = qos_for(name, self.clock_mode)
             sub_qos.depth = max(sub_qos.depth, RECORDER_HISTORY_DEPTH)
-            self.create_subscription(cls, name, lambda data, n=resolved: self._on_message(n, data),
-                                     sub_qos, raw=True)
+            sub = self.create_subscription(cls, name, lambda data, n=resolved: self._on_message(n, data),
+                                           sub_qos, raw=True)
+            if topic.publisher in self.expected:
+                self._awaiting[resolved] = sub
         self.get_logger().info(f"recording {len(topics)} topics to {output}")
+        self._ready_pub = self.create_publisher(String, RECORDER_READY, qos_for(PUBLISH_COUNTS))
+        self._ready_since = time.monotonic()
+        self._ready_warned = False
+        self._ready_timer = self.create_timer(
+            0.02, self._check_ready, clock=RclClock(clock_type=ClockType.STEADY_TIME))
+
+    def _check_ready(self) -> None:
+        """Announce on RECORDER_READY once each awaited subscription has matched a publisher."""
+        self._awaiting = {n: s for n, s in self._awaiting.items() if s.get_publisher_count() == 0}
+        waited = time.monotonic() - self._ready_since
+        if not self._awaiting:
+            self._ready_timer.cancel()
+            from std_msgs.msg import String
+
+            self._ready_pub.publish(String(data="recorder"))
+            self.get_logger().info(f"ready after {waited:.2f} s: every recorded stream matched its publisher")
+        elif waited > READY_WARNING_S and not self._ready_warned:
+            self._ready_warned = True
+            self.get_logger().warning(
+                f"no publisher matched after {waited:.0f} s for {sorted(self._awaiting)}; the plant holds "
+                "t = 0 until they match (is the publishing node running?)")
 
     def _on_message(self, topic: str, data: bytes) -> None:
         # log_time: the sample's own stamp (every graph message starts with a Header or, for
