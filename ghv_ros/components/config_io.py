@@ -50,6 +50,42 @@ def config_from_params(cls, params: dict[str, Any], where: str = "", fixed: dict
         raise ValueError(f"{cls.__name__}{where}: {exc}") from None
 
 
+#: Why a configuration field outside a component's in-flight-tunable gains is refused at run time.
+NOT_TUNABLE = "not tunable in flight: restart the node with the new value"
+
+
+def tuned_config(config, tunable: tuple[str, ...], gains: dict[str, Any]):
+    """``config`` (a frozen config dataclass) with the run-time ``gains`` replaced.
+
+    Only fields named in ``tunable`` may change; each new value is converted as at start-up
+    (lists -> tuples, integers -> float for float fields), must be finite, and the new
+    configuration is validated by the dataclass itself (the same checks and messages as at
+    start-up). Raises ValueError naming the field and what is allowed; ``config`` is unchanged.
+    """
+    import math
+
+    cls = type(config)
+    fields = {f.name for f in dataclasses.fields(cls)}
+    kwargs = {}
+    for name, value in gains.items():
+        if name not in fields:
+            raise ValueError(f"{name}: {cls.__name__} has no such field; allowed: {sorted(fields)}")
+        if name not in tunable:
+            raise ValueError(f"{name}: {NOT_TUNABLE} (tunable in flight: {', '.join(tunable) or 'none'})")
+        old = getattr(config, name)
+        values = list(value) if isinstance(value, (list, tuple)) else [value]
+        if isinstance(old, tuple) != isinstance(value, (list, tuple)) or any(
+                isinstance(v, bool) or not isinstance(v, (int, float)) for v in values):
+            raise ValueError(f"{name} = {value!r} must be {'a list of numbers' if isinstance(old, tuple) else 'a number'}")
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"{name} = {value!r} must be finite")
+        kwargs[name] = tuple(float(v) for v in values) if isinstance(old, tuple) else float(value)
+    try:
+        return dataclasses.replace(config, **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{cls.__name__}: {exc}") from None
+
+
 def _load(path: str) -> dict:
     try:
         with open(path, encoding="utf-8") as f:

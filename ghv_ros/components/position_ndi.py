@@ -59,6 +59,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ghv_ros.components.config_io import tuned_config
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import POSITION_BASIS_SIZE, position_level_basis
 from ghv_ros.control.bfsc import BFSC
@@ -212,6 +213,43 @@ class PositionNdiComponent:
         self.period_s = float(config.period_s)
         self.law = None  # built on the first sample (the reference starts at the measured y)
         self._t_last = None
+
+    # -- run-time tuning -----------------------------------------------------------------------
+    #: Fields of ``PositionNdiConfig`` that may change between two samples (``set_gains``), per
+    #: law: the error-dynamics gain (Kp, or K1,p of SMSC), SMSC's K2,p and the adaptation gain
+    #: ΓW,p. Everything else (law, period, constraint boxes and bounding functions, ρ, εth, εm,
+    #: projection bound and layer, the output-rate limit, recovery) defines the law's structure
+    #: or its sets and needs a restart.
+    TUNABLE_GAINS = {"tracking": ("k_diag", "gamma_w"),
+                     "smsc": ("k_diag", "k2_diag", "gamma_w"),
+                     "bfsc": ("k_diag", "gamma_w")}
+
+    @property
+    def tunable_gains(self) -> tuple[str, ...]:
+        return self.TUNABLE_GAINS[self.config.law]
+
+    def check_gains(self, **gains) -> PositionNdiConfig:
+        """The configuration ``set_gains(**gains)`` would install (validated, nothing changed);
+        ValueError naming the field and the allowed values otherwise."""
+        return tuned_config(self.config, self.tunable_gains, gains)
+
+    def set_gains(self, **gains) -> PositionNdiConfig:
+        """Change in-flight-tunable gains between two samples; returns the new configuration.
+
+        Effective from the next ``step``: ``k_diag`` and ``k2_diag`` act on that sample's
+        body-rate command; ``gamma_w`` on that sample's adaptation update, so on the command
+        from the sample after it (ν of the next sample). Ŵp and ym keep their states.
+        Validated as at start-up (``check_gains``); on error nothing changes."""
+        new = self.check_gains(**gains)
+        if self.law is not None:  # before the first sample the law is built from the config
+            if "k_diag" in gains:
+                self.law.set_gain(np.diag(new.k_diag))
+            if "k2_diag" in gains:
+                self.law.set_k2(np.diag(new.k2_diag))
+            if "gamma_w" in gains:
+                self.law.estimates.set_gains(gamma_w=new.gamma_w * np.eye(POSITION_BASIS_SIZE))
+        self.config = new
+        return new
 
     # -- construction ------------------------------------------------------------------------
     def _build(self, y0: np.ndarray):

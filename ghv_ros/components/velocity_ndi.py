@@ -72,6 +72,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.linalg import block_diag
 
+from ghv_ros.components.config_io import tuned_config
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import VELOCITY_BASIS_SIZE, velocity_level_basis
 from ghv_ros.control.reference_model import ReferenceModel
@@ -138,11 +139,11 @@ class VelocityNdiConfig:
         if not (0.0 < self.period_s <= 0.1):
             raise ValueError(f"period_s = {self.period_s!r} must be in (0, 0.1] s")
         kv = tuple(float(v) for v in self.kv_diag)
-        if len(kv) != 3 or min(kv) <= 0.0:
-            raise ValueError(f"kv_diag = {self.kv_diag!r} must be 3 numbers > 0 (1/s)")
+        if len(kv) != 3 or not all(np.isfinite(kv)) or min(kv) <= 0.0:
+            raise ValueError(f"kv_diag = {self.kv_diag!r} must be 3 finite numbers > 0 (1/s)")
         gw = tuple(float(v) for v in self.gamma_w_blocks)
-        if len(gw) != 2 or min(gw) <= 0.0:
-            raise ValueError(f"gamma_w_blocks = {self.gamma_w_blocks!r} must be 2 numbers > 0")
+        if len(gw) != 2 or not all(np.isfinite(gw)) or min(gw) <= 0.0:
+            raise ValueError(f"gamma_w_blocks = {self.gamma_w_blocks!r} must be 2 finite numbers > 0")
         for name in ("ref_pole", "gamma_lambda", "w_bound", "vt_cmd_fps", "surface_limit_deg"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0.0):
@@ -277,6 +278,46 @@ class VelocityNdiComponent:
         return DirectionPreservingTrackingNDI(
             np.eye(3), np.diag(c.kv_diag), ref, est, self.period_s, limit=self._limit,
             differential_limit=None if diff >= 2.0 * self._limit else diff)
+
+    # -- run-time tuning -----------------------------------------------------------------------
+    #: Fields of ``VelocityNdiConfig`` that may change between two samples (``set_gains``):
+    #: Kv (2.54), the reference-model pole a (2.53) and the adaptation gains ΓΛ,v, ΓW,v (2.55).
+    #: Everything else defines the law's structure, its sets or its start (period, projection
+    #: bounds and layer, Λ̂v(0), surface limits, VT command) and needs a restart.
+    TUNABLE_GAINS = ("kv_diag", "ref_pole", "gamma_lambda", "gamma_w_blocks")
+
+    @property
+    def tunable_gains(self) -> tuple[str, ...]:
+        return self.TUNABLE_GAINS
+
+    def check_gains(self, **gains) -> VelocityNdiConfig:
+        """The configuration ``set_gains(**gains)`` would install (validated, nothing changed);
+        ValueError naming the field and the allowed values otherwise."""
+        return tuned_config(self.config, self.TUNABLE_GAINS, gains)
+
+    def set_gains(self, **gains) -> VelocityNdiConfig:
+        """Change in-flight-tunable gains between two samples; returns the new configuration.
+
+        Effective from the next ``step``: ``kv_diag`` and ``ref_pole`` act on that sample's
+        command (u uses K e and ẏm = −a ym + a r of that sample; ym itself is continued, its
+        discretisation recomputed); ``gamma_lambda`` and ``gamma_w_blocks`` act on that sample's
+        adaptation update, so on the command from the sample after it (ν, Λ̂v of the next
+        sample). Ŵv, δΛ̂v, ym and the VT PID keep their states. Validated as at start-up
+        (``check_gains``); on error nothing changes."""
+        new = self.check_gains(**gains)
+        g1, g2 = new.gamma_w_blocks
+        gamma_w = block_diag(g1 * np.eye(7), g2 * np.eye(VELOCITY_BASIS_SIZE - 7))  # (2.55)
+        if self.law is not None:  # before the first sample the law is built from the config
+            if "kv_diag" in gains:
+                self.law.set_gain(np.diag(new.kv_diag))
+            if "ref_pole" in gains:
+                a = new.ref_pole
+                self.law.reference.set_matrices(-a * np.eye(3), a * np.eye(3))           # (2.53)
+            if "gamma_w_blocks" in gains or "gamma_lambda" in gains:
+                self.law.estimates.set_gains(gamma_w=gamma_w, gamma_lambda=new.gamma_lambda * np.eye(4))
+        self.gamma_w = gamma_w
+        self.config = new
+        return new
 
     def basis(self, x: np.ndarray, throttle: float) -> np.ndarray:
         """bv(x) (2.50) at the 6-DOF state x, shape (17,)."""

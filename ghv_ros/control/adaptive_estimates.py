@@ -81,6 +81,22 @@ class AdaptiveEstimates:
             as_matrix("dlambda0", dlambda0, (self.m, self.m)).copy()
         check_inside("dlambda0", self.dLambda_hat, self.dlambda_bounds)
 
+    def set_gains(self, gamma_w=None, gamma_lambda=None) -> None:
+        """Replace ΓW and/or ΓΛ (symmetric positive definite, checked as at construction)
+        between two samples (run-time tuning); the next ``advance`` uses them. The estimates
+        and their projection bounds are unchanged. ΓΛ cannot be given when Λ is known
+        (``gamma_lambda=None`` at construction)."""
+        gw = None if gamma_w is None else symmetric_positive_definite("gamma_w", gamma_w, self.n_basis)
+        gl = None
+        if gamma_lambda is not None:
+            if not self.adapt_lambda:
+                raise ValueError("gamma_lambda: Λ is known (not adapted) in this law; it has no ΓΛ")
+            gl = symmetric_positive_definite("gamma_lambda", gamma_lambda, self.m)
+        if gw is not None:
+            self.gamma_w = gw
+        if gl is not None:
+            self.gamma_lambda = gl
+
     @property
     def Lambda_hat(self) -> np.ndarray:
         """Λ̂ = I + δΛ̂ (1.7), shape (m, m)."""

@@ -44,13 +44,26 @@ class ReferenceModel:
         self.Bm = as_matrix("Bm", Bm, (p, p))
         self.dt = positive_scalar("dt", dt)
         self.p = p
+        self._discretise()
+        self.ym = np.zeros(p) if ym0 is None else as_vector("ym0", ym0, p).copy()
+
+    def set_matrices(self, Am, Bm) -> None:
+        """Replace Am (Hurwitz) and Bm (p×p, 1/s) between two samples (run-time tuning of the
+        reference model): the current ym is kept, Φ and Γd are recomputed, and the next ``step``
+        returns ẏm = Am ym + Bm r with the new matrices. Checked as at construction."""
+        Am = hurwitz("Am", as_matrix("Am", Am, (self.p, self.p)), self.p)
+        Bm = as_matrix("Bm", Bm, (self.p, self.p))
+        self.Am, self.Bm = Am, Bm
+        self._discretise()
+
+    def _discretise(self) -> None:
+        p = self.p
         aug = np.zeros((2 * p, 2 * p))
         aug[:p, :p] = self.Am
         aug[:p, p:] = self.Bm
         e = expm(aug * self.dt)
         self.Phi = e[:p, :p]
         self.Gamma_d = e[:p, p:]
-        self.ym = np.zeros(p) if ym0 is None else as_vector("ym0", ym0, p).copy()
 
     def derivative(self, ym: np.ndarray, r: np.ndarray) -> np.ndarray:
         """ẏm = Am ym + Bm r (1.3), shape (p,)."""

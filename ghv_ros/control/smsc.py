@@ -152,6 +152,15 @@ class SMSC(TrackingNDI):
     def _validate_gain(self, name: str, K) -> np.ndarray:
         return diagonal_positive("K1" if name == "K" else name, K, self.p)
 
+    def set_gain(self, K) -> None:
+        """Replace K1 (diagonal > 0, 1/s) between two samples (run-time tuning)."""
+        super().set_gain(K)
+        self.K1 = self.K
+
+    def set_k2(self, K2) -> None:
+        """Replace K2 (diagonal > 0, 1/s) of (2.10) between two samples (run-time tuning)."""
+        self.K2 = diagonal_positive("K2", K2, self.p)
+
     def step(self, r, x, f_hat, g, b) -> np.ndarray:
         """One sample of the SMSC law; arguments and return as ``TrackingNDI.step``."""
         x, f_hat, g, b = self._check_inputs(x, f_hat, g, b)

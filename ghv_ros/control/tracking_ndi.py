@@ -92,6 +92,11 @@ class TrackingNDI:
     def _validate_gain(self, name: str, K) -> np.ndarray:
         return symmetric_positive_definite(name, K, self.p)
 
+    def set_gain(self, K) -> None:
+        """Replace the error feedback gain K (p×p, 1/s; checked as at construction) between two
+        samples (run-time tuning): the next ``step`` computes u with it."""
+        self.K = self._validate_gain("K", K)
+
     # -- shared pieces -------------------------------------------------------------------------
     def _check_inputs(self, x, f_hat, g, b):
         x = np.asarray(x, dtype=float).reshape(self.ns)

@@ -15,6 +15,14 @@ computed and the last command is published again (``lost_sample_policy: hold_out
 them (``ndi_common.declare_command_limits``). While an input is stale (``stale_timeout_s``) the
 node holds its last body-rate command and does not step the law (adaptation frozen); the
 diagnostics say ``stale`` and which inputs.
+
+Run-time tuning (``nodes/tuning.py``, README "Run-time tuning"): ``k_diag`` and ``gamma_w``
+(and ``k2_diag`` with SMSC) may be changed through the parameter services while the node runs;
+each change is validated as at start-up, queued, and installed at the start of the node's next
+instant, which it logs (``[position_ndi] tuned k_diag = ... (was ...), effective from t = ...
+s``). k_diag/k2_diag act on that instant's body-rate command (and so on the surface command of
+the same instant), gamma_w from the instant after it. Every other parameter is refused: "not
+tunable in flight: restart the node with the new value".
 """
 
 from __future__ import annotations
@@ -26,6 +34,7 @@ from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiCon
 from ghv_ros.nodes.ndi_common import declare_assumed_model, declare_command_limits, diagnostics_msg, state_vector
 from ghv_ros.nodes.runtime import run
 from ghv_ros.nodes.stage import StageNode
+from ghv_ros.nodes.tuning import RuntimeTuning
 
 
 class PositionNdiNode(StageNode):
@@ -45,6 +54,12 @@ class PositionNdiNode(StageNode):
         self.diag_pub = self.publisher(AdaptiveDiagnostics, "control/position_diagnostics")
         self._held = None  # (p, q, r, diagnostics) of the last computed instant
         self.start_timer()
+        self.tuning = RuntimeTuning(self, self.component)  # after every declaration
+
+    def before_instant(self, t_ns: int) -> None:
+        tuning = getattr(self, "tuning", None)  # None while the constructor runs
+        if tuning is not None:
+            tuning.apply(t_ns)  # gain changes accepted since the last instant
 
     stale_action = "holding the last body-rate command, adaptation frozen"
 

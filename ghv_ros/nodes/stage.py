@@ -22,6 +22,9 @@ every stage but the NDI nodes) or not computed, the last output published again 
 the NDI nodes' default). Counts per input are in the end-of-run line (and, for the NDI nodes,
 in their diagnostics messages).
 
+Run-time tuning: ``before_instant(t)`` runs at the start of every instant computed; the NDI
+nodes apply the gain changes accepted through the parameter services there (``nodes/tuning.py``).
+
 Staleness: at each instant, an input whose newest valid sample is older than ``stale_timeout_s``
 (simulated s; 0: never) is stale; the stage then calls ``compute_stale(t_ns, inputs, stale)``
 instead of ``compute``: by default it publishes nothing in realtime (its consumers then see the
@@ -144,6 +147,7 @@ class StageNode(GhvNode):
             if any(values[k] is None for k, s in self.inputs.inputs.items()
                    if s.required and self.inputs.needed(k, t)):
                 continue  # realtime start-up: nothing (valid) received yet
+            self.before_instant(t)
             stale = self.stale.check(t, {k: self.inputs.latest_valid_stamp(k)
                                          for k, s in self.inputs.inputs.items() if s.required})
             if stale:
@@ -186,6 +190,11 @@ class StageNode(GhvNode):
             "lost_sample_policy", default, "an instant whose input sample was dropped or rejected: computed with "
             "the last valid sample (hold_input) or not computed, the last output published again (hold_output)",
             ("hold_input", "hold_output"))
+
+    def before_instant(self, t_ns: int) -> None:
+        """Called at the start of every instant the stage computes (or holds), before
+        ``compute``/``compute_stale``: the NDI nodes install queued run-time gain changes here
+        (``nodes/tuning.py``), so a change is effective from a known instant."""
 
     def compute(self, t_ns: int, inputs: dict) -> None:  # pragma: no cover - abstract
         raise NotImplementedError

@@ -15,6 +15,15 @@ computes it with the last valid sample). The chapter-7 laws' p, q, r references 
 ``reference_limits.rate_dps``. Safe action while an input is
 stale (``stale_timeout_s``): the last surface and throttle command is held (published again each
 instant, so the plant keeps it) and the law is not stepped (adaptation and the VT PID frozen).
+
+Run-time tuning (``nodes/tuning.py``, README "Run-time tuning"): with the tracking law,
+``kv_diag``, ``ref_pole``, ``gamma_lambda`` and ``gamma_w_blocks`` may be changed through the
+parameter services while the node runs; each change is validated as at start-up, queued, and
+installed at the start of the node's next instant, which it logs
+(``[velocity_ndi] tuned kv_diag = ... (was ...), effective from t = ... s``). Kv and the
+reference-model pole act on that instant's surface command, the adaptation gains from the
+instant after it. Every other parameter, and every parameter of the sampled-data and
+observer-based laws, is refused: "not tunable in flight: restart the node with the new value".
 """
 
 from __future__ import annotations
@@ -32,6 +41,7 @@ from ghv_ros.nodes.ndi_common import (declare_assumed_model, declare_command_lim
                                       diagnostics_msg, state_vector)
 from ghv_ros.nodes.runtime import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
+from ghv_ros.nodes.tuning import RuntimeTuning
 
 
 LAWS = ("tracking", "sampled_data", "continuous_zoh", "observer_based")
@@ -45,10 +55,18 @@ class VelocityNdiNode(StageNode):
         self._held = None  # (surface names, deflections, throttle, law name, diagnostics) of the last instant
         if self.law == "observer_based":
             self._init_observer_based()
-            return
-        if self.law != "tracking":
+        elif self.law != "tracking":
             self._init_sampled_data()
-            return
+        else:
+            self._init_tracking()
+        self.tuning = RuntimeTuning(self, self.component)  # after every declaration
+
+    def before_instant(self, t_ns: int) -> None:
+        tuning = getattr(self, "tuning", None)  # None while the constructor runs
+        if tuning is not None:
+            tuning.apply(t_ns)  # gain changes accepted since the last instant
+
+    def _init_tracking(self) -> None:
         trim, assumed = declare_assumed_model(self)
         self.config = self.declare_config(
             VelocityNdiConfig, skip=("period_s", "vt_cmd_fps", "throttle_trim"),

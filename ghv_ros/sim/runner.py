@@ -67,8 +67,14 @@ class SimResult:
         return self
 
 
-def run(files: list[str], progress=None) -> SimResult:
-    """Run the experiment of the parameter ``files``; ``progress(t, t_end)`` is called each second."""
+def run(files: list[str], progress=None, tuning=None) -> SimResult:
+    """Run the experiment of the parameter ``files``; ``progress(t, t_end)`` is called each second.
+
+    ``tuning``: run-time gain changes, a list of ``(t_s, node, {field: value})`` with node
+    ``"position_ndi"`` or ``"velocity_ndi"``: the component's ``set_gains(**gains)`` is called
+    at the start of that stage's first instant at or after t_s, before its step, as the node
+    does with a change accepted through its parameter service (``nodes/tuning.py``). The
+    two-loop GHV laws only."""
     from ghv_ros.sim.closed_loop import controller_assumed_model
 
     p_all = {n: node_parameters(files, n) for n in
@@ -79,7 +85,14 @@ def run(files: list[str], progress=None) -> SimResult:
     h = float(g.get("flight.altitude_ft", 80_000.0))
 
     if _strip(p_all["velocity_ndi"]).get("law", "tracking") == "observer_based":
+        if tuning:
+            raise ValueError("ghv sim: run-time tuning is for the two-loop GHV laws only")
         return _run_observer_based(p_all, periods, progress)
+    changes = sorted(((int(round(float(t_s) * 1e9)), node, dict(gains)) for t_s, node, gains in (tuning or ())),
+                     key=lambda c: c[0])
+    unknown = sorted({node for _, node, _ in changes} - {"position_ndi", "velocity_ndi"})
+    if unknown:
+        raise ValueError(f"ghv sim: tuning names {unknown}; allowed: position_ndi, velocity_ndi")
     pp = _strip(p_all["plant"])
     if pp.get("vehicle", "ghv6dof") != "ghv6dof":
         raise ValueError(f"ghv sim runs vehicle ghv6dof only; got {pp.get('vehicle')!r}")
@@ -155,10 +168,12 @@ def run(files: list[str], progress=None) -> SimResult:
             last["reference"] = (commands["alpha"](t), commands["beta"](t))
             out.add("reference/command", t, alpha=last["reference"][0], beta=last["reference"][1])
         if is_due(t_ns, periods["position_ndi"]):
+            changes = _tune(changes, "position_ndi", pos, t_ns)
             po = pos.step(t, last["estimate"], list(last["reference"]), bool(last["unstarted"]))
             last["rates"] = po.body_rate_cmd
             out.add("control/body_rate_command", t, rates=po.body_rate_cmd.copy())
         if is_due(t_ns, periods["velocity_ndi"]):
+            changes = _tune(changes, "velocity_ndi", vel, t_ns)
             vo = vel.step(t, last["estimate"], last["rates"])
             last["command"] = (vo.surfaces_rad.copy(), vo.throttle)
             out.add("control/surface_command", t, deflection=vo.surfaces_rad.copy(), throttle=vo.throttle)
@@ -177,6 +192,17 @@ def run(files: list[str], progress=None) -> SimResult:
             progress(t_ns * 1e-9, duration_ns * 1e-9)
             next_report += 1_000_000_000
     return out.finish()
+
+
+def _tune(changes: list, node: str, component, t_ns: int) -> list:
+    """Apply the changes of ``node`` due at instant t_ns (ns) to ``component``; the rest."""
+    rest = []
+    for change in changes:
+        if change[1] == node and change[0] <= t_ns:
+            component.set_gains(**change[2])
+        else:
+            rest.append(change)
+    return rest
 
 
 def _sensors(sp: dict) -> SensorModel:
