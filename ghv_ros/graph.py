@@ -43,6 +43,8 @@ GLOBAL_PARAMETERS = frozenset(
     # every stage's input guard and fault injection (nodes/stage.py, nodes/base.py)
     | {"fault.drop_topics", "fault.drop_fraction", "fault.drop_seed", "max_stamp_ahead_s",
        "stale_timeout_s", "lost_sample_policy"}
+    # every stage's rate and latency watch (realtime; nodes/stage.py, components/rate_watch.py)
+    | {"watch.window_s", "watch.min_rate_fraction", "watch.max_latency_s", "watch.max_late_fraction"}
     # the observer-based law settings, read by the estimator and velocity nodes
     # (nodes/ndi_common.OBSERVER_BASED_PARAMETERS)
     | {f"observer_based.{k}" for k in ("preset", "case", "amplitude_deg", "doublet_about", "roll_ramp_s",

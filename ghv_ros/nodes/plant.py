@@ -17,7 +17,12 @@ Clock modes (``graph.clock_mode``):
   While it waits longer than ``stall_warning_s`` of wall time it says what it is waiting for.
 * realtime: simulated time is paced to the wall clock times ``rate_factor``, after
   ``start_delay_s`` of wall time at t = 0 for discovery; an instant whose command had not arrived
-  is counted late (the last command is held), reported at shutdown.
+  is counted late (the last command is held), reported at shutdown. The end-of-run report also
+  gives the timer's wall-interval jitter, the pacing lag (how far the last tick was behind
+  t0 + t / rate_factor; rcl skips the periods a late timer missed, so each missed tick leaves one
+  period of lag: the plant's "missed ticks") and the rate/latency watch of the surface command
+  (``nodes/stage.py``: latency at the plant is 0 when the command of t arrived before the plant
+  moved past t).
 
 ``duration_s`` > 0 ends the run: the plant exits with status 0 when simulated time reaches it.
 
@@ -136,6 +141,8 @@ class PlantNode(StageNode):
         for topic in sorted(topics):
             spec = InputSpec(topic, self.stage_periods_ns[PRODUCER[topic]], required=topic in wait_for)
             self.waits.add_spec(spec)
+            if self.watch is not None:
+                self.watch.add_stream(topic, spec.producer_period_ns)
             self.gate.add(topic, checker_for(BY_NAME[topic].msg_type.rsplit("/", 1)[1]))
             self.create_subscription(message_class(BY_NAME[topic].msg_type), topic,
                                      lambda m, t=topic: self._on_input(t, m), self._qos(topic))
@@ -154,6 +161,8 @@ class PlantNode(StageNode):
             self.create_timer(0.05, self._watchdog, clock=self._wall_clock())
         else:
             self._start_wall = time.monotonic() + self.start_delay_s
+            self._t0_wall_ns = None
+            self.pacing_lag_ns = 0
             self.create_timer(self.period_ns * 1e-9 / self.rate_factor, self._realtime_tick,
                               clock=self._wall_clock())
 
@@ -175,7 +184,8 @@ class PlantNode(StageNode):
         stamp = stamp_ns(msg.header.stamp)
         verdict, why = self.gate.admit(topic, stamp, msg, self.t_ns, self.waits.inputs[topic].producer_period_ns)
         if verdict == ACCEPT:
-            self.waits.add(topic, stamp, msg)
+            if self.waits.add(topic, stamp, msg) and self.watch is not None:
+                self.watch.arrived(topic, stamp, self.t_ns)  # latency at the plant: 0 = in time
         else:
             self.waits.add_lost(topic, stamp)  # the last valid command is held (zero-order hold)
             if verdict == REJECT:
@@ -255,8 +265,16 @@ class PlantNode(StageNode):
                 self.get_logger().warning(f"realtime: t = 0 held {waited:.1f} s past start_delay_s, "
                                           f"waiting for {self._not_ready_reason()}")
             return
+        now = time.monotonic_ns()
+        self.timer_stats.tick(now)
+        if self._t0_wall_ns is None:
+            self._t0_wall_ns = now  # the tick that advances t = 0
+        # Pacing: how far this tick is behind its wall-clock time t0 + t/rate_factor. rcl skips
+        # the periods a late timer missed, so a missed tick leaves a lasting lag of one period.
+        self.pacing_lag_ns = now - self._t0_wall_ns - int(self.t_ns / self.rate_factor)
         if not self.waits.ready(self.t_ns):
             self.late_instants += 1
+        self.check_watch(self.t_ns)
         self._advance_one()
 
     def _publish(self) -> None:
@@ -288,8 +306,15 @@ class PlantNode(StageNode):
     def close(self) -> None:
         # print, not the logger: after SIGINT the context (and /rosout) is already shut down.
         print(f"[plant] stopped at t = {self.t_ns * 1e-9:.3f} s ({self.clock_mode}); late instants "
-              f"{self.late_instants}, rejected commands {self.rejected_commands}; inputs: {self.gate.summary()}",
-              flush=True)
+              f"{self.late_instants}, rejected commands {self.rejected_commands}; inputs: {self.gate.summary()}"
+              + (f"; rate episodes {self.watch.rate_episodes}, latency episodes {self.watch.latency_episodes}"
+                 if self.watch is not None else ""), flush=True)
+        if self.clock_mode == "realtime":
+            # the plant's missed ticks: its lasting lag behind the wall clock, in wall periods
+            self.missed_ticks = max(0, round(self.pacing_lag_ns * self.rate_factor / self.period_ns))
+            print(f"[plant] pacing: the last tick {self.pacing_lag_ns * 1e-6:.1f} ms behind its wall-clock time "
+                  f"(t0 + t / rate_factor)", flush=True)
+        self.print_realtime_report()
 
 
 def main(args=None) -> int:

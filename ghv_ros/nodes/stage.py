@@ -30,14 +30,36 @@ simulated time); the NDI nodes hold their last command and freeze adaptation. On
 logged, the instants counted. In lockstep an input can only go stale through a long run of drops
 or rejections: a producer that stops halts simulated time instead (the plant says which topic it
 waits for).
+
+Rate and latency watch (realtime only; ``components/rate_watch.py``): every valid sample an
+input admits is noted with the node's clock at its arrival; at each timer callback the stage
+checks, over the last ``watch.window_s`` (simulated s, default 2), each input's achieved rate
+against its producer's set rate (slow below ``watch.min_rate_fraction``, default 0.9) and its
+latency (late when more than ``watch.max_late_fraction``, default 0.1, of the window's samples
+arrived more than ``watch.max_latency_s``, default 0.05, after their stamp). Each onset is logged
+once (naming the input, achieved vs set rate or the latency) and so is the recovery; the episodes
+are counted in the end-of-run line and, for the NDI nodes, in their diagnostics
+(``input_rate_hz``, ``input_latency_s``, ``slow_inputs``, ``late_inputs``, ``rate_episodes``,
+``latency_episodes``). That report is the whole of the action: holding the output and freezing
+adaptation is the stale timeout's job, which a stream that stops reaches anyway. In lockstep
+nothing is watched: rates are the machine's speed and every instant waits for its inputs.
+
+Timer regularity (realtime): the wall-clock interval between consecutive timer callbacks is kept
+(``IntervalStats``) and its jitter |interval − median| p50/p99/max printed at the end of the run,
+with the number of *missed ticks*: instants that had no timer callback of their own and were
+computed in the callback of a later one (the timer fell behind simulated time).
 """
 
 from __future__ import annotations
+
+import math
+import time
 
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
 from ghv_ros.components.input_guard import ACCEPT, REJECT, InputGate, StaleMonitor, checker_for
+from ghv_ros.components.rate_watch import IntervalStats, RateWatch, WatchConfig
 from ghv_ros.components.schedule import InputSpec, TickInputs, seconds_to_ns
 from ghv_ros.graph import PRODUCER
 from ghv_ros.nodes.base import GhvNode
@@ -64,12 +86,29 @@ class StageNode(GhvNode):
             "stale_timeout_s", 1.0, "an input whose newest valid sample is older than this at an instant is "
             "stale, simulated s (0: never stale)", 0.0, 3600.0)
         self.stale = StaleMonitor(seconds_to_ns(self.stale_timeout_s))
+        self.watch = self._declare_watch()
+        self.timer_stats = IntervalStats()
+        self.missed_ticks = 0
         self.lost_instants = 0
         self._next_ns = 0
         self.late_instants = 0
         self.computed_instants = 0
 
     # -- set-up ---------------------------------------------------------------------------
+    def _declare_watch(self) -> RateWatch | None:
+        """``watch.*`` parameters; the watch itself exists in realtime only (None in lockstep)."""
+        window = self.declare_float("watch.window_s", 2.0, "realtime: sliding window of the input rate and "
+                                    "latency watch, simulated s", 0.05, 3600.0)
+        fraction = self.declare_float("watch.min_rate_fraction", 0.9, "realtime: an input below this fraction "
+                                      "of its producer's set rate over the window is reported slow, 1", 0.01, 1.0)
+        latency = self.declare_float("watch.max_latency_s", 0.05, "realtime: a sample arriving more than this "
+                                     "after its stamp (node clock) is late, simulated s", 0.001, 3600.0)
+        late = self.declare_float("watch.max_late_fraction", 0.1, "realtime: an input with more than this "
+                                  "fraction of late samples over the window is reported late, 1", 0.0, 0.99)
+        if self.clock_mode != "realtime":
+            return None
+        return RateWatch(WatchConfig(seconds_to_ns(window), fraction, seconds_to_ns(latency), late))
+
     def add_input(self, topic: str, msg_cls, required: bool = True, check=None, clip_to=None,
                   lag_samples: int = 0) -> None:
         """Subscribe to an input; ``check`` (default: the message type's physical bounds) and
@@ -80,6 +119,8 @@ class StageNode(GhvNode):
         spec = InputSpec(topic, self.stage_periods_ns[producer], required, lag_samples)
         self.inputs.add_spec(spec)
         self.gate.add(topic, check or checker_for(msg_cls.__name__), clip_to)
+        if self.watch is not None:
+            self.watch.add_stream(topic, spec.producer_period_ns)
         self.create_subscription(msg_cls, topic, lambda m, t=topic: self._on_input(t, m),
                                  qos_for(topic, self.clock_mode))
 
@@ -99,9 +140,11 @@ class StageNode(GhvNode):
     # -- scheduling -----------------------------------------------------------------------
     def _on_input(self, topic: str, msg) -> None:
         stamp = stamp_ns(msg.header.stamp)
-        verdict, why = self.gate.admit(topic, stamp, msg, self._now_ns(), self.inputs.inputs[topic].producer_period_ns)
+        now = self._now_ns()
+        verdict, why = self.gate.admit(topic, stamp, msg, now, self.inputs.inputs[topic].producer_period_ns)
         if verdict == ACCEPT:
-            self.inputs.add(topic, stamp, msg)
+            if self.inputs.add(topic, stamp, msg) and self.watch is not None:
+                self.watch.arrived(topic, stamp, now)
         else:
             self.inputs.add_lost(topic, stamp)  # held: the last valid sample stands in for it
             if verdict == REJECT:
@@ -121,7 +164,27 @@ class StageNode(GhvNode):
         return "the last valid sample is used (hold_input)"
 
     def _on_timer(self) -> None:
-        self._advance()
+        if self.clock_mode != "realtime":
+            self._advance()
+            return
+        self.timer_stats.tick(time.monotonic_ns())
+        before = self._next_ns
+        now = self._now_ns()
+        self._advance(now)
+        self.missed_ticks += max(0, (self._next_ns - before) // self.period_ns - 1)
+        self.check_watch(now)
+
+    def check_watch(self, now: int) -> None:
+        """Realtime: update the rate/latency watch at the node's clock ``now``; log onsets and
+        recoveries once each."""
+        if self.watch is None:
+            return
+        for event in self.watch.check(now):
+            text = event.describe(self.watch.config)
+            if event.kind in ("slow", "late"):
+                self.get_logger().warning(text)
+            else:
+                self.get_logger().info(text)
 
     def _on_clock(self, msg: Clock) -> None:
         # This callback may run before the node's own time source has taken the sample.
@@ -205,7 +268,20 @@ class StageNode(GhvNode):
                 "dropped_inputs": [self.gate.health[t].dropped for t in topics],
                 "clipped_references": sum(h.clipped for h in self.gate.health.values()),
                 "stale": bool(self.stale.current), "stale_inputs": list(self.stale.current),
-                "stale_instants": self.stale.stale_instants}
+                "stale_instants": self.stale.stale_instants, **self.watch_health(topics)}
+
+    def watch_health(self, topics: list[str]) -> dict:
+        """The rate/latency watch's fields of the diagnostics (empty / 0 in lockstep: not watched)."""
+        w = self.watch
+        if w is None:
+            return {"input_rate_hz": [], "input_latency_s": [],
+                    "slow_inputs": [], "late_inputs": [], "rate_episodes": 0, "latency_episodes": 0}
+        now = self._now_ns()
+        known = [t in w.streams for t in topics]
+        return {"input_rate_hz": [w.rate_hz(t, now) if k else math.nan for t, k in zip(topics, known)],
+                "input_latency_s": [w.mean_latency_s(t, now) if k else math.nan for t, k in zip(topics, known)],
+                "slow_inputs": w.slow_inputs, "late_inputs": w.late_inputs,
+                "rate_episodes": w.rate_episodes, "latency_episodes": w.latency_episodes}
 
     @staticmethod
     def stamp(msg, t_ns: int) -> None:
@@ -219,5 +295,18 @@ class StageNode(GhvNode):
             if self.stale.episodes:
                 health += " (onsets at " + ", ".join(f"{t * 1e-9:.3f} s" for t, _, _ in self.stale.episodes[:5]) + \
                           (" ..." if len(self.stale.episodes) > 5 else "") + ")"
+        if self.watch is not None and self.watch.streams:
+            health += (f"; rate episodes {self.watch.rate_episodes}, latency episodes "
+                       f"{self.watch.latency_episodes}")
         print(f"[{self.get_name()}] {self.computed_instants} instants computed, "
               f"{self.late_instants} without their exact inputs ({self.clock_mode}){health}", flush=True)
+        self.print_realtime_report()
+
+    def print_realtime_report(self) -> None:
+        """Realtime: the timer line (jitter, missed ticks) and the watch line of the end of run."""
+        if self.clock_mode != "realtime":
+            return
+        name = self.get_name()
+        print(f"[{name}] timer: {self.timer_stats.summary()}; missed ticks {self.missed_ticks}", flush=True)
+        if self.watch is not None and self.watch.streams:
+            print(f"[{name}] rate/latency watch: {self.watch.summary()}", flush=True)

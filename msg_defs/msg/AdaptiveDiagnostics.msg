@@ -25,6 +25,16 @@ bool stale                      # an input is stale at this instant: last comman
 string[] stale_inputs           # the inputs that are stale at this instant
 uint64 stale_instants           # instants spent stale since the start
 
+# Rate and latency watch of the node's inputs (realtime only; components/rate_watch.py, README
+# "Faults"): reported, no action of its own (the stale timeout triggers the hold). Per input in
+# the order of input_topics; NaN before a full watch.window_s; empty in lockstep (not watched).
+float64[] input_rate_hz         # achieved rate of valid samples over the window, Hz
+float64[] input_latency_s       # mean latency over the window (node clock at arrival - stamp), simulated s
+string[] slow_inputs            # inputs below watch.min_rate_fraction of their set rate at this instant
+string[] late_inputs            # inputs whose latency exceeds watch.max_latency_s at this instant
+uint64 rate_episodes            # slow-input episodes (onsets) since the start, all inputs
+uint64 latency_episodes         # late-input episodes (onsets) since the start, all inputs
+
 # Observer-based laws (chapters 4-6): the adaptive term nu = W hat^T b(xc) of (4.59) / (5.60)
 # and its alpha-hat-independent part nu1 (4.62) / (5.63) and nu2 = nu - nu1, per rate axis
 # (E5: q; E7/E9: p, q, r), rad/s^2. The estimator node feeds them to the observer / EnKF (the
