@@ -91,7 +91,8 @@ FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r")
 
 
 def _rejected(stdout: str, node: str, topic: str) -> int:
-    line = next(l for l in stdout.splitlines() if l.startswith(f"[{node}]") and "inputs:" in l)
+    line = next((l for l in stdout.splitlines() if l.startswith(f"[{node}]") and "inputs:" in l), None)
+    assert line is not None, f"no end-of-run line of {node} in the launcher's output:\n{stdout[-6000:]}"
     m = re.search(re.escape(topic) + r": rejected (\d+)", line)
     assert m, line
     return int(m.group(1))

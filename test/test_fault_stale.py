@@ -1,4 +1,4 @@
-"""Stale data (issue 10): in a realtime graph the estimator is frozen (SIGSTOP) for 1 s of wall
+"""Stale data (issue 10): in a realtime graph the estimator is frozen (SIGSTOP) for 1 s of simulated
 time. Its consumers notice after ``stale_timeout_s`` of simulated time, say so in their
 diagnostics, hold their last command with adaptation frozen, and resume when fresh estimates
 come back; the run completes."""
@@ -8,7 +8,6 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import time
 
 import numpy as np
 
@@ -32,7 +31,8 @@ def test_frozen_estimator_makes_the_controllers_hold_their_commands_and_freeze_a
             estimator = child_pids(proc.pid)["estimator"]
             os.kill(estimator, signal.SIGSTOP)
             t_stop = clock.t
-            time.sleep(1.0)
+            # 1 s of simulated time, not of wall time: a loaded machine paces the plant late.
+            clock.wait_until(t_stop + 1.0, timeout=60.0, proc=proc)
             os.kill(estimator, signal.SIGCONT)
             out, _ = proc.communicate(timeout=120)
         finally:
