@@ -8,6 +8,9 @@
 * ``run.topics["/truth/state"]["alpha"]`` — a field as an array: scalars give shape (n,),
   fixed-length arrays (n, k), strings a list;
 * ``run.metadata`` — the MCAP metadata records (run parameters, seed, software version).
+
+``run_from_sim(result)`` gives the in-process runner's arrays (``ghv sim``, ``sim.runner.run``)
+the same form, so that the metrics (``analysis.metrics.run_metrics``) and figures take either.
 """
 
 from __future__ import annotations
@@ -109,3 +112,39 @@ def load_run(path: str, topics: list[str] | None = None) -> Run:
         for topic, (schema, t, lt, msgs) in per_topic.items()
     }
     return Run(path, data, metadata)
+
+
+#: Fields of the state vector x of ``ghv sim``'s truth/state and estimate/state rows, in order
+#: (the Ghv6Dof layout; the names are the VehicleState / StateEstimate fields).
+_STATE_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
+#: ``ghv sim`` array name -> recorded message field, where they differ
+_RENAMED = {"truth/state": {"qbar": "dynamic_pressure"}}
+
+
+def _stamps_as_loaded(t: np.ndarray) -> np.ndarray:
+    """Sample times t = k·P (s) as ``load_run`` gives them from a header stamp: sec + 1e-9·nanosec
+    of the integer-ns stamp (that sum and k·P·1e-9 may differ in the last bit)."""
+    ns = np.rint(np.asarray(t, dtype=float) * 1e9).astype(np.int64)
+    return (ns // 1_000_000_000).astype(float) + 1e-9 * (ns % 1_000_000_000).astype(float)
+
+
+def run_from_sim(result, path: str = "<ghv sim>") -> Run:
+    """A ``Run`` of the in-process runner's result (``SimResult.streams``: per stream, "t" in s
+    and one array per quantity): stamps as ``load_run`` makes them, the state vector ``x`` split
+    into the message fields (ft/s, rad, rad/s, ft), the other arrays under their message field
+    names. No MCAP, no ROS: the same metric code then runs on the in-process arrays."""
+    topics: dict[str, TopicData] = {}
+    for stream, arrays in result.streams.items():
+        fields: dict[str, object] = {}
+        for name, values in arrays.items():
+            if name == "t":
+                continue
+            values = np.asarray(values)
+            if name == "x" and values.ndim == 2 and values.shape[1] == len(_STATE_FIELDS):
+                fields.update({f: values[:, i] for i, f in enumerate(_STATE_FIELDS)})
+            else:
+                fields[_RENAMED.get(stream, {}).get(name, name)] = values
+        t = _stamps_as_loaded(arrays["t"])
+        key = "/" + stream.lstrip("/")
+        topics[key] = TopicData(key, "ghv sim", t, t.copy(), fields)
+    return Run(path, topics, {})

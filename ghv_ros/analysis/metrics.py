@@ -1,8 +1,9 @@
 """Metrics of a run: tracking and estimation ISE, constraint exceedance, unstart events, actuator
 saturation, and the timing of the graph (rates, jitter, latency, completeness).
 
-All angles in the inputs are rad; metrics that a person reads are reported in degrees where the
-name says ``_deg`` (ISE in deg²·s, as the dissertation's tables).
+``run_metrics(run)`` computes all of them for a run, recorded (``load.load_run``) or in process
+(``load.run_from_sim``): one metric code for the graph and ``ghv sim``. All angles in the inputs
+are rad; metrics that a person reads are reported in degrees where the name says ``_deg`` (ISE in deg²·s, as the dissertation's tables).
 """
 
 from __future__ import annotations
@@ -10,6 +11,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+DEG = 180.0 / math.pi
 
 
 def ise(t: np.ndarray, e: np.ndarray) -> float:
@@ -79,3 +82,54 @@ def latency(t_stamp: np.ndarray, t_log: np.ndarray) -> dict[str, float]:
     if lat.size == 0:
         return {}
     return {"latency_mean_s": float(np.mean(lat)), "latency_max_s": float(np.max(lat))}
+
+
+def run_metrics(run) -> dict[str, float]:
+    """The metrics of a run (``ghv analyze``'s metrics.json): α, β extremes and the exceedance of
+    the E2-E4 figure limits (deg), ISE of every commanded channel's tracking error (4.138, deg²·s),
+    ISE and peak of the α̂, β̂ estimation errors, unstart events and the longest time to restart
+    (s), time with any surface at its position / rate limit (s).
+
+    ``run``: a recorded run (``load.load_run``) or the in-process runner's arrays in the same
+    form (``load.run_from_sim``); a topic without samples, or a reference field not present,
+    is left out."""
+    m: dict[str, float] = {}
+    if run.has("truth/state"):
+        s = run["truth/state"]
+        m["duration_s"] = float(s.t[-1] - s.t[0]) if len(s) else 0.0
+        m["alpha_max_deg"] = float(np.max(s["alpha"]) * DEG)
+        m["alpha_min_deg"] = float(np.min(s["alpha"]) * DEG)
+        m["beta_max_abs_deg"] = float(np.max(np.abs(s["beta"])) * DEG)
+        # Constraint set of E2-E4 with the dissertation's figure limits ([-4.5, 13.5], ±4.5 deg).
+        m["alpha_exceedance_deg"] = exceedance(s["alpha"] * DEG, -4.5, 13.5)
+        m["beta_exceedance_deg"] = exceedance(s["beta"] * DEG, -4.5, 4.5)
+        ref = run["reference/command"] if run.has("reference/command") else None
+        if ref is not None:
+            for f in ("alpha", "beta", "phi", "theta", "psi", "p", "q", "r"):
+                if f not in ref.fields:
+                    continue
+                cmd = np.asarray(ref[f], dtype=float)
+                if np.any(np.isfinite(cmd)) and np.any(cmd != 0):
+                    y = np.interp(ref.t, s.t, s[f])
+                    m[f"ise_{f}_deg2s"] = ise(ref.t, (y - np.nan_to_num(cmd)) * DEG)
+    if run.has("estimate/state") and run.has("truth/state"):
+        e, s = run["estimate/state"], run["truth/state"]
+        for f in ("alpha", "beta"):
+            err = (np.asarray(e[f]) - np.interp(e.t, s.t, s[f])) * DEG
+            m[f"ise_{f}_estimate_deg2s"] = ise(e.t, err)
+            m[f"{f}_estimate_error_max_deg"] = float(np.max(np.abs(err))) if len(err) else 0.0
+    if run.has("inlet/status"):
+        i = run["inlet/status"]
+        ev = events(i.t, i["unstarted"])
+        m["unstart_events"] = float(len(ev))
+        restarts = [b - a for a, b in ev if b is not None]
+        if restarts:
+            m["time_to_restart_s"] = float(max(restarts))
+    if run.has("truth/actuators"):
+        a = run["truth/actuators"]
+        pl = np.asarray(a["position_limited"], dtype=bool)
+        rl = np.asarray(a["rate_limited"], dtype=bool)
+        if pl.ndim == 2:
+            m["time_position_saturated_s"] = time_true(a.t, pl.any(axis=1))
+            m["time_rate_saturated_s"] = time_true(a.t, rl.any(axis=1))
+    return m

@@ -7,13 +7,10 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
-
 from ghv_ros.analysis import metrics, plots
+from ghv_ros.analysis.metrics import run_metrics  # noqa: F401 - part of this module's API
 from ghv_ros.analysis.load import Run, load_run
 from ghv_ros.graph import DEFAULT_RATES_HZ, PRODUCER
-
-DEG = 180.0 / math.pi
 
 
 def stage_periods(run: Run) -> dict[str, float]:
@@ -24,47 +21,6 @@ def stage_periods(run: Run) -> dict[str, float]:
     for stage in rates:
         rates[stage] = float(graph.get(f"graph.{stage}_rate_hz", rates[stage]))
     return {stage: 1.0 / hz for stage, hz in rates.items()}
-
-
-def run_metrics(run: Run) -> dict[str, float]:
-    m: dict[str, float] = {}
-    if run.has("truth/state"):
-        s = run["truth/state"]
-        m["duration_s"] = float(s.t[-1] - s.t[0]) if len(s) else 0.0
-        m["alpha_max_deg"] = float(np.max(s["alpha"]) * DEG)
-        m["alpha_min_deg"] = float(np.min(s["alpha"]) * DEG)
-        m["beta_max_abs_deg"] = float(np.max(np.abs(s["beta"])) * DEG)
-        # Constraint set of E2-E4 with the dissertation's figure limits ([-4.5, 13.5], ±4.5 deg).
-        m["alpha_exceedance_deg"] = metrics.exceedance(s["alpha"] * DEG, -4.5, 13.5)
-        m["beta_exceedance_deg"] = metrics.exceedance(s["beta"] * DEG, -4.5, 4.5)
-        ref = run["reference/command"] if run.has("reference/command") else None
-        if ref is not None:
-            for f in ("alpha", "beta", "phi", "theta", "psi", "p", "q", "r"):
-                cmd = np.asarray(ref[f], dtype=float)
-                if np.any(np.isfinite(cmd)) and np.any(cmd != 0):
-                    y = np.interp(ref.t, s.t, s[f])
-                    m[f"ise_{f}_deg2s"] = metrics.ise(ref.t, (y - np.nan_to_num(cmd)) * DEG)
-    if run.has("estimate/state") and run.has("truth/state"):
-        e, s = run["estimate/state"], run["truth/state"]
-        for f in ("alpha", "beta"):
-            err = (np.asarray(e[f]) - np.interp(e.t, s.t, s[f])) * DEG
-            m[f"ise_{f}_estimate_deg2s"] = metrics.ise(e.t, err)
-            m[f"{f}_estimate_error_max_deg"] = float(np.max(np.abs(err))) if len(err) else 0.0
-    if run.has("inlet/status"):
-        i = run["inlet/status"]
-        ev = metrics.events(i.t, i["unstarted"])
-        m["unstart_events"] = float(len(ev))
-        restarts = [b - a for a, b in ev if b is not None]
-        if restarts:
-            m["time_to_restart_s"] = float(max(restarts))
-    if run.has("truth/actuators"):
-        a = run["truth/actuators"]
-        pl = np.asarray(a["position_limited"], dtype=bool)
-        rl = np.asarray(a["rate_limited"], dtype=bool)
-        if pl.ndim == 2:
-            m["time_position_saturated_s"] = metrics.time_true(a.t, pl.any(axis=1))
-            m["time_rate_saturated_s"] = metrics.time_true(a.t, rl.any(axis=1))
-    return m
 
 
 def timing_table(run: Run) -> list[tuple[str, dict[str, float]]]:

@@ -135,11 +135,15 @@ def _netns_map(items: list[str], nodes: list[str]) -> dict[str, str]:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
-    from ghv_ros.nodes.replay import replay
+    from ghv_ros.nodes.replay import ReplayTimeout, replay
 
     try:
         replay(args.run, rate=args.rate, topics=args.topics, start=args.start, end=args.end,
-               clock_mode=args.clock_mode, discovery_s=args.discovery_s)
+               clock_mode=args.clock_mode, discovery_s=args.discovery_s, wait_for=args.wait_for,
+               wait_timeout_s=args.wait_timeout_s, wait_recorder=args.wait_recorder)
+    except ReplayTimeout as exc:
+        print(f"ghv replay: {exc}", file=sys.stderr)
+        return 1
     except (ValueError, OSError) as exc:
         print(f"ghv replay: {exc}", file=sys.stderr)
         return 2
@@ -320,13 +324,23 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("replay", help="publish a recorded run back onto its topics, with /clock")
     p.add_argument("run", help="MCAP file")
-    p.add_argument("--rate", type=float, default=1.0, help="recorded seconds per wall second (default 1)")
+    p.add_argument("--rate", type=float, default=1.0,
+                   help="recorded seconds per wall second (default 1; inf: no wall-clock pacing)")
     p.add_argument("--topics", nargs="+", help="topics to publish (default: all; /clock always)")
     p.add_argument("--start", type=float, help="start of the window, recorded s")
     p.add_argument("--end", type=float, help="end of the window, recorded s")
     p.add_argument("--clock-mode", choices=("realtime", "lockstep"), default="realtime",
                    help="QoS of the graph it feeds (default realtime)")
     p.add_argument("--discovery-s", type=float, default=2.0, help="wait before publishing, s")
+    p.add_argument("--wait-for", metavar="TOPIC",
+                   help="pace on a consumer: after each recorded instant, wait for its sample of that instant "
+                        "on TOPIC (e.g. estimate/state), so that no input is lost (use with --clock-mode lockstep)")
+    p.add_argument("--wait-timeout-s", type=float, default=10.0,
+                   help="longest wait per instant (--wait-for) or for the recorder (--wait-recorder), wall s "
+                        "(default 10); then exit 1")
+    p.add_argument("--wait-recorder", action="store_true",
+                   help="publish nothing before a recorder announces on /ghv/recorder_ready that its streams "
+                        "matched their publishers (run it with expected_publishers:=[<consumer node>])")
     p.set_defaults(func=cmd_replay)
 
     p = sub.add_parser("recover", help="rewrite what is intact of an unfinished (killed) MCAP file")

@@ -139,7 +139,9 @@ def run(files: list[str], progress=None) -> SimResult:
             last["truth"] = (t_ns, truth)
             out.add("truth/state", t, x=x, mach=truth["mach"],
                     qbar=dynamic_pressure(us76(float(x[11])).rho, float(x[0])), throttle=plant.throttle)
-            out.add("truth/actuators", t, position=plant.actuators.position.copy())
+            position, rate, commanded, pos_lim, rate_lim = plant.actuator_state()  # as the plant node publishes
+            out.add("truth/actuators", t, position=position, rate=rate, commanded=commanded,
+                    position_limited=pos_lim, rate_limited=rate_lim, throttle=plant.throttle)
         truth = last["truth"][1]
         if is_due(t_ns, periods["sensors"]):
             out.add("sensors/measurement", t, **sensors.measure(truth))
