@@ -31,6 +31,25 @@ from ghv_ros.models.ghv.unstart import InletUnstartModel
 SURFACE_NAMES = ("delta_f_r", "delta_f_l", "delta_t_r", "delta_t_l")
 
 
+#: GHV surface actuator models (the plant node's ``actuators`` parameter, ``PlantConfig``
+#: keyword arguments; ``sim.sampled_data_loop.run_e11`` uses the same table).
+#: "dissertation": the common set-up of section 1.4.1 (second order, 25 Hz, ζ 0.7, ±30 deg,
+#: 100 deg/s), the default of every experiment but E11.
+#: "direct": E11 (section 7.6: "the GHV was modified such that a digital control signal with
+#: a designer chosen controller sample time could be implemented"): the held command reaches
+#: the surfaces almost at once (250 Hz, ζ 0.7, ±30 deg, 10,000 deg/s: ~1 ms lag, no rate
+#: limit reached). Under the 1.4.1 actuators the sampled-data law as specified does not track
+#: (its one-step-ahead inversion does not model the ~9 ms actuator lag nor the rate limit): at
+#: 0.01 s the surfaces sit at their limits in 97 % of the samples and the roll-rate error peaks
+#: at three times the command.
+ACTUATOR_MODELS = {
+    "dissertation": dict(actuator_wn_hz=25.0, actuator_zeta=0.7, position_limit_deg=30.0,
+                         rate_limit_dps=100.0),
+    "direct": dict(actuator_wn_hz=250.0, actuator_zeta=0.7, position_limit_deg=30.0,
+                   rate_limit_dps=1.0e4),
+}
+
+
 @dataclass
 class PlantConfig:
     """Plant settings. Ranges are checked in ``PlantComponent``.

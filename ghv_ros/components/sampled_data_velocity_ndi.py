@@ -414,6 +414,42 @@ def make_ghv_adapter(assumed_nominal, seed: int, uncertain: bool = True) -> GhvR
     return GhvRateAdapter(perturbed(assumed_nominal, seed_int))
 
 
+@dataclass
+class GhvContext:
+    """E11 pieces built once: truth model, trim, nominal assumed model (trim + fit 0.9 s measured
+    here with a warm numba cache; the first use after a model edit compiles for longer)."""
+
+    model: object
+    trim: object
+    assumed_nominal: object
+
+
+def ghv_context(mach: float = 6.0, h_ft: float = 80_000.0) -> GhvContext:
+    """GHV 6-DOF trimmed level at ``mach``, ``h_ft`` (ft) with the assumed model fitted there
+    (``assumed_models_at_trim``; deterministic). The trim is the plant node's
+    (``PlantComponent`` uses the same ``trim_level``)."""
+    from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
+    from ghv_ros.models.ghv.six_dof import Ghv6Dof
+    model = Ghv6Dof()
+    tr, m6, _, _ = assumed_models_at_trim(mach, h_ft, model)
+    return GhvContext(model=model, trim=tr, assumed_nominal=m6)
+
+
+def e11_controller(period_s: float, law: str = "sampled_data", seed: int = 0,
+                   uncertain: bool = True, context: GhvContext | None = None,
+                   **overrides) -> "SampledDataVelocityNdi":
+    """The E11 controller as ``run_e11`` and the velocity_ndi node (``preset: e11``) build it:
+    :func:`e11_config` at T = ``period_s`` (s) with the trim throttle of ``context``, the
+    assumed model perturbed by :func:`make_ghv_adapter` (``seed``, ``uncertain``) and the
+    trim deflections as the start-up history. ``context`` defaults to :func:`ghv_context` at
+    Mach 6, 80,000 ft."""
+    ctx = ghv_context() if context is None else context
+    tr = ctx.trim
+    cfg = e11_config(period_s, law, throttle_trim=float(tr.u[4]), seed=seed, **overrides)
+    adapter = make_ghv_adapter(ctx.assumed_nominal, seed, uncertain)
+    return SampledDataVelocityNdi(cfg, adapter, u_trim=tr.u[:4])
+
+
 # ---------------------------------------------------------------------------------------------
 # the component
 # ---------------------------------------------------------------------------------------------

@@ -19,6 +19,10 @@ Clock modes (``graph.clock_mode``):
   ``start_delay_s`` of wall time at t = 0 for discovery; an instant whose command had not arrived
   is counted late (the last command is held), reported at shutdown.
 
+``actuators`` selects the GHV surface actuator model (``components/plant.py``
+``ACTUATOR_MODELS``): ``dissertation`` (default, section 1.4.1) or ``direct`` (E11, section 7.6,
+with ``delay_s: 0.0`` and ``unstart_enabled: false`` as the text's E11 set-up).
+
 ``duration_s`` > 0 ends the run: the plant exits with status 0 when simulated time reaches it.
 
 Commands pass the input gate (``components/input_guard.py``): a surface command with a NaN,
@@ -39,7 +43,7 @@ from rclpy.time import Time
 from ghv_ros.components.input_guard import ACCEPT, REJECT, checker_for
 from ghv_ros.components.f16_plant import F16PlantComponent, F16PlantConfig
 from ghv_ros.components.longitudinal_plant import LongitudinalPlantComponent
-from ghv_ros.components.plant import PlantComponent, PlantConfig
+from ghv_ros.components.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
 from ghv_ros.components.schedule import InputSpec, TickInputs
 from ghv_ros.graph import PRODUCER
 from ghv_ros.models.disturbances import parse_pulses
@@ -81,10 +85,21 @@ class PlantNode(StageNode):
                     f"parameter 'disturbance_pulses' of node 'plant'{self._where('disturbance_pulses')} must be "
                     "empty with vehicle 'ghv_longitudinal': disturbance pulses are modelled by the 6-DOF plant "
                     "only (vehicle: ghv6dof)")
+        actuators = self.declare_choice(
+            "actuators", "dissertation", "GHV surface actuators: dissertation (section 1.4.1: second order, "
+            "25 Hz, zeta 0.7, +-30 deg, 100 deg/s) or direct (E11, section 7.6's 'digital control signal': "
+            "250 Hz, +-30 deg, 10,000 deg/s, ~1 ms lag); components/plant.py ACTUATOR_MODELS",
+            tuple(ACTUATOR_MODELS))
+        if vehicle == "f16" and actuators != "dissertation":
+            raise ConfigurationError(
+                f"parameter 'actuators' of node 'plant'{self._where('actuators')} must be 'dissertation' with "
+                "vehicle 'f16': the F-16 has its own surface actuators (models/f16/actuators.py); "
+                f"'{actuators}' is a GHV surface model")
         cfg = PlantConfig(
             mach=mach, altitude_ft=altitude_ft, disturbance=disturbance, unstart_enabled=unstart,
             dt_s=self.declare_float("dt_s", 0.001, "integration step, s", 1e-4, 0.01),
             delay_s=self.declare_float("delay_s", 0.01, "input time delay, s", 0.0, 0.1),
+            **ACTUATOR_MODELS[actuators],
         )
         self.rate_factor = self.declare_float("rate_factor", 1.0, "realtime: simulated s per wall s", 0.01, 100.0)
         self.duration_ns = int(round(1e9 * self.declare_float(

@@ -16,7 +16,8 @@ SMSC, BFSC), i.e. experiments E1-E4; and the observer-based experiments E5, E7, 
 (``velocity_ndi: law: observer_based``, :func:`_run_observer_based`): plant (GHV longitudinal
 or 6-DOF) -> sensors -> estimator (truth, observer, EnKF; fed the velocity stage's command
 and ν of t − P) -> the observer-based law, the same components as the graph's nodes.
-The sampled-data laws (E10) have an in-process loop of their own (``sim/sampled_data_loop.py``).
+The sampled-data laws (E10, E11) have an in-process loop of their own (``sim/sampled_data_loop.py``);
+the plant's ``actuators`` parameter is honoured here as in the plant node.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ghv_ros.components.config_io import config_from_params, node_parameters
-from ghv_ros.components.plant import PlantComponent, PlantConfig
+from ghv_ros.components.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
 from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
 from ghv_ros.components.schedule import is_due, latest_sample, period_ns
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
@@ -46,6 +47,14 @@ TRUTH_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r
 
 def _strip(params: dict, prefixes=("graph.", "flight.", "assumed.", "fault.", "reference_limits.")) -> dict:
     return {k: v for k, v in params.items() if k not in GRAPH_KEYS and not k.startswith(prefixes)}
+
+
+def _actuator_model(pp: dict) -> dict:
+    """PlantConfig keywords of the plant's ``actuators`` parameter (as the plant node)."""
+    name = str(pp.get("actuators", "dissertation"))
+    if name not in ACTUATOR_MODELS:
+        raise ValueError(f"parameter 'actuators' of node 'plant' = {name!r}; allowed: {list(ACTUATOR_MODELS)}")
+    return ACTUATOR_MODELS[name]
 
 
 @dataclass
@@ -100,7 +109,8 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     plant = PlantComponent(PlantConfig(mach=mach, altitude_ft=h, dt_s=float(pp.get("dt_s", 0.001)),
                                        delay_s=float(pp.get("delay_s", 0.01)),
                                        unstart_enabled=bool(pp.get("unstart_enabled", True)),
-                                       disturbance=parse_pulses(str(pp.get("disturbance_pulses", "")))))
+                                       disturbance=parse_pulses(str(pp.get("disturbance_pulses", ""))),
+                                       **_actuator_model(pp)))
     steps = int(round(periods["plant"] * 1e-9 / plant.config.dt_s))
 
     sp = _strip(p_all["sensors"])
@@ -239,7 +249,7 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     vehicle = pp.get("vehicle", "ghv6dof")
     cfg = PlantConfig(dt_s=float(pp.get("dt_s", 0.001)), delay_s=float(pp.get("delay_s", 0.01)),
                       unstart_enabled=bool(pp.get("unstart_enabled", True)),
-                      disturbance=parse_pulses(str(pp.get("disturbance_pulses", ""))))
+                      disturbance=parse_pulses(str(pp.get("disturbance_pulses", ""))), **_actuator_model(pp))
     if vehicle == "ghv_longitudinal":
         plant = LongitudinalPlantComponent(cfg)
     elif vehicle == "ghv6dof":

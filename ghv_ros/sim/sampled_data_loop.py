@@ -35,9 +35,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ghv_ros.components.sampled_data_velocity_ndi import (
-    E11_TRAJECTORY, RateTrajectory, SampledDataVelocityNdi, e10_config, e11_config,
-    make_f16_adapter, make_ghv_adapter)
+from ghv_ros.components.plant import ACTUATOR_MODELS
+from ghv_ros.components.sampled_data_velocity_ndi import (  # noqa: F401 (re-exported)
+    E11_TRAJECTORY, GhvContext, RateTrajectory, SampledDataVelocityNdi, e10_config,
+    e11_config, e11_controller, ghv_context, make_f16_adapter, make_ghv_adapter)
 from ghv_ros.control.reference_model import ReferenceModel
 
 DEG = math.pi / 180.0
@@ -377,37 +378,9 @@ def run_e10(period_s: float, law: str = "sampled_data", t_final: float = 10.0,
                                  t_final, vehicle="f16")
 
 
-#: GHV surface models of :func:`run_e11`. "direct": the controller's held command reaches the
-#: surfaces almost at once (250 Hz, ζ 0.7, ±30 deg, rate 10,000 deg/s: ~1 ms lag, no rate
-#: limit), the "digital control signal" of 7.6. "dissertation": the common set-up of 1.4.1
-#: (25 Hz, ±30 deg, 100 deg/s), under which the sampled-data law as specified does not track
-#: (its one-step-ahead inversion does not model the ~9 ms actuator lag nor the rate limit):
-#: at 0.01 s the surfaces sit at their limits in 97 % of the samples and the roll-rate error
-#: peaks at three times the command (on the earlier, pitch-unstable vehicle it diverged).
-GHV_ACTUATORS = {
-    "direct": dict(actuator_wn_hz=250.0, actuator_zeta=0.7, position_limit_deg=30.0,
-                   rate_limit_dps=1.0e4),
-    "dissertation": dict(actuator_wn_hz=25.0, actuator_zeta=0.7, position_limit_deg=30.0,
-                         rate_limit_dps=100.0),
-}
-
-
-@dataclass
-class GhvContext:
-    """E11 pieces built once: truth model, trim, nominal assumed model (fit ~8 s)."""
-
-    model: object
-    trim: object
-    assumed_nominal: object
-
-
-def ghv_context(mach: float = 6.0, h_ft: float = 80_000.0) -> GhvContext:
-    """GHV trimmed level at Mach 6, 80,000 ft with the assumed model fitted there."""
-    from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
-    from ghv_ros.models.ghv.six_dof import Ghv6Dof
-    model = Ghv6Dof()
-    tr, m6, _, _ = assumed_models_at_trim(mach, h_ft, model)
-    return GhvContext(model=model, trim=tr, assumed_nominal=m6)
+#: GHV surface models of :func:`run_e11`: the plant's table (``components.plant.
+#: ACTUATOR_MODELS``, see there why E11 uses "direct"), the plant node's ``actuators`` parameter.
+GHV_ACTUATORS = ACTUATOR_MODELS
 
 
 def run_e11(period_s: float, law: str = "sampled_data", t_final: float = 10.0,
@@ -421,9 +394,7 @@ def run_e11(period_s: float, law: str = "sampled_data", t_final: float = 10.0,
         raise ValueError(f"actuators must be one of {sorted(GHV_ACTUATORS)}, got {actuators!r}")
     ctx = ghv_context() if context is None else context
     tr = ctx.trim
-    cfg = e11_config(period_s, law, throttle_trim=float(tr.u[4]), seed=seed, **overrides)
-    adapter = make_ghv_adapter(ctx.assumed_nominal, seed, uncertain)
-    ctrl = SampledDataVelocityNdi(cfg, adapter, u_trim=tr.u[:4])
+    ctrl = e11_controller(period_s, law, seed, uncertain, ctx, **overrides)
     plant = GhvLoopPlant(tr.x, tr.u[:4], float(tr.u[4]), model=ctx.model,
                          **GHV_ACTUATORS[actuators])
     return run_sampled_data_loop(ctrl, plant, E11_TRAJECTORY if trajectory is None else trajectory,

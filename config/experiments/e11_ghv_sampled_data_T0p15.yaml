@@ -1,0 +1,47 @@
+# E11 (section 7.6): GHV 6-DOF body-rate tracking (p, q, r) with the sampled-data law (7.13), (7.31)-(7.34), AB2, G = I3, Gamma_Theta = (1, 1, 1) (7.54), basis (2.50),
+# at T = 0.15 s (the velocity stage's rate (1/T, rounded to the ns: period 150 ms)), the plant holding each command for T
+# (zero-order hold). Mach 6, 80,000 ft trim; VT held by the PID on throttle sampled at T. Plant as the
+# text's E11: no input time delay, no inlet unstart model, "direct" surfaces (the "digital control
+# signal" of 7.6: 250 Hz, +-30 deg, 10,000 deg/s; components/plant.py ACTUATOR_MODELS). Assumed
+# model fitted at trim and perturbed per Table 5.1, seed 1 (as run_e11(seed=1), docs/results.md E11).
+# Command (E11_TRAJECTORY): +-5 deg/s roll-rate doublet on [1, 5) s and a 0.5 deg/s pitch-rate step
+# on [4, 7) s: the E10 shape scaled to the GHV at Mach 6. Command limits +-30 deg and |dt,r - dt,l| <=
+# 28.28 deg (e11_config). The same run in process: run_e11(0.15, "sampled_data", seed=1) of
+# ghv_ros/sim/sampled_data_loop.py (test/test_graph_e11.py compares them). Only the nodes this
+# experiment uses are started.
+/**:
+  ros__parameters:
+    graph.velocity_ndi_rate_hz: 6.666666666666667
+    flight.mach: 6.0
+    flight.altitude_ft: 80000.0
+
+launcher:
+  ros__parameters:
+    nodes: [plant, sensors, estimator, velocity_ndi, reference]
+
+plant:
+  ros__parameters:
+    vehicle: ghv6dof
+    duration_s: 10.0
+    delay_s: 0.0
+    unstart_enabled: false
+    actuators: direct
+
+reference:
+  ros__parameters:
+    command_type: body_rates
+    add_trim_alpha: false
+    p.shape: doublet
+    p.amplitude_deg: 5.0
+    p.start_s: 1.0
+    p.width_s: 2.0
+    q.shape: step
+    q.amplitude_deg: 0.5
+    q.start_s: 4.0
+    q.end_s: 7.0
+
+velocity_ndi:
+  ros__parameters:
+    law: sampled_data
+    preset: e11
+    assumed.uncertainty_seed: 1
