@@ -53,7 +53,7 @@ from ghv_ros.components.schedule import InputSpec, TickInputs
 from ghv_ros.graph import PRODUCER
 from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.nodes.ndi_common import declare_flight_condition
-from ghv_ros.nodes.runtime import ConfigurationError, RunComplete, message_class, qos_for, run
+from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run
 from ghv_ros.nodes.stage import StageNode, stamp_ns
 from ghv_ros.topics import BY_NAME, DATA_TOPICS, PUBLISH_COUNTS, RECORDER_READY
 
@@ -221,7 +221,13 @@ class PlantNode(StageNode):
             self.get_logger().warning(f"rejected surface command ({self.rejected_commands}): {exc}")
 
     # -- stepping ------------------------------------------------------------------------
+    _first_advance_wall: float | None = None
+    #: Set at duration_s (or divergence): runtime.run then ends the node with exit status 0.
+    run_complete = False
+
     def _advance_one(self) -> None:
+        if self._first_advance_wall is None:
+            self._first_advance_wall = time.monotonic()
         self._apply_command(self.waits.get("control/surface_command", self.t_ns))
         self.waits.release(self.t_ns)
         try:
@@ -231,15 +237,19 @@ class PlantNode(StageNode):
             # A closed loop that diverges is a result, not a software fault: end the run here,
             # say so, and leave everything recorded up to now.
             print(f"[plant] DIVERGED at t = {self.t_ns * 1e-9:.3f} s: {exc}; the run ends", flush=True)
-            raise RunComplete() from None
+            self.run_complete = True
+            return
         self.t_ns += self.period_ns
         self._publish()
         self._waiting_since = time.monotonic()
+        self._last_advance_wall = self._waiting_since
         self._warned = False
         if self.duration_ns and self.t_ns >= self.duration_ns:
-            raise RunComplete()
+            self.run_complete = True  # the spin loop ends the node normally (runtime.run)
 
     def _graph_ready(self) -> bool:
+        if self.run_complete:
+            return False
         if self.t_ns > 0:
             return True
         return self._recorder_ready and self.state_pub.get_subscription_count() >= self.start_subscribers
@@ -272,6 +282,8 @@ class PlantNode(StageNode):
                 f"lockstep: waited {waited:.1f} s at t = {self.t_ns * 1e-9:.3f} s for {missing}")
 
     def _realtime_tick(self) -> None:
+        if self.run_complete:
+            return
         if time.monotonic() < self._start_wall or not self._graph_ready():
             self._publish()  # keep t = 0 visible while the graph discovers itself
             waited = time.monotonic() - self._start_wall
@@ -329,6 +341,10 @@ class PlantNode(StageNode):
             self.missed_ticks = max(0, round(self.pacing_lag_ns * self.rate_factor / self.period_ns))
             print(f"[plant] pacing: the last tick {self.pacing_lag_ns * 1e-6:.1f} ms behind its wall-clock time "
                   f"(t0 + t / rate_factor)", flush=True)
+        elif self._first_advance_wall is not None and self.t_ns > 0:
+            wall = self._last_advance_wall - self._first_advance_wall
+            print(f"[plant] lockstep: {self.t_ns * 1e-9:.2f} s simulated in {wall:.2f} s wall from the first "
+                  f"to the last advance ({self.t_ns * 1e-9 / wall:.2f}x real time, start-up excluded)", flush=True)
         self.print_realtime_report()
 
 

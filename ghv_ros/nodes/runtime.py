@@ -41,7 +41,9 @@ def message_class(msg_type: str):
 
 
 class RunComplete(Exception):
-    """Raised inside a callback to end the node normally (exit status 0), e.g. at duration_s."""
+    """Raised inside a callback to end the node normally (exit status 0). Prefer setting the
+    node's ``run_complete`` attribute (the plant does): the events executor logs a raised
+    exception as fatal before it reaches the spin loop."""
 
 
 class ConfigurationError(ValueError):
@@ -85,6 +87,47 @@ class _StopRequest:
         self.signal_name = signal.Signals(signum).name
 
 
+#: Executors a node can spin with (environment variable GHV_EXECUTOR).
+EXECUTORS = ("single", "events")
+
+
+def make_executor():
+    """The executor of a node process, chosen by the environment variable GHV_EXECUTOR:
+    rclpy's C++ EventsExecutor ("events", default; ``rclpy.experimental``) or its
+    SingleThreadedExecutor ("single"). The events executor dispatches each event as it comes
+    instead of rebuilding a wait set in Python on every spin: the lockstep E3 graph ran 1.7x
+    faster with it (benchmarks/bench_graph.py). Both are single-threaded: callbacks never overlap."""
+    name = os.environ.get("GHV_EXECUTOR", "events") or "events"
+    if name not in EXECUTORS:
+        raise ConfigurationError(f"environment variable GHV_EXECUTOR = {name!r}; allowed: {list(EXECUTORS)}")
+    if name == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
+    return SingleThreadedExecutor()
+
+
+def _start_profile():
+    """cProfile of the spin loop when GHV_PROFILE_DIR names a directory (developer aid: where a
+    node's time goes; ``python -m pstats DIR/<node>.prof``)."""
+    if not os.environ.get("GHV_PROFILE_DIR"):
+        return None
+    import cProfile
+
+    profile = cProfile.Profile()
+    profile.enable()
+    return profile
+
+
+def _stop_profile(profile, name: str) -> None:
+    if profile is None:
+        return
+    profile.disable()
+    out = os.path.join(os.environ["GHV_PROFILE_DIR"], f"{name}.prof")
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    profile.dump_stats(out)
+
+
 def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node, spin it until shutdown, and return the process exit status."""
     # A node that hangs (e.g. in DDS teardown) can be asked where with SIGABRT: the launcher does
@@ -100,19 +143,24 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
     # Our own executor, shut down before the node is destroyed: the executor's callback generator
     # holds the node's handles, and destroying a node whose handles are still held blocks
     # (seen as a rare hang in destroy_node after SIGINT).
-    executor = SingleThreadedExecutor()
+    executor = None
     node = None
     status = 0
     reason = "error"
     try:
         node = node_factory()
+        executor = make_executor()
         check = getattr(node, "check_unknown_parameters", None)
         if check is not None:
             check()
         executor.add_node(node)
-        while stop.signal_name is None and rclpy.ok():
+        # A node ends its run normally by setting ``run_complete`` (the plant at duration_s);
+        # not by raising from a callback, which the events executor logs as a fatal error.
+        profile = _start_profile()
+        while stop.signal_name is None and rclpy.ok() and not getattr(node, "run_complete", False):
             executor.spin_once(timeout_sec=SPIN_POLL_S)
-        reason = stop.signal_name or "shutdown"
+        _stop_profile(profile, node.get_name())
+        reason = "run_complete" if getattr(node, "run_complete", False) else (stop.signal_name or "shutdown")
     except (KeyboardInterrupt, ExternalShutdownException):
         reason = "SIGINT"
     except RunComplete:
@@ -131,7 +179,7 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
         # dump every thread's traceback and exit 1, so the hang is reported by the node itself.
         faulthandler.dump_traceback_later(8.0, exit=True)
         end = getattr(node, "end_of_run", None) if node is not None and status != 2 else None
-        if end is not None and rclpy.ok():
+        if end is not None and executor is not None and rclpy.ok():
             try:
                 end(executor, reason)  # publish counts / collect them (bounded waits)
             except Exception:  # noqa: BLE001 - reported, and the exit status says so
