@@ -224,6 +224,7 @@ class PlantNode(StageNode):
     _first_advance_wall: float | None = None
     #: Set at duration_s (or divergence): runtime.run then ends the node with exit status 0.
     run_complete = False
+    _at_end = False  # simulated time has reached duration_s: no further advance
 
     def _advance_one(self) -> None:
         if self._first_advance_wall is None:
@@ -237,7 +238,7 @@ class PlantNode(StageNode):
             # A closed loop that diverges is a result, not a software fault: end the run here,
             # say so, and leave everything recorded up to now.
             print(f"[plant] DIVERGED at t = {self.t_ns * 1e-9:.3f} s: {exc}; the run ends", flush=True)
-            self.run_complete = True
+            self._at_end = self.run_complete = True
             return
         self.t_ns += self.period_ns
         self._publish()
@@ -245,10 +246,14 @@ class PlantNode(StageNode):
         self._last_advance_wall = self._waiting_since
         self._warned = False
         if self.duration_ns and self.t_ns >= self.duration_ns:
-            self.run_complete = True  # the spin loop ends the node normally (runtime.run)
+            # The spin loop ends the node normally once run_complete is set (runtime.run). In
+            # lockstep the plant first waits for the inputs of the final instant, so that its
+            # whole chain (down to the surface command) is computed and recorded.
+            self._at_end = True
+            self.run_complete = self.clock_mode != "lockstep"
 
     def _graph_ready(self) -> bool:
-        if self.run_complete:
+        if self._at_end:
             return False
         if self.t_ns > 0:
             return True
@@ -266,10 +271,18 @@ class PlantNode(StageNode):
     def _lockstep_advance(self) -> None:
         while self._graph_ready() and self.waits.ready(self.t_ns):
             self._advance_one()
+        if self._at_end and not self.run_complete and self.waits.ready(self.t_ns):
+            self.run_complete = True
 
     def _watchdog(self) -> None:
         self._lockstep_advance()
         waited = time.monotonic() - self._waiting_since
+        if self._at_end and not self.run_complete and waited > self.stall_warning_s:
+            print(f"[plant] duration reached; the inputs of the final instant t = {self.t_ns * 1e-9:.3f} s "
+                  f"did not come within {self.stall_warning_s:g} s ({self.waits.missing(self.t_ns)}); "
+                  "the run ends without them", flush=True)
+            self.run_complete = True
+            return
         if waited > 2.0 and time.monotonic() - self._last_reannounce > 2.0:
             # Re-announce the current instant every 2 s while waiting: insurance against a stage
             # that missed the clock sample (stages ignore repeated stamps; the recorder keeps them).
