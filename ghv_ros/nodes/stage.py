@@ -200,16 +200,25 @@ class StageNode(GhvNode):
         now = self._now_ns() if now is None else now
         while self._next_ns <= now:
             t = self._next_ns
-            if self.clock_mode == "lockstep":
-                if not self.inputs.ready(t):
-                    return
-            elif not self.inputs.ready(t):
-                self.late_instants += 1
+            ready = self.inputs.ready(t)
+            if self.clock_mode == "lockstep" and not ready:
+                return
             values = {topic: self.inputs.get(topic, t) for topic in self.inputs.inputs}
+            missing = any(values[k] is None for k, s in self.inputs.inputs.items()
+                          if s.required and self.inputs.needed(k, t))
+            if missing and self.computed_instants == 0 and any(
+                    self.inputs.latest_valid_stamp(k) is None for k, s in self.inputs.inputs.items()
+                    if s.required and values[k] is None):
+                # Realtime start-up: the stage's first instant waits for a first valid sample of
+                # each input (and is then computed late) instead of being skipped at once; it is
+                # skipped only once a newer sample shows that none at or before it will come
+                # (realtime streams are volatile: a sample sent before the match is gone).
+                return
+            if not ready:
+                self.late_instants += 1
             self._next_ns += self.period_ns
-            if any(values[k] is None for k, s in self.inputs.inputs.items()
-                   if s.required and self.inputs.needed(k, t)):
-                continue  # realtime start-up: nothing (valid) received yet
+            if missing:
+                continue  # realtime: an input with nothing valid received yet (all rejected)
             self.before_instant(t)
             stale = self.stale.check(t, {k: self.inputs.latest_valid_stamp(k)
                                          for k, s in self.inputs.inputs.items() if s.required})
