@@ -46,7 +46,7 @@ GLOBAL_PARAMETERS = frozenset(
     # every stage's rate and latency watch (realtime; nodes/stage.py, components/rate_watch.py)
     | {"watch.window_s", "watch.min_rate_fraction", "watch.max_latency_s", "watch.max_late_fraction"}
     # the observer-based law settings, read by the estimator and velocity nodes
-    # (nodes/ndi_common.OBSERVER_BASED_PARAMETERS)
+    # (components/observer_based_law.OBSERVER_BASED_PARAMETERS)
     | {f"observer_based.{k}" for k in ("preset", "case", "amplitude_deg", "doublet_about", "roll_ramp_s",
                                        "model_seed", "gamma_tv", "cm_delta_bar_rule")}
     # both NDI levels' command limits (nodes/ndi_common.py)

@@ -1,5 +1,10 @@
 """What the position- and velocity-level NDI nodes share: the flight condition, the controllers'
-assumed model (one seeded instance per process, identical in both nodes) and message helpers."""
+assumed model (one seeded instance per process, identical in both nodes), the observer-based
+law (velocity and estimator nodes) and message helpers.
+
+Thin ROS layer: the assumed model comes from ``ghv_ros.components.assumed_model`` and the
+observer-based law from ``ghv_ros.components.observer_based_law``, the same ROS-free code the
+in-process loops (``ghv_ros.sim``) use; nothing here imports ``ghv_ros.sim``."""
 
 from __future__ import annotations
 
@@ -22,8 +27,9 @@ def declare_flight_condition(node) -> tuple[float, float]:
 
 def declare_assumed_model(node):
     """(trim, assumed model): the least-squares fit at trim perturbed per Table 5.1 with
-    ``assumed.uncertainty_seed`` (-1: unperturbed) and ``assumed.min_relative``."""
-    from ghv_ros.sim.closed_loop import controller_assumed_model
+    ``assumed.uncertainty_seed`` (-1: unperturbed) and ``assumed.min_relative``
+    (``components/assumed_model.controller_assumed_model``, as the in-process loop)."""
+    from ghv_ros.components.assumed_model import controller_assumed_model
 
     mach, h = declare_flight_condition(node)
     seed = node.declare_int("assumed.uncertainty_seed", 1, "seed of the assumed-model perturbation (-1: none)",
@@ -105,9 +111,11 @@ def diagnostics_msg(law: str, level: str, d: dict, t_ns: int, stamp_fn, health: 
 
 def declare_observer_based_law(node, estimator: str = "observer"):
     """Declare ``observer_based.*`` and build the experiment's law component exactly as the
-    in-process loop does (``observer_loops.law_component``) -> (LoopParams, component).
+    in-process loop does (``components/observer_based_law.law_component``) -> (LoopParams,
+    component).
     The loops fly at the Mach 6, 80,000 ft trim only; another flight condition is refused."""
-    from ghv_ros.sim.observer_loops import OBSERVER_BASED_PARAMETERS, law_component, loop_params_from_graph
+    from ghv_ros.components.observer_based_law import (OBSERVER_BASED_PARAMETERS, law_component,
+                                                       loop_params_from_graph)
 
     v = {}
     for key, (default, desc) in OBSERVER_BASED_PARAMETERS.items():

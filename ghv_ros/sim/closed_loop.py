@@ -21,7 +21,8 @@ Full-state feedback: x_hat is the truth state (E1-E4 use no observer).
 Uncertainty: the controllers' assumed model is the least-squares fit of the truth database at
 trim (``assumed_models_at_trim``) perturbed by ``perturbed(assumed, seed)``, i.e. every
 coefficient moved uniformly within max(Table 5.1 bound, 20 % of its value) and the control
-effectiveness rows scaled within ±20 % (Δḡ = 0.2), seeded by ``ExperimentConfig.uncertainty_seed``.
+effectiveness rows scaled within ±20 % (Δḡ = 0.2), seeded by ``ExperimentConfig.uncertainty_seed``
+(``ghv_ros.components.assumed_model.controller_assumed_model``, shared with the NDI nodes).
 
 Commands: αcmd = α_trim + α-profile(t), βcmd = β-profile(t) (doublets are about the trim
 point; the dissertation does not print their timing, the profiles below are our choice and are
@@ -35,15 +36,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
 
 import numpy as np
 
+from ghv_ros.components.assumed_model import controller_assumed_model  # noqa: F401 (re-exported)
 from ghv_ros.components.plant import PlantComponent, PlantConfig
 from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.models.disturbances import DisturbancePulse, DisturbanceSchedule
-from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof, assumed_models_at_trim, perturbed
+from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof
 from ghv_ros.scenarios.profiles import Constant, Doublet, RampHoldReturn
 
 D2R = math.pi / 180.0
@@ -186,24 +187,6 @@ class ClosedLoopResult:
                 out["restart_time_s"] = float(self.t[i0 + int(np.argmax(after))])
             out["time_unstarted_s"] = float(uns.sum() * (self.t[1] - self.t[0]))
         return out
-
-
-@lru_cache(maxsize=4)
-def _nominal_assumed(mach: float, h_ft: float):
-    tr, m6, _, _ = assumed_models_at_trim(mach, h_ft)
-    return tr, m6
-
-
-def controller_assumed_model(mach: float = 6.0, h_ft: float = 80_000.0, seed: int | None = 1,
-                             min_relative: float = 0.2) -> tuple[object, AssumedModel6Dof]:
-    """(GhvTrim, the controllers' assumed model) at a flight condition: the least-squares fit
-    of the truth database at trim, perturbed by ``perturbed(·, seed)`` (Table 5.1 with a 20 %
-    floor, Δḡ = 0.2); ``seed=None`` returns the unperturbed fit. Both NDI components of one
-    run must share the same instance (one model of the vehicle)."""
-    tr, m6 = _nominal_assumed(float(mach), float(h_ft))
-    if seed is None:
-        return tr, m6
-    return tr, perturbed(m6, int(seed), min_relative=min_relative)
 
 
 def build_assumed(config: ExperimentConfig) -> tuple[object, AssumedModel6Dof]:

@@ -84,7 +84,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     at the start of that stage's first instant at or after t_s, before its step, as the node
     does with a change accepted through its parameter service (``nodes/tuning.py``). The
     two-loop GHV laws only."""
-    from ghv_ros.sim.closed_loop import controller_assumed_model
+    from ghv_ros.components.assumed_model import controller_assumed_model
 
     p_all = {n: node_parameters(files, n) for n in
              ("plant", "sensors", "estimator", "reference", "position_ndi", "velocity_ndi", "unstart_monitor")}
@@ -237,7 +237,7 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     from ghv_ros.components.estimator import EstimatorComponent, EstimatorConfig
     from ghv_ros.components.longitudinal_plant import LongitudinalPlantComponent
     from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
-    from ghv_ros.sim.observer_loops import law_component, loop_params_from_graph
+    from ghv_ros.components.observer_based_law import law_component, loop_params_from_graph
 
     used = {periods[s] for s in ("plant", "sensors", "estimator", "velocity_ndi")}
     if len(used) != 1:

@@ -18,10 +18,11 @@ Latency semantics (what "sample n" means here):
   by default (``GHV_ACTUATORS["direct"]``, see there why). The actuators are not part of
   the law's model (they are model error).
 
-F-16 step: the actuator positions are advanced exactly over dt (exponential lag, the change
-clipped to the rate limit times dt, positions clipped to the stops) and the airframe takes
-one ``F16Model.step_rk4_seq`` step with the mid-step surface positions held (second-order
-accurate coupling, the numba fast path). GHV step: ``FusedGhvPlant.advance`` (compiled).
+F-16 step (``components/f16_plant.F16LoopPlant``, shared with the plant node): the actuator
+positions are advanced exactly over dt (exponential lag, the change clipped to the rate limit
+times dt, positions clipped to the stops) and the airframe takes one ``F16Model.step_rk4_seq``
+step with the mid-step surface positions held (second-order accurate coupling, the numba fast
+path). GHV step: ``FusedGhvPlant.advance`` (compiled).
 
 The record is taken at every plant step: y(t) is compared with the reference-model output
 ym(t) advanced exactly at dt with the same held r, which coincides with the controller's
@@ -35,6 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ghv_ros.components.f16_plant import F16LoopPlant  # noqa: F401 (re-exported)
 from ghv_ros.components.plant import ACTUATOR_MODELS
 from ghv_ros.components.sampled_data_velocity_ndi import (  # noqa: F401 (re-exported)
     E11_TRAJECTORY, GhvContext, RateTrajectory, SampledDataVelocityNdi, e10_config,
@@ -47,86 +49,6 @@ DEG = math.pi / 180.0
 # ---------------------------------------------------------------------------------------------
 # plants
 # ---------------------------------------------------------------------------------------------
-class F16LoopPlant:
-    """F-16 airframe (``F16Model``, numba when available) with its surface actuators.
-
-    Parameters
-    ----------
-    model : F16Model
-    x0 : array_like, shape (13,)
-        Initial airframe state.
-    surfaces0 : array_like, shape (3,)
-        Initial actuator positions = initial command, [elevator, aileron, rudder] rad.
-    throttle0 : float
-        Throttle (0..1), held unless ``set_command`` changes it.
-    actuators : F16Actuators, optional
-    dt : float
-        Plant step, s.
-    """
-
-    def __init__(self, model, x0, surfaces0, throttle0: float, actuators=None, dt: float = 1e-3):
-        from ghv_ros.models.f16 import F16Actuators
-        if not (0.0 < dt <= 0.01):
-            raise ValueError(f"dt must be in (0, 0.01] s, got {dt!r}")
-        self.model = model
-        self.act = F16Actuators() if actuators is None else actuators
-        self.dt = float(dt)
-        self._x = tuple(float(v) for v in np.asarray(x0, dtype=float).reshape(13))
-        self.delta = [float(v) for v in np.asarray(surfaces0, dtype=float).reshape(3)]
-        self.command = list(self.delta)
-        self.throttle = float(self.act.throttle(float(throttle0)))
-        self._decay = math.exp(-self.dt / self.act.time_constant_s)
-        self.steps = 0
-
-    @property
-    def x(self) -> np.ndarray:
-        return np.array(self._x)
-
-    @property
-    def t(self) -> float:
-        return self.steps * self.dt
-
-    @property
-    def surfaces(self) -> np.ndarray:
-        return np.array(self.delta)
-
-    def set_command(self, surfaces_rad, throttle: float | None = None) -> None:
-        """Hold [elevator, aileron, rudder] rad (and throttle) from now on."""
-        cmd = np.asarray(surfaces_rad, dtype=float).reshape(3)
-        if not np.all(np.isfinite(cmd)):
-            raise ValueError(f"surface command must be finite, got {cmd}")
-        self.command = [float(v) for v in cmd]
-        if throttle is not None and math.isfinite(throttle):
-            self.throttle = float(self.act.throttle(float(throttle)))
-
-    def advance(self) -> None:
-        """One plant step dt with the held command."""
-        dt, dec = self.dt, self._decay
-        mid = [0.0, 0.0, 0.0]
-        for i in range(3):
-            lim, rl = self.act.position_limits_rad[i], self.act.rate_limits_rad_s[i]
-            c = self.command[i]
-            c = -lim if c < -lim else (lim if c > lim else c)
-            d0 = self.delta[i]
-            step = (c - d0) * (1.0 - dec)          # exact first-order lag over dt
-            rmax = rl * dt
-            step = -rmax if step < -rmax else (rmax if step > rmax else step)
-            d1 = d0 + step
-            d1 = -lim if d1 < -lim else (lim if d1 > lim else d1)
-            mid[i] = 0.5 * (d0 + d1)
-            self.delta[i] = d1
-        self._x = self.model.step_rk4_seq(self._x, (self.throttle, mid[0], mid[1], mid[2]), dt)
-        self.steps += 1
-
-    def diverged(self) -> bool:
-        """Non-finite state, |rate| > 5 rad/s, α outside [−20, 50] deg or VT < 200 ft/s."""
-        x = self._x
-        if not all(math.isfinite(v) for v in x):
-            return True
-        return (max(abs(x[6]), abs(x[7]), abs(x[8])) > 5.0 or not (-20 * DEG < x[1] < 50 * DEG)
-                or abs(x[2]) > 30 * DEG or x[0] < 200.0)
-
-
 class GhvLoopPlant:
     """GHV 6-DOF with second-order actuators, no input delay, no unstart (``FusedGhvPlant``).
 
