@@ -14,6 +14,16 @@ import numpy as np
 
 DEG = 180.0 / math.pi
 
+#: The topics and fields ``run_metrics`` reads (``load.load_run(fields=...)`` of ``ghv analyze``
+#: keeps only these and the figures'; every topic's stamps are always kept).
+FIELDS: dict[str, tuple[str, ...]] = {
+    "/truth/state": ("alpha", "beta", "phi", "theta", "psi", "p", "q", "r"),
+    "/reference/command": ("alpha", "beta", "phi", "theta", "psi", "p", "q", "r"),
+    "/estimate/state": ("alpha", "beta"),
+    "/inlet/status": ("unstarted",),
+    "/truth/actuators": ("position_limited", "rate_limited"),
+}
+
 
 def ise(t: np.ndarray, e: np.ndarray) -> float:
     """Integrated square error ∫ e² dt over the samples (4.138), trapezoidal rule. Units: [e]²·s."""

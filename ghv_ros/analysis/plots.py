@@ -17,6 +17,16 @@ from ghv_ros.analysis.load import Run  # noqa: E402
 
 DEG = 180.0 / math.pi
 
+#: The topics and fields the figures read (see ``metrics.FIELDS``).
+FIELDS: dict[str, tuple[str, ...]] = {
+    "/truth/state": ("alpha", "beta", "airspeed", "phi", "theta", "psi", "p", "q", "r"),
+    "/truth/actuators": ("position", "names"),
+    "/reference/command": ("alpha", "beta"),
+    "/control/body_rate_command": ("p", "q", "r"),
+    "/control/position_diagnostics": ("weight_column_norms",),
+    "/control/velocity_diagnostics": ("weight_column_norms",),
+}
+
 
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()

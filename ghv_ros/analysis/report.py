@@ -13,6 +13,16 @@ from ghv_ros.analysis.load import Run, load_run
 from ghv_ros.graph import DEFAULT_RATES_HZ, PRODUCER
 
 
+def analysis_fields() -> dict[str, tuple[str, ...]]:
+    """The fields ``analyze`` and ``compare`` keep per topic (``load_run(fields=...)``): those of
+    the metrics and the figures; any other topic keeps only its stamps (for the timing table)."""
+    out: dict[str, tuple[str, ...]] = {"*": ()}
+    for table in (metrics.FIELDS, plots.FIELDS):
+        for topic, names in table.items():
+            out[topic] = tuple(dict.fromkeys(out.get(topic, ()) + names))
+    return out
+
+
 def stage_periods(run: Run) -> dict[str, float]:
     """Stage periods (s) from the run's recorded parameters, else the defaults."""
     rates = dict(DEFAULT_RATES_HZ)
@@ -56,7 +66,7 @@ def loss_section(run: Run) -> list[str]:
 
 
 def analyze(path: str, out_dir: str) -> Path:
-    run = load_run(path)
+    run = load_run(path, fields=analysis_fields())  # streams: memory of these columns only
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figs = []
@@ -90,7 +100,7 @@ def analyze(path: str, out_dir: str) -> Path:
 
 
 def compare(paths: list[str], out_dir: str, labels: list[str] | None = None) -> Path:
-    runs = [load_run(p) for p in paths]
+    runs = [load_run(p, fields=analysis_fields()) for p in paths]
     labels = labels or [Path(p).stem for p in paths]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

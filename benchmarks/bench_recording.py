@@ -1,0 +1,441 @@
+"""Recorder throughput and analysis cost of long runs (issue 8), measured in one run.
+
+    .venv/bin/python benchmarks/bench_recording.py [--step-s 3] [--rates 1000,2000,5000,10000,20000,max]
+                                                   [--minutes 1,10,60] [--old-max-minutes 10]
+                                                   [--skip-throughput] [--skip-analysis]
+
+1. Recorder throughput. A real ``recorder`` process (topics:=[truth/state]) and a publisher
+   process (rclpy, this file with ``--publisher``) that publishes pre-serialised VehicleState
+   messages on truth/state (CDR bytes, stamps on the 10 ms grid, each rate step in its own
+   window of stamps) at each rate of ``--rates`` for ``--step-s`` wall seconds ("max": as fast
+   as the publisher can), then pauses so the recorder drains. Once per clock mode: lockstep QoS
+   (reliable, transient local, keep last 100; recorder reader depth 1000) and realtime (truth/state
+   best effort). After the last step the recorder is stopped (SIGINT) and its MCAP counted per
+   step window: received (unique stamps recorded) against published. Prints the highest step
+   without loss, the recorder's resident memory (psutil) after start-up and after every step,
+   and the headroom over the graph's own rate (12 topics x 100 Hz of simulated time = 1,200 msg/s;
+   lockstep at 2x real time ~ 2,400 msg/s, realtime 1,200 msg/s). Loss of a best-effort stream
+   (realtime) depends on how much CPU the recorder gets: repeat on a quiet machine.
+   ``--rates 2400,2400,2400,2400,2400,2400 --step-s 10`` records a minute at the graph's rate
+   with the recorder's RSS after every 10 s (no growth with run length).
+
+2. Analysis per minute of flight. Records one real graph run (E1, 24 s, lockstep, ``ghv
+   launch``), then writes SYNTHETIC longer files by tiling it in time (``RunWriter``: log and
+   publish times and the CDR header stamp, bytes 4-12 of each message, shifted by the tile offset
+   so the 10 ms grid continues; /ghv/publish_counts only from the first tile; metadata copied plus a
+   ``ghv_ros.synthetic_tiling`` record), cut at exactly N minutes. Runs ``ghv analyze`` on each in a
+   subprocess and prints minutes of flight, file size, messages, analysis wall time, s per minute
+   of flight and the peak resident memory (``os.wait4`` rusage of that child, ru_maxrss). For
+   every file it measures, in its own subprocess, the wall time and peak memory of the streaming
+   ``load_run`` with the fields ``ghv analyze`` keeps, and for files up to ``--old-max-minutes``
+   also with all fields and with the former loader (a copy kept in this file: every decoded
+   message kept until the columns are built).
+
+Figures depend on the machine's load (printed); ratios mean something within one run only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+#: The graph's own recorder load: 12 topics at 100 Hz of simulated time; lockstep flies at ~2x real
+#: time (README: 1.8x), realtime at its rate_factor (1 by default).
+GRAPH_MSGS_PER_SIM_S = 1200.0
+GRAPH_REALTIME_FACTOR = {"lockstep": 2.0, "realtime": 1.0}
+#: Stamps of rate step i start at i * STEP_WINDOW_S (s), so the MCAP tells the steps apart.
+STEP_WINDOW_S = 100_000
+
+
+def _env(domain: int) -> dict:
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+               PYTHONUNBUFFERED="1", RCUTILS_LOGGING_BUFFERED_STREAM="0")
+    env.setdefault("AMENT_PREFIX_PATH", sys.prefix)
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")  # node executables
+    return env
+
+
+def _wait4(proc: subprocess.Popen, timeout: float) -> tuple[int, float]:
+    """Wait for ``proc`` (polling, at most ``timeout`` s); (exit status, peak RSS MB of that child
+    alone, from its rusage)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        pid, status, ru = os.wait4(proc.pid, os.WNOHANG)
+        if pid == proc.pid:
+            proc.returncode = os.waitstatus_to_exitcode(status)
+            return proc.returncode, ru.ru_maxrss / 1024.0  # KiB on Linux
+        if time.monotonic() > deadline:
+            proc.kill()
+            raise RuntimeError(f"{proc.args} did not finish within {timeout} s")
+        time.sleep(0.05)
+
+
+# ----------------------------------------------------------------------------------- publisher
+
+
+def publisher_main(mode: str, rates: list[str], step_s: float, drain_s: float) -> int:
+    """The publisher process: one line of JSON per rate step on stdout, then waits for stdin EOF
+    (the parent closes it after the recorder is stopped: a reliable writer must outlive its
+    reader's catch-up)."""
+    import rclpy
+    from ghv_msgs.msg import VehicleState
+    from rclpy.serialization import serialize_message
+
+    from ghv_ros.nodes.runtime import qos_for
+
+    rclpy.init()
+    node = rclpy.create_node("bench_recording_publisher")
+    pub = node.create_publisher(VehicleState, "truth/state", qos_for("truth/state", mode))
+    template = bytearray(serialize_message(VehicleState(
+        vehicle="ghv6dof", airspeed=5971.0, alpha=0.0314, beta=0.0, theta=0.0314, altitude=80000.0,
+        mach=6.0, dynamic_pressure=1500.0, engine_power=float("nan"), throttle=0.2)))
+    assert template[1] == 1, "expected little-endian CDR"
+    deadline = time.monotonic() + 60.0
+    while pub.get_subscription_count() < 1:
+        if time.monotonic() > deadline:
+            print(json.dumps({"error": "no recorder subscription matched in 60 s"}), flush=True)
+            return 1
+        time.sleep(0.05)
+    time.sleep(1.0)  # reliable: let the reader's handshake settle
+    print(json.dumps({"matched": True}), flush=True)
+    for i, rate in enumerate(rates, start=1):
+        fastest = rate == "max"
+        hz = float("inf") if fastest else float(rate)
+        n = int(60_000 * step_s) if fastest else int(round(hz * step_s))
+        base_ns = i * STEP_WINDOW_S * 1_000_000_000
+        msgs = []
+        for k in range(n):  # pre-built: only the stamp differs (CDR bytes 4-12)
+            ns = base_ns + k * 10_000_000
+            struct.pack_into("<iI", template, 4, ns // 1_000_000_000, ns % 1_000_000_000)
+            msgs.append(bytes(template))
+        published = 0
+        t0 = time.perf_counter()
+        for k, msg in enumerate(msgs):
+            now = time.perf_counter()
+            if fastest:
+                if now - t0 >= step_s:
+                    break
+            else:
+                ahead = t0 + k / hz - now
+                if ahead > 0.0005:
+                    time.sleep(ahead)
+            pub.publish(msg)
+            published += 1
+        wall = time.perf_counter() - t0
+        print(json.dumps({"step": i, "rate": rate, "published": published, "wall_s": wall}), flush=True)
+        time.sleep(drain_s)
+    print(json.dumps({"done": True}), flush=True)
+    sys.stdin.read()
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0
+
+
+# ----------------------------------------------------------------------------------- throughput
+
+
+def throughput(mode: str, rates: list[str], step_s: float, drain_s: float, workdir: Path, domain: int) -> dict:
+    import psutil
+    from mcap.reader import make_reader
+
+    env = _env(domain)
+    out = workdir / f"throughput_{mode}.mcap"
+    rec_log = open(workdir / f"recorder_{mode}.log", "w")
+    recorder = str(Path(sys.executable).parent / "recorder")  # the console script of this venv
+    rec = subprocess.Popen([recorder, "--ros-args", "-p", f"output:={out}", "-p", "topics:=[truth/state]",
+                            "-p", f"graph.clock_mode:={mode}"],
+                           env=env, stdout=rec_log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+    pub = subprocess.Popen([sys.executable, __file__, "--publisher", mode, "--rates", ",".join(rates),
+                            "--step-s", str(step_s), "--drain-s", str(drain_s)],
+                           env=env, stdout=subprocess.PIPE, stdin=subprocess.PIPE, text=True)
+    rproc = psutil.Process(rec.pid)
+    rss = []   # (label, MB)
+    steps = []
+    try:
+        for line in pub.stdout:
+            info = json.loads(line)
+            if "error" in info:
+                raise RuntimeError(info["error"])
+            if info.get("matched"):
+                rss.append(("after start-up", rproc.memory_info().rss / 2**20))
+            elif "step" in info:
+                time.sleep(0.7 * drain_s)
+                info["rss_mb"] = rproc.memory_info().rss / 2**20
+                rss.append((f"after {info['rate']}", info["rss_mb"]))
+                steps.append(info)
+            elif info.get("done"):
+                break
+        rec.send_signal(signal.SIGINT)
+        rec.wait(timeout=60)
+    finally:
+        pub.stdin.close()
+        pub.wait(timeout=30)
+        if rec.poll() is None:
+            rec.kill()
+        rec_log.close()
+    received: dict[int, set[int]] = {}
+    total = 0
+    with open(out, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(topics=["/truth/state"]):
+            total += 1
+            received.setdefault(message.log_time // (STEP_WINDOW_S * 1_000_000_000), set()).add(message.log_time)
+    for s in steps:
+        s["received"] = len(received.get(s["step"], ()))
+        s["lost"] = s["published"] - s["received"]
+        s["achieved_hz"] = s["published"] / s["wall_s"]
+    return {"mode": mode, "steps": steps, "rss": rss, "total_recorded": total}
+
+
+def print_throughput(res: dict) -> None:
+    factor = GRAPH_REALTIME_FACTOR[res["mode"]]
+    graph_rate = GRAPH_MSGS_PER_SIM_S * factor
+    print(f"\n[throughput] recorder, {res['mode']} QoS, one topic (truth/state, VehicleState "
+          f"{res.get('msg_bytes', '?')} B CDR)")
+    print("  step     target/s  published  achieved/s   received   lost  recorder RSS MB")
+    for s in res["steps"]:
+        print(f"  {s['step']:>4} {str(s['rate']):>12} {s['published']:>10} {s['achieved_hz']:>11.0f} "
+              f"{s['received']:>10} {s['lost']:>6} {s['rss_mb']:>16.1f}")
+    clean = []  # the steps before the first one that lost messages
+    for s in sorted(res["steps"], key=lambda s: s["achieved_hz"]):
+        if s["lost"]:
+            break
+        clean.append(s)
+    best = clean[-1] if clean else None
+    if best is None:
+        print("  every step lost messages")
+    else:
+        print(f"  highest rate without loss (every slower step lossless too): {best['achieved_hz']:.0f} msg/s (step {best['rate']}, "
+              f"{best['published']} messages); headroom over the graph's ~{graph_rate:.0f} msg/s "
+              f"(12 topics x 100 Hz at {factor:g}x real time): {best['achieved_hz'] / graph_rate:.1f}x")
+    print("  recorder RSS: " + ", ".join(f"{label} {mb:.1f} MB" for label, mb in res["rss"])
+          + f"; recorded {res['total_recorded']} messages in all")
+
+
+# ----------------------------------------------------------------------------------- tiling
+
+
+def record_source(workdir: Path, domain: int) -> Path:
+    """One real lockstep graph run of E1 (24 s), recorded."""
+    out = workdir / "e1_source.mcap"
+    cmd = [sys.executable, "-m", "ghv_ros.cli.main", "launch",
+           "--params", str(REPO / "config/experiments/e01_tracking.yaml"), "--record", str(out)]
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, env=_env(domain), capture_output=True, text=True, timeout=600)
+    if r.returncode != 0:
+        raise RuntimeError(f"ghv launch failed:\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
+    print(f"[analysis] source: E1 on the graph, recorded to {out} ({out.stat().st_size / 1e6:.2f} MB) "
+          f"in {time.perf_counter() - t0:.1f} s wall")
+    return out
+
+
+def tile(source: Path, minutes: float, out: Path) -> int:
+    """Write ``out``: ``source`` repeated in time up to ``minutes`` of flight (SYNTHETIC)."""
+    from mcap.reader import make_reader
+
+    from ghv_ros.recording.mcap_writer import RunWriter
+
+    with open(source, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        channels = summary.channels
+        schemas = summary.schemas
+        msgs = [(channels[m.channel_id].topic, m.log_time, m.publish_time, m.data)
+                for _, _, m in reader.iter_messages()]
+        f.seek(0)
+        metadata = [(r.name, dict(r.metadata)) for r in make_reader(f).iter_metadata()]
+    stage = [lt for topic, lt, _, _ in msgs if topic == "/truth/state"]
+    period_ns = 10_000_000
+    offset = max(stage) - min(stage) + period_ns  # the next tile's t = 0 continues the 10 ms grid
+    end_ns = int(round(minutes * 60e9))
+    w = RunWriter(str(out), library="ghv_ros bench_recording (synthetic tiling)")
+    for ch in channels.values():
+        w.add_channel(ch.topic, schemas[ch.schema_id].name, ch.metadata.get("offered_qos_profiles", ""))
+    n = 0
+    j = 0
+    while j * offset < end_ns:
+        shift = j * offset
+        for topic, lt, pt, data in msgs:
+            if j > 0 and topic == "/ghv/publish_counts":
+                continue
+            if lt + shift >= end_ns:
+                continue
+            if len(data) >= 12 and data[1] == 1:
+                sec, nsec = struct.unpack_from("<iI", data, 4)
+                if sec * 1_000_000_000 + nsec == lt:  # the stamp the recorder logged it at
+                    ns = lt + shift
+                    b = bytearray(data)
+                    struct.pack_into("<iI", b, 4, ns // 1_000_000_000, ns % 1_000_000_000)
+                    data = bytes(b)
+            w.write(topic, data, lt + shift, pt + shift)
+            n += 1
+        j += 1
+    for name, values in metadata:
+        w.add_metadata(name, values)
+    w.add_metadata("ghv_ros.synthetic_tiling", {
+        "source": str(source), "tiles": str(j), "tile_offset_ns": str(offset), "minutes": str(minutes),
+        "note": "benchmark file: one recorded run repeated in time; not a flight"})
+    w.finish()
+    return n
+
+
+# ----------------------------------------------------------------------------------- loading
+
+
+def _old_load_run(path: str):
+    """The former ``load_run`` (before the streaming loader), kept here only to measure its memory:
+    every decoded message is kept until the columns are built."""
+    import numpy as np
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from ghv_ros.analysis.load import Run, TopicData, _stamp
+
+    def columns(msgs):
+        first = msgs[0]
+        names = [n for n in getattr(first, "__slots__", []) if n != "header"]
+        out = {}
+        for name in names:
+            values = [getattr(m, name) for m in msgs]
+            v0 = values[0]
+            if isinstance(v0, (bool, int, float, np.floating, np.integer)):
+                out[name] = np.asarray(values)
+            elif isinstance(v0, str):
+                out[name] = values
+            elif isinstance(v0, (list, tuple, np.ndarray)):
+                try:
+                    out[name] = np.asarray(values, dtype=float) if len({len(v) for v in values}) == 1 else values
+                except (TypeError, ValueError):
+                    out[name] = values
+            else:
+                out[name] = values
+        return out
+
+    per_topic = {}
+    with open(path, "rb") as f:
+        for schema, channel, message, msg in make_reader(
+                f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            e = per_topic.setdefault(channel.topic, (schema.name, [], [], []))
+            e[1].append(_stamp(msg))
+            e[2].append(message.publish_time * 1e-9)
+            e[3].append(msg)
+    return Run(path, {t: TopicData(t, s, np.asarray(a), np.asarray(b), columns(m))
+                      for t, (s, a, b, m) in per_topic.items()}, {})
+
+
+def load_main(which: str, path: str) -> int:
+    """Child process: load ``path`` one way and print the wall time."""
+    t0 = time.perf_counter()
+    if which == "old":
+        run = _old_load_run(path)
+    else:
+        from ghv_ros.analysis.load import load_run
+        from ghv_ros.analysis.report import analysis_fields
+
+        run = load_run(path, fields=analysis_fields() if which == "selected" else None)
+    print(json.dumps({"wall_s": time.perf_counter() - t0, "topics": len(run.topics)}), flush=True)
+    return 0
+
+
+def measure(cmd: list[str], timeout: float = 3600.0) -> tuple[float, float, str]:
+    """(wall s, peak RSS MB, stdout) of one child process."""
+    t0 = time.perf_counter()
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    out = p.stdout.read()
+    status, peak = _wait4(p, timeout)
+    wall = time.perf_counter() - t0
+    if status != 0:
+        raise RuntimeError(f"{cmd} failed ({status}):\n{out[-3000:]}")
+    return wall, peak, out
+
+
+def analysis(minutes_list: list[float], old_max: float, workdir: Path, domain: int, source: Path | None) -> None:
+    from mcap.reader import make_reader
+
+    source = source or record_source(workdir, domain)
+    rows = []
+    for minutes in minutes_list:
+        path = workdir / f"tiled_{minutes:g}min.mcap"
+        t0 = time.perf_counter()
+        n = tile(source, minutes, path)
+        t_write = time.perf_counter() - t0
+        with open(path, "rb") as f:
+            assert make_reader(f).get_summary().statistics.message_count == n
+        wall, peak, _ = measure([sys.executable, "-m", "ghv_ros.cli.main", "analyze", str(path),
+                                 "--out", str(workdir / f"report_{minutes:g}min")])
+        loads = {}
+        for which in ("selected",) + (("all", "old") if minutes <= old_max else ()):
+            lw, lp, out = measure([sys.executable, __file__, "--load", which, str(path)])
+            loads[which] = (json.loads(out.strip().splitlines()[-1])["wall_s"], lp)
+        rows.append((minutes, path.stat().st_size / 1e6, n, wall, peak, loads, t_write))
+        print(f"[analysis] {minutes:g} min: tiled {n} messages in {t_write:.1f} s; ghv analyze {wall:.1f} s, "
+              f"peak RSS {peak:.0f} MB", flush=True)
+    print("\n[analysis] ghv analyze of SYNTHETIC files: one recorded 24 s E1 graph run tiled in time "
+          "(see the module docstring)")
+    print("  minutes  file MB   messages  analyze wall s  s per minute  peak RSS MB")
+    for minutes, mb, n, wall, peak, _, _ in rows:
+        print(f"  {minutes:>7g} {mb:>8.1f} {n:>10} {wall:>15.1f} {wall / minutes:>13.2f} {peak:>12.0f}")
+    print("\n[analysis] loading only (each in its own process): wall s / peak RSS MB")
+    print("  minutes   streaming, analyze's fields   streaming, all fields   former loader (keeps every message)")
+    for minutes, _, _, _, _, loads, _ in rows:
+        cells = []
+        for which in ("selected", "all", "old"):
+            cells.append(f"{loads[which][0]:.1f} s / {loads[which][1]:.0f} MB" if which in loads else "not run")
+        print(f"  {minutes:>7g}   {cells[0]:>27}   {cells[1]:>21}   {cells[2]:>20}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rates", default="1000,2000,5000,10000,20000,max")
+    ap.add_argument("--step-s", type=float, default=3.0)
+    ap.add_argument("--drain-s", type=float, default=2.0)
+    ap.add_argument("--modes", default="lockstep,realtime")
+    ap.add_argument("--minutes", default="1,10,60")
+    ap.add_argument("--old-max-minutes", type=float, default=10.0,
+                    help="load all fields, and with the former loader (it keeps every message), the files "
+                         "up to this long")
+    ap.add_argument("--source", help="a recorded run to tile instead of recording E1")
+    ap.add_argument("--workdir", help="where the files go (default: a new temporary folder)")
+    ap.add_argument("--domain", type=int, default=0, help="ROS_DOMAIN_ID (default: 61-100 by process id; "
+                    "the analysis' graph run uses the next one)")
+    ap.add_argument("--skip-throughput", action="store_true")
+    ap.add_argument("--skip-analysis", action="store_true")
+    ap.add_argument("--publisher", help=argparse.SUPPRESS)
+    ap.add_argument("--load", nargs=2, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.publisher:
+        return publisher_main(args.publisher, args.rates.split(","), args.step_s, args.drain_s)
+    if args.load:
+        return load_main(*args.load)
+    workdir = Path(args.workdir or tempfile.mkdtemp(prefix="bench_recording_"))
+    workdir.mkdir(parents=True, exist_ok=True)
+    domain = args.domain or os.getpid() % 40 + 61
+    print(f"bench_recording: load average {os.getloadavg()[0]:.2f} (2-core machine); files in {workdir}",
+          flush=True)
+    if not args.skip_throughput:
+        from ghv_msgs.msg import VehicleState
+        from rclpy.serialization import serialize_message
+
+        size = len(serialize_message(VehicleState(vehicle="ghv6dof")))
+        for mode in args.modes.split(","):
+            res = throughput(mode, args.rates.split(","), args.step_s, args.drain_s, workdir, domain)
+            res["msg_bytes"] = size
+            print_throughput(res)
+            print(f"  load average now {os.getloadavg()[0]:.2f}", flush=True)
+    if not args.skip_analysis:
+        analysis([float(m) for m in args.minutes.split(",")], args.old_max_minutes, workdir, domain + 1,
+                 Path(args.source) if args.source else None)
+        print(f"  load average now {os.getloadavg()[0]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
