@@ -56,11 +56,6 @@ class PositionNdiNode(StageNode):
         self.start_timer()
         self.tuning = RuntimeTuning(self, self.component)  # after every declaration
 
-    def before_instant(self, t_ns: int) -> None:
-        tuning = getattr(self, "tuning", None)  # None while the constructor runs
-        if tuning is not None:
-            tuning.apply(t_ns)  # gain changes accepted since the last instant
-
     stale_action = "holding the last body-rate command, adaptation frozen"
 
     def compute(self, t_ns: int, inputs: dict) -> None:

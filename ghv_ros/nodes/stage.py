@@ -22,8 +22,10 @@ every stage but the NDI nodes) or not computed, the last output published again 
 the NDI nodes' default). Counts per input are in the end-of-run line (and, for the NDI nodes,
 in their diagnostics messages).
 
-Run-time tuning: ``before_instant(t)`` runs at the start of every instant computed; the NDI
-nodes apply the gain changes accepted through the parameter services there (``nodes/tuning.py``).
+Run-time tuning: a stage with a ``tuning`` (the NDI nodes: ``nodes/tuning.RuntimeTuning``)
+installs the gain changes accepted through the parameter services at the start of every instant
+it computes or holds, before ``compute``/``compute_stale``, so a change is effective from a
+known instant.
 
 Staleness: at each instant, an input whose newest valid sample is older than ``stale_timeout_s``
 (simulated s; 0: never) is stale; the stage then calls ``compute_stale(t_ns, inputs, stale)``
@@ -219,7 +221,8 @@ class StageNode(GhvNode):
             self._next_ns += self.period_ns
             if missing:
                 continue  # realtime: an input with nothing valid received yet (all rejected)
-            self.before_instant(t)
+            if self.tuning is not None:
+                self.tuning.apply(t)  # gain changes accepted since the last instant
             stale = self.stale.check(t, {k: self.inputs.latest_valid_stamp(k)
                                          for k, s in self.inputs.inputs.items() if s.required})
             if stale:
@@ -244,6 +247,9 @@ class StageNode(GhvNode):
             self.inputs.release(t)
 
     _was_stale = False
+    #: Run-time gain tuning (``nodes/tuning.RuntimeTuning``): the NDI nodes set it at the end of
+    #: their constructor; None for the other stages.
+    tuning = None
     #: An instant whose input sample was dropped or rejected: "hold_input" computes it with the
     #: last valid sample; "hold_output" (NDI nodes, parameter ``lost_sample_policy``) does not
     #: compute it and publishes the last output again (``compute_stale``).
@@ -262,11 +268,6 @@ class StageNode(GhvNode):
             "lost_sample_policy", default, "an instant whose input sample was dropped or rejected: computed with "
             "the last valid sample (hold_input) or not computed, the last output published again (hold_output)",
             ("hold_input", "hold_output"))
-
-    def before_instant(self, t_ns: int) -> None:
-        """Called at the start of every instant the stage computes (or holds), before
-        ``compute``/``compute_stale``: the NDI nodes install queued run-time gain changes here
-        (``nodes/tuning.py``), so a change is effective from a known instant."""
 
     def compute(self, t_ns: int, inputs: dict) -> None:  # pragma: no cover - abstract
         raise NotImplementedError

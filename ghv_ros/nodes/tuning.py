@@ -16,7 +16,7 @@ handled as follows, all parameters of one request together (atomically):
    configuration with them (``config_io.tuned_config``: finite numbers, list lengths, the
    ranges of ``__post_init__``); a refusal names the parameter, the node and the allowed range.
 4. An accepted change is queued (the parameter reads back its new value at once). The node
-   installs it at the start of its next instant (``StageNode.before_instant``: the first
+   installs it at the start of its next instant (``StageNode._advance``: the first
    instant t_k computed after the change was accepted) with ``component.set_gains`` and prints
    one line per parameter:
 
@@ -57,7 +57,7 @@ class RuntimeTuning:
     node : rclpy Node (a ``StageNode``)
         Create this at the end of the node's constructor (after every ``declare_*``: rclpy calls
         the callback for declarations too). The node calls ``apply(t_ns)`` from
-        ``before_instant``.
+        ``StageNode._advance`` (as ``node.tuning``).
     component
         The node's ROS-free law component: ``config``, ``tunable_gains`` and ``set_gains(**kw)``
         (``PositionNdiComponent``, ``VelocityNdiComponent``); a component without

@@ -68,11 +68,6 @@ class VelocityNdiNode(StageNode):
             self._init_tracking()
         self.tuning = RuntimeTuning(self, self.component)  # after every declaration
 
-    def before_instant(self, t_ns: int) -> None:
-        tuning = getattr(self, "tuning", None)  # None while the constructor runs
-        if tuning is not None:
-            tuning.apply(t_ns)  # gain changes accepted since the last instant
-
     def _init_tracking(self) -> None:
         trim, assumed = declare_assumed_model(self)
         self.config = self.declare_config(
