@@ -29,7 +29,6 @@ the same form, so that the metrics (``analysis.metrics.run_metrics``) and figure
 
 from __future__ import annotations
 
-import struct
 from array import array
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -37,6 +36,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+
+from ghv_ros.recording.cdr import cdr_stamp
 
 
 @dataclass
@@ -83,14 +84,6 @@ def _stamp(msg) -> float:
         return header.stamp.sec + 1e-9 * header.stamp.nanosec
     clock = getattr(msg, "clock", None)  # rosgraph_msgs/Clock
     return clock.sec + 1e-9 * clock.nanosec if clock is not None else float("nan")
-
-
-def _cdr_stamp(data: bytes) -> tuple[int, int] | None:
-    """(sec, nanosec) of a builtin_interfaces/Time at the start of a CDR message (bytes 4-12, after
-    the 4-byte encapsulation header; little- or big-endian), None if it cannot be one."""
-    if len(data) < 12 or data[0] != 0 or data[1] not in (0, 1):
-        return None
-    return struct.unpack("<iI" if data[1] == 1 else ">iI", data[4:12])
 
 
 def _leading_time(msg):
@@ -274,7 +267,7 @@ def load_run(path: str, topics: Iterable[str] | None = None,
                     channel.topic, schema.name if schema is not None else "",
                     _wanted_fields(fields, channel.topic))
             if cols.raw_stamps:
-                stamp = _cdr_stamp(message.data)
+                stamp = cdr_stamp(message.data)
                 if stamp is not None:
                     cols.t.append(stamp[0] + 1e-9 * stamp[1])
                     cols.log_t.append(message.publish_time * 1e-9)
@@ -294,7 +287,7 @@ def load_run(path: str, topics: Iterable[str] | None = None,
             if first and not cols.columns:
                 # Nothing kept but the stamps: when the CDR bytes give the decoded stamp, the
                 # rest of this topic is read without decoding.
-                lead, raw = _leading_time(msg), _cdr_stamp(message.data)
+                lead, raw = _leading_time(msg), cdr_stamp(message.data)
                 cols.raw_stamps = lead is not None and raw == (lead.sec, lead.nanosec)
         f.seek(0)
         reader = make_reader(f)

@@ -26,7 +26,6 @@ Parameters:
 from __future__ import annotations
 
 import json
-import struct
 import time
 
 import yaml
@@ -37,6 +36,7 @@ from ghv_ros import __version__
 from ghv_ros.nodes.base import GhvNode
 from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run
 from ghv_ros.recording import loss
+from ghv_ros.recording.cdr import cdr_stamp_ns
 from ghv_ros.recording.mcap_writer import RunWriter
 from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_READY, TOPICS
 
@@ -57,15 +57,6 @@ def _qos_yaml(profile) -> str:
         "  liveliness_lease_duration:\n    sec: 0\n    nsec: 0\n"
         "  avoid_ros_namespace_conventions: false\n"
     )
-
-
-def sample_stamp_ns(cdr: bytes, default: int) -> int:
-    """builtin_interfaces/Time at the start of a CDR message (after the 4-byte encapsulation)."""
-    if len(cdr) >= 12 and cdr[1] in (0, 1):  # CDR_BE = 0x0000, CDR_LE = 0x0001
-        sec, nsec = struct.unpack("<iI" if cdr[1] == 1 else ">iI", cdr[4:12])
-        if sec >= 0 and nsec < 1_000_000_000:
-            return sec * 1_000_000_000 + nsec
-    return default
 
 
 def _merge(base: dict, top: dict) -> dict:
@@ -180,7 +171,7 @@ class RecorderNode(GhvNode):
         # samples whatever the delivery order; publish_time: when the recorder received it.
         self._received += 1
         received = self.get_clock().now().nanoseconds
-        stamp = sample_stamp_ns(data, received)
+        stamp = cdr_stamp_ns(data, received)
         if self.drop.applies_to(topic):
             if topic in self._seen and self.drop.drops(topic, stamp):
                 self.dropped[topic] = self.dropped.get(topic, 0) + 1
