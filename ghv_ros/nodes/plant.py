@@ -221,7 +221,8 @@ class PlantNode(StageNode):
             self.get_logger().warning(f"rejected surface command ({self.rejected_commands}): {exc}")
 
     # -- stepping ------------------------------------------------------------------------
-    _first_advance_wall: float | None = None
+    _first_advance_wall: float | None = None  # wall (monotonic) s of the first and last advance
+    _last_advance_wall = 0.0
     #: Set at duration_s (or divergence): runtime.run then ends the node with exit status 0.
     run_complete = False
     _at_end = False  # simulated time has reached duration_s: no further advance
@@ -354,7 +355,7 @@ class PlantNode(StageNode):
             self.missed_ticks = max(0, round(self.pacing_lag_ns * self.rate_factor / self.period_ns))
             print(f"[plant] pacing: the last tick {self.pacing_lag_ns * 1e-6:.1f} ms behind its wall-clock time "
                   f"(t0 + t / rate_factor)", flush=True)
-        elif self._first_advance_wall is not None and self.t_ns > 0:
+        elif self._first_advance_wall is not None and self._last_advance_wall > self._first_advance_wall:
             wall = self._last_advance_wall - self._first_advance_wall
             print(f"[plant] lockstep: {self.t_ns * 1e-9:.2f} s simulated in {wall:.2f} s wall from the first "
                   f"to the last advance ({self.t_ns * 1e-9 / wall:.2f}x real time, start-up excluded)", flush=True)

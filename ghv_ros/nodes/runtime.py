@@ -9,7 +9,9 @@ End of a run: SIGINT/SIGTERM are handled here, not by rclpy (``SignalHandlerOpti
 the ROS context is still valid when the spin ends. The node's ``end_of_run(executor, reason)`` then
 runs (every node publishes its publish counts and waits, bounded, for the recorder's
 acknowledgement; the recorder waits, bounded, for the counts of the nodes it expects), then its
-``close()``. The spin checks for a signal at least every ``SPIN_POLL_S`` of wall time.
+``close()``. The spin checks for a signal at least every ``SPIN_POLL_S`` of wall time. A node
+ends its own run normally (exit status 0) by setting its ``run_complete`` attribute, as the plant
+does at ``duration_s``.
 """
 
 from __future__ import annotations
@@ -38,12 +40,6 @@ def message_class(msg_type: str):
 
     pkg, _, name = msg_type.split("/")
     return getattr(importlib.import_module(f"{pkg}.msg"), name)
-
-
-class RunComplete(Exception):
-    """Raised inside a callback to end the node normally (exit status 0). Prefer setting the
-    node's ``run_complete`` attribute (the plant does): the events executor logs a raised
-    exception as fatal before it reaches the spin loop."""
 
 
 class ConfigurationError(ValueError):
@@ -95,7 +91,7 @@ def make_executor():
     """The executor of a node process, chosen by the environment variable GHV_EXECUTOR:
     rclpy's C++ EventsExecutor ("events", default; ``rclpy.experimental``) or its
     SingleThreadedExecutor ("single"). The events executor dispatches each event as it comes
-    instead of rebuilding a wait set in Python on every spin: the lockstep E3 graph ran 1.7x
+    instead of rebuilding a wait set in Python on every spin: the lockstep E3 graph ran 1.64x
     faster with it (benchmarks/bench_graph.py). Both are single-threaded: callbacks never overlap."""
     name = os.environ.get("GHV_EXECUTOR", "events") or "events"
     if name not in EXECUTORS:
@@ -163,8 +159,6 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
         reason = "run_complete" if getattr(node, "run_complete", False) else (stop.signal_name or "shutdown")
     except (KeyboardInterrupt, ExternalShutdownException):
         reason = "SIGINT"
-    except RunComplete:
-        reason = "run_complete"  # the plant reached its duration: a normal end
     except ConfigurationError as exc:
         print(f"[ghv_ros] configuration error: {exc}", file=sys.stderr)
         status = 2
