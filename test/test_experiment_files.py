@@ -75,6 +75,21 @@ def test_e2_e3_beta_doublets_constraint_laws_hold_beta_where_tracking_leaves(bet
         assert np.abs(d[:, 2] - d[:, 3]).max() <= 28.28 + 1e-9
 
 
+def test_e2_smsc_with_a_lag_margin_holds_beta_inside_the_box(beta_doublets):
+    """e02_smsc_beta_lag_margin.yaml (not the text's (2.52)): the design box Y = ±4.25 deg sits
+    0.25 deg inside the hard ±4.5 deg limit, the overshoot that the 2 deg/s β-rate limit times
+    the velocity level's ~0.1 s lag predicts (the printed box gives 4.61 / 4.68 deg, asserted
+    above). Measured: max |β| 4.37 / 4.45 deg (6 / 10 deg doublets), α untouched."""
+    for amp in (6, 10):
+        res = sim(f"e02_smsc_beta{amp}", "e02_smsc_beta_lag_margin")
+        a, b = angles_deg(res)
+        _, b_text = angles_deg(beta_doublets[("smsc", amp)])
+        assert np.abs(b_text).max() > 4.5                 # the printed box: just outside
+        assert np.abs(b).max() < 4.5                      # with the margin: inside the hard box
+        assert b.max() > 4.25 and b.min() < -4.2          # and it does press the design box
+        assert a.min() > -4.5 and a.max() < 13.5
+
+
 def test_e3_bfsc_limit_cycles_in_its_transition_band_on_this_vehicle(beta_doublets):
     """Not as in section 3.6.1 ("less chattering"), with the law as printed (checked against
     (3.7)-(3.21)): the surface activity (total variation of the four commands) of BFSC is 4 times
