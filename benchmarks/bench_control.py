@@ -4,6 +4,10 @@ Run:  python benchmarks/bench_control.py [--steps N]
 
 Sizes follow section 2.5: position level ns = 5, m = 3, p = 2, nw = 5 (2.49); velocity level
 ns = 3, m = 4, p = 3, nw = 17 (2.50); sampled-data law p = 3, m = 4, ℓ = 17, AB2 (E11).
+The observer-based laws (E5 longitudinal (4.32)-(4.66), E7 6-DOF (5.24)-(5.67), E9 observer-based
+BFSC, chapter 6) are timed inside a short closed loop with the truth estimator
+(``sim.observer_loops.simulate``, ``--loop-s`` seconds): their step includes the command selection
+and the assumed-model evaluation at the sample, as the nodes run them.
 The printed ratio is (step time)/(sample time T = 0.01 s): the fraction of one controller
 period of one CPU core that the law consumes (must be << 1 for real time).
 """
@@ -84,15 +88,41 @@ def time_sampled_data(steps, rng):
     return (time.perf_counter() - t0) / steps
 
 
+def time_observer_based(experiment: str, case: str, loop_s: float) -> float:
+    """Mean wall time of the observer-based law component's ``step`` in a closed loop."""
+    from ghv_ros.components.observer_based_law import LoopParams, law_component
+    from ghv_ros.sim.observer_loops import simulate
+
+    p = LoopParams(experiment=experiment, case=case, estimator="truth", tf_s=loop_s)
+    comp = law_component(p)
+    step, spent = comp.step, []
+
+    def timed(*args, **kwargs):
+        t0 = time.perf_counter()
+        out = step(*args, **kwargs)
+        spent.append(time.perf_counter() - t0)
+        return out
+
+    comp.step = timed
+    simulate(comp, p)
+    return float(np.mean(spent[10:]))  # the first samples include lazy set-up
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000)
+    parser.add_argument("--loop-s", type=float, default=4.0,
+                        help="closed-loop length for the observer-based laws, s")
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     print(f"{'law':32s} {'step time (us)':>15s} {'step/T (T = 10 ms)':>20s}")
     results = {name: time_law(law, inp, p, args.steps, rng)
                for name, (law, inp, p) in build().items()}
     results["sampled-data NDI (AB2, p=3)"] = time_sampled_data(args.steps, rng)
+    for name, exp, case in (("observer-based longitudinal (E5)", "E5", "ramp"),
+                            ("observer-based 6-DOF (E7)", "E7", "case1"),
+                            ("observer-based BFSC (E9)", "E9", "alpha")):
+        results[name] = time_observer_based(exp, case, args.loop_s)
     for name, dt in results.items():
         print(f"{name:32s} {dt * 1e6:15.1f} {dt / T:20.4f}")
 
