@@ -77,3 +77,46 @@ def test_e1_with_10_percent_of_measurements_and_estimates_dropped_runs_to_the_en
         a, b = m0[f"ise_{f}_deg2s"], m10[f"ise_{f}_deg2s"]
         assert np.isfinite(b) and b != a, f               # the drops did change the loop
         assert b < 1.5 * a, (f, a, b)
+
+
+def test_e5_observer_with_10_percent_of_measurements_dropped_degrades_gracefully(ros_env, tmp_path):
+    """Here the measurements matter: the nonlinear observer (section 4.4) estimates α from them.
+    With 10 % of /sensors/measurement dropped at the estimator (and the recorder), lockstep E5
+    (θ ramp, low noise, 20 s) runs to its end; the estimator computes a lost instant with its
+    last valid measurement (hold_input); the α̂ error and the θ tracking stay close to the
+    fault-free loop (the in-process oracle, equal to the fault-free graph bit for bit:
+    test_graph_observer)."""
+    from ghv_ros.sim import observer_loops
+
+    tf = 20.0
+    fault = tmp_path / "drop10.yaml"
+    fault.write_text("/**:\n  ros__parameters:\n    fault.drop_topics: [sensors/measurement]\n"
+                     "    fault.drop_fraction: 0.1\n    fault.drop_seed: 1\n"
+                     f"plant:\n  ros__parameters:\n    duration_s: {tf}\n")
+    mcap = tmp_path / "e5_drop10.mcap"
+    r = subprocess.run(launch_argv([REPO / "config/experiments/e05_observer_ramp_low.yaml", fault], mcap),
+                       env=ros_env, capture_output=True, text=True, timeout=400)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    run = load_run(str(mcap))
+    n = int(round(tf / 0.01))
+    truth, est = run["truth/state"], run["estimate/state"]
+    assert truth.t[-1] == tf and est.t.size >= n
+    n_drop = dropped(r.stdout, "estimator", "sensors/measurement")
+    assert n * 0.1 - 50 < n_drop < n * 0.1 + 50, n_drop
+    rep = loss.from_metadata(run.metadata[loss.METADATA_NAME])
+    assert rep.topics["/sensors/measurement"].lost == n_drop     # the recorder lost the same ones
+
+    clean = observer_loops.run_loop(dict(experiment="E5", estimator="observer", noise="low", tf_s=tf))
+    assert not clean.diverged
+    err10 = (est["alpha"][:n] - truth["alpha"][:n]) * DEG
+    err0 = clean.alpha_error_deg()[:n]
+    rms10, rms0 = float(np.sqrt(np.mean(err10 ** 2))), float(np.sqrt(np.mean(err0 ** 2)))
+    theta10 = (truth["theta"][n - 1] - truth["theta"][0]) * DEG
+    theta0 = (clean.rows["x"][n - 1, 2] - clean.rows["x"][0, 2]) * DEG
+    print(f"\nE5 observer, 10 % of measurements dropped ({n_drop}): alpha-hat error RMS {rms0:.4f} -> "
+          f"{rms10:.4f} deg, peak {np.abs(err0).max():.4f} -> {np.abs(err10).max():.4f} deg; "
+          f"theta change at {tf:.0f} s {theta0:.3f} -> {theta10:.3f} deg")
+    assert np.all(np.isfinite(err10)) and not np.array_equal(err10, err0)   # the loss did act
+    assert np.abs(err10).max() < 1.0                   # bounded by the initial-error bound
+    assert rms10 < 1.5 * rms0 + 0.02
+    assert abs(theta10 - theta0) < 0.5                 # the ramp is still flown
