@@ -19,6 +19,15 @@
    ``--rates 2400,2400,2400,2400,2400,2400 --step-s 10`` records a minute at the graph's rate
    with the recorder's RSS after every 10 s (no growth with run length).
 
+   ``--mix graph`` (default: both mixes) repeats the measurement with the graph's own traffic:
+   one publisher process per publishing node of ``ghv_ros.topics`` (plant, sensors, estimator,
+   reference, position_ndi, velocity_ndi, unstart_monitor: 7 processes, 11 topics, /clock
+   included), each publishing the real CDR bytes of its topics' first messages from a recorded E1
+   graph run (only the stamps rewritten), with the graph's QoS per topic, one message per topic
+   per instant at each per-topic rate of ``--mix-rates``; the recorder (every topic) counts them.
+   The graph needs 100 instants per simulated second, i.e. 200 per wall second in lockstep at
+   ~2x real time.
+
 2. Analysis per minute of flight. Records one real graph run (E1, 24 s, lockstep, ``ghv
    launch``), then writes SYNTHETIC longer files by tiling it in time (``RunWriter``: log and
    publish times and the CDR header stamp, bytes 4-12 of each message, shifted by the tile offset
@@ -220,6 +229,216 @@ def print_throughput(res: dict) -> None:
           + f"; recorded {res['total_recorded']} messages in all")
 
 
+# ----------------------------------------------------------------------------------- graph mix
+
+
+def graph_publishers() -> dict[str, list[str]]:
+    """Publishing node -> its recorded topics (ghv_ros.topics), the graph's own publishers."""
+    from ghv_ros.topics import TOPICS
+
+    out: dict[str, list[str]] = {}
+    for t in TOPICS:
+        if t.qos != "report" and t.publisher not in ("external", "*"):
+            out.setdefault(t.publisher, []).append(t.name)
+    return out
+
+
+def write_templates(source: Path, out: Path) -> Path:
+    """The first recorded message (CDR bytes) and type of every graph topic in ``source``."""
+    import pickle
+
+    from mcap.reader import make_reader
+
+    wanted = {("/" + t if not t.startswith("/") else t): t
+              for topics in graph_publishers().values() for t in topics}
+    found: dict[str, tuple[str, bytes]] = {}
+    with open(source, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            name = wanted.get(channel.topic)
+            if name is not None and name not in found:
+                found[name] = (schema.name, bytes(message.data))
+            if len(found) == len(wanted):
+                break
+    missing = sorted(set(wanted.values()) - set(found))
+    if missing:
+        raise RuntimeError(f"{source} has no message on {missing}")
+    out.write_bytes(pickle.dumps(found))
+    return out
+
+
+def _msg_class(type_name: str):
+    import importlib
+
+    pkg, _, cls = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), cls)
+
+
+def mix_publisher_main(mode: str, topics: list[str], templates: Path, rates: list[str], step_s: float,
+                       drain_s: float) -> int:
+    """A publisher process of the graph mix: at each instant one message on each of ``topics``
+    (the template bytes with the instant's stamp); one JSON line per rate step."""
+    import pickle
+
+    import rclpy
+
+    from ghv_ros.nodes.runtime import qos_for
+
+    tmpl = pickle.loads(templates.read_bytes())
+    rclpy.init()
+    node = rclpy.create_node(f"bench_mix_{os.getpid()}")
+    pubs = []
+    for name in topics:
+        type_name, data = tmpl[name]
+        buf = bytearray(data)
+        assert buf[1] == 1, "expected little-endian CDR"
+        pubs.append((node.create_publisher(_msg_class(type_name), name, qos_for(name, mode)), buf))
+    deadline = time.monotonic() + 60.0
+    while any(p.get_subscription_count() < 1 for p, _ in pubs):
+        if time.monotonic() > deadline:
+            print(json.dumps({"error": f"no recorder subscription matched {topics} in 60 s"}), flush=True)
+            return 1
+        time.sleep(0.05)
+    time.sleep(1.0)
+    print(json.dumps({"matched": True}), flush=True)
+    sys.stdin.readline()  # every publisher starts its steps together
+    for i, rate in enumerate(rates, start=1):
+        fastest = rate == "max"
+        hz = float("inf") if fastest else float(rate)
+        n = int(20_000 * step_s) if fastest else int(round(hz * step_s))
+        base_ns = i * STEP_WINDOW_S * 1_000_000_000
+        published = 0
+        t0 = time.perf_counter()
+        for k in range(n):
+            now = time.perf_counter()
+            if fastest:
+                if now - t0 >= step_s:
+                    break
+            else:
+                ahead = t0 + k / hz - now
+                if ahead > 0.0005:
+                    time.sleep(ahead)
+            ns = base_ns + k * 10_000_000
+            for pub, buf in pubs:
+                struct.pack_into("<iI", buf, 4, ns // 1_000_000_000, ns % 1_000_000_000)
+                pub.publish(bytes(buf))
+            published += 1
+        wall = time.perf_counter() - t0
+        print(json.dumps({"step": i, "rate": rate, "instants": published, "wall_s": wall}), flush=True)
+        time.sleep(drain_s)
+    print(json.dumps({"done": True}), flush=True)
+    sys.stdin.read()
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0
+
+
+def mix_throughput(mode: str, rates: list[str], step_s: float, drain_s: float, workdir: Path, domain: int,
+                   templates: Path) -> dict:
+    import psutil
+    from mcap.reader import make_reader
+
+    env = _env(domain)
+    groups = graph_publishers()
+    topics = [t for ts in groups.values() for t in ts]
+    out = workdir / f"mix_{mode}.mcap"
+    rec_log = open(workdir / f"recorder_mix_{mode}.log", "w")
+    recorder = str(Path(sys.executable).parent / "recorder")
+    rec = subprocess.Popen([recorder, "--ros-args", "-p", f"output:={out}",
+                            "-p", "topics:=[" + ",".join(topics) + "]", "-p", f"graph.clock_mode:={mode}"],
+                           env=env, stdout=rec_log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+    pubs = {node: subprocess.Popen([sys.executable, __file__, "--publisher", mode, "--topics", ",".join(ts),
+                                    "--templates", str(templates), "--mix-rates", ",".join(rates),
+                                    "--step-s", str(step_s), "--drain-s", str(drain_s)],
+                                   env=env, stdout=subprocess.PIPE, stdin=subprocess.PIPE, text=True)
+            for node, ts in groups.items()}
+    rproc = psutil.Process(rec.pid)
+    steps: dict[int, dict] = {}
+    rss = []
+    try:
+        for node, p in pubs.items():
+            info = json.loads(p.stdout.readline())
+            if "error" in info:
+                raise RuntimeError(f"{node}: {info['error']}")
+        rss.append(("after start-up", rproc.memory_info().rss / 2**20))
+        for p in pubs.values():
+            p.stdin.write("go\n")
+            p.stdin.flush()
+        done = set()
+        while len(done) < len(pubs):
+            for node, p in pubs.items():
+                if node in done:
+                    continue
+                info = json.loads(p.stdout.readline())
+                if info.get("done"):
+                    done.add(node)
+                    continue
+                st = steps.setdefault(info["step"], {"step": info["step"], "rate": info["rate"], "published": 0,
+                                                     "wall_s": 0.0, "per_topic": {}})
+                st["published"] += info["instants"] * len(groups[node])
+                st["wall_s"] = max(st["wall_s"], info["wall_s"])
+                for t in groups[node]:
+                    st["per_topic"][t] = info["instants"]
+                if len(st["per_topic"]) == len(topics):
+                    st["rss_mb"] = rproc.memory_info().rss / 2**20
+                    rss.append((f"after {info['rate']}", st["rss_mb"]))
+        rec.send_signal(signal.SIGINT)
+        rec.wait(timeout=120)
+    finally:
+        for p in pubs.values():
+            try:
+                p.stdin.close()
+            except BrokenPipeError:
+                pass
+            p.wait(timeout=30)
+        if rec.poll() is None:
+            rec.kill()
+        rec_log.close()
+    received: dict[tuple[int, str], set[int]] = {}
+    total = 0
+    by_channel = {("/" + t).replace("//", "/"): t for t in topics}
+    with open(out, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(topics=list(by_channel)):
+            total += 1
+            key = (message.log_time // (STEP_WINDOW_S * 1_000_000_000), by_channel[channel.topic])
+            received.setdefault(key, set()).add(message.log_time)
+    rows = []
+    for i in sorted(steps):
+        st = steps[i]
+        st["received"] = sum(len(received.get((i, t), ())) for t in topics)
+        st["lost"] = st["published"] - st["received"]
+        st["lost_topics"] = sorted(t for t in topics if len(received.get((i, t), ())) < st["per_topic"][t])
+        st["achieved_hz"] = st["published"] / st["wall_s"]
+        rows.append(st)
+    return {"mode": mode, "steps": rows, "rss": rss, "total_recorded": total, "topics": len(topics),
+            "publishers": len(pubs)}
+
+
+def print_mix_throughput(res: dict) -> None:
+    factor = GRAPH_REALTIME_FACTOR[res["mode"]]
+    graph_rate = GRAPH_MSGS_PER_SIM_S * factor
+    print(f"\n[throughput] recorder, {res['mode']} QoS, the graph's mix: {res['topics']} topics from "
+          f"{res['publishers']} publisher processes, real message bytes of an E1 run")
+    print("  step  instants/s/publisher  published  achieved msg/s   received   lost  recorder RSS MB  lossy topics")
+    for s in res["steps"]:
+        print(f"  {s['step']:>4} {str(s['rate']):>21} {s['published']:>10} {s['achieved_hz']:>15.0f} "
+              f"{s['received']:>10} {s['lost']:>6} {s.get('rss_mb', float('nan')):>16.1f}  "
+              f"{','.join(s['lost_topics']) or '-'}")
+    clean = []
+    for s in sorted(res["steps"], key=lambda s: s["achieved_hz"]):
+        if s["lost"]:
+            break
+        clean.append(s)
+    if not clean:
+        print("  every step lost messages")
+    else:
+        best = clean[-1]
+        print(f"  highest rate without loss (every slower step lossless too): {best['achieved_hz']:.0f} msg/s "
+              f"(step {best['rate']}, {best['published']} messages); the graph needs ~{graph_rate:.0f} msg/s "
+              f"at {factor:g}x real time: headroom {best['achieved_hz'] / graph_rate:.1f}x")
+    print("  recorder RSS: " + ", ".join(f"{label} {mb:.1f} MB" for label, mb in res["rss"])
+          + f"; recorded {res['total_recorded']} messages in all")
+
+
 # ----------------------------------------------------------------------------------- tiling
 
 
@@ -395,6 +614,12 @@ def analysis(minutes_list: list[float], old_max: float, workdir: Path, domain: i
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--rates", default="1000,2000,5000,10000,20000,max")
+    ap.add_argument("--mix", default="one,graph", help="throughput traffic: 'one' (truth/state from one "
+                    "publisher) and/or 'graph' (the graph's 11 topics from 7 publisher processes)")
+    ap.add_argument("--mix-rates", default="100,200,400,800,1600,max",
+                    help="graph mix: instants per wall second per publisher (each publishes all its topics)")
+    ap.add_argument("--topics", help=argparse.SUPPRESS)
+    ap.add_argument("--templates", help=argparse.SUPPRESS)
     ap.add_argument("--step-s", type=float, default=3.0)
     ap.add_argument("--drain-s", type=float, default=2.0)
     ap.add_argument("--modes", default="lockstep,realtime")
@@ -411,6 +636,9 @@ def main(argv=None) -> int:
     ap.add_argument("--publisher", help=argparse.SUPPRESS)
     ap.add_argument("--load", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.publisher and args.topics:
+        return mix_publisher_main(args.publisher, args.topics.split(","), Path(args.templates),
+                                  args.mix_rates.split(","), args.step_s, args.drain_s)
     if args.publisher:
         return publisher_main(args.publisher, args.rates.split(","), args.step_s, args.drain_s)
     if args.load:
@@ -420,7 +648,9 @@ def main(argv=None) -> int:
     domain = args.domain or os.getpid() % 40 + 61
     print(f"bench_recording: load average {os.getloadavg()[0]:.2f} (2-core machine); files in {workdir}",
           flush=True)
-    if not args.skip_throughput:
+    mixes = args.mix.split(",")
+    source = Path(args.source) if args.source else None
+    if not args.skip_throughput and "one" in mixes:
         from ghv_msgs.msg import VehicleState
         from rclpy.serialization import serialize_message
 
@@ -430,9 +660,17 @@ def main(argv=None) -> int:
             res["msg_bytes"] = size
             print_throughput(res)
             print(f"  load average now {os.getloadavg()[0]:.2f}", flush=True)
+    if not args.skip_throughput and "graph" in mixes:
+        source = source or record_source(workdir, domain + 1)
+        templates = write_templates(source, workdir / "templates.pkl")
+        for mode in args.modes.split(","):
+            res = mix_throughput(mode, args.mix_rates.split(","), args.step_s, args.drain_s, workdir,
+                                 domain, templates)
+            print_mix_throughput(res)
+            print(f"  load average now {os.getloadavg()[0]:.2f}", flush=True)
     if not args.skip_analysis:
         analysis([float(m) for m in args.minutes.split(",")], args.old_max_minutes, workdir, domain + 1,
-                 Path(args.source) if args.source else None)
+                 source)
         print(f"  load average now {os.getloadavg()[0]:.2f}")
     return 0
 
