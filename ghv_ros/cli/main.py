@@ -220,7 +220,11 @@ def cmd_sim(args: argparse.Namespace) -> int:
     print(f"  alpha {np.min(x[:, 5]) * d:+.3f} .. {np.max(x[:, 5]) * d:+.3f} deg, "
           f"beta {np.min(x[:, 4]) * d:+.3f} .. {np.max(x[:, 4]) * d:+.3f} deg, "
           f"VT {np.min(x[:, 0]):.1f} .. {np.max(x[:, 0]):.1f} ft/s")
-    e = (res.streams["estimate/state"]["x"][:, 5] - x[:, 5]) * d
+    if "p" in res.streams.get("reference/command", {}):  # the chapter-7 rate-tracking files
+        print("  body rates, deg/s: " + ", ".join(
+            f"{n} {np.min(x[:, i]) * d:+.2f} .. {np.max(x[:, i]) * d:+.2f}" for n, i in (("p", 6), ("q", 7), ("r", 8))))
+    est = res.streams.get("estimate/state")
+    e = (est["x"][:, 5] - x[:, 5]) * d if est is not None else np.zeros(1)
     if np.any(e != 0.0):  # an estimator other than truth (observer-based experiments)
         print(f"  alpha_hat - alpha: max |.| {np.max(np.abs(e)):.3f} deg, RMS over the last quarter "
               f"{np.sqrt(np.mean(e[3 * e.size // 4:] ** 2)):.3f} deg")

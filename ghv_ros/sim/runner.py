@@ -16,8 +16,11 @@ SMSC, BFSC), i.e. experiments E1-E4; and the observer-based experiments E5, E7, 
 (``velocity_ndi: law: observer_based``, :func:`_run_observer_based`): plant (GHV longitudinal
 or 6-DOF) -> sensors -> estimator (truth, observer, EnKF; fed the velocity stage's command
 and ν of t − P) -> the observer-based law, the same components as the graph's nodes.
-The sampled-data laws (E10, E11) have an in-process loop of their own (``sim/sampled_data_loop.py``);
-the plant's ``actuators`` parameter is honoured here as in the plant node.
+The chapter-7 files (E10, E11: ``velocity_ndi: law: sampled_data | continuous_zoh``, ``preset: e10 |
+e11``) run through their in-process loop (``sim/sampled_data_loop.py`` ``run_e10`` / ``run_e11``,
+which the lockstep graph equals bit for bit: ``test_graph_e10``, ``test_graph_e11``), with the
+reference node's body-rate profile (:func:`_run_sampled_data`). The plant's ``actuators``
+parameter is honoured here as in the plant node.
 """
 
 from __future__ import annotations
@@ -93,10 +96,13 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     mach = float(g.get("flight.mach", 6.0))
     h = float(g.get("flight.altitude_ft", 80_000.0))
 
-    if _strip(p_all["velocity_ndi"]).get("law", "tracking") == "observer_based":
-        if tuning:
-            raise ValueError("ghv sim: run-time tuning is for the two-loop GHV laws only")
+    vel_law = _strip(p_all["velocity_ndi"]).get("law", "tracking")
+    if vel_law in ("observer_based", "sampled_data", "continuous_zoh") and tuning:
+        raise ValueError("ghv sim: run-time tuning is for the two-loop GHV laws only")
+    if vel_law == "observer_based":
         return _run_observer_based(p_all, periods, progress)
+    if vel_law in ("sampled_data", "continuous_zoh"):
+        return _run_sampled_data(p_all, periods, vel_law)
     changes = sorted(((int(round(float(t_s) * 1e9)), node, dict(gains)) for t_s, node, gains in (tuning or ())),
                      key=lambda c: c[0])
     unknown = sorted({node for _, node, _ in changes} - {"position_ndi", "velocity_ndi"})
@@ -336,3 +342,70 @@ def _gcd_step(periods: dict[str, int]) -> int:
     for p in periods.values():
         step = math.gcd(step, p)
     return step
+
+
+#: E10 / E11 files: the parameters the chapter-7 loops honour, per node, and the values they are
+#: built with where a node parameter has no counterpart in ``run_e10`` / ``run_e11``.
+_SAMPLED_FIXED = {
+    "e10": {"plant": {"vehicle": "f16"}, "/**": {"f16.vt_fps": 750.0, "f16.altitude_ft": 20_000.0, "f16.xcg": 0.25}},
+    "e11": {"plant": {"vehicle": "ghv6dof", "delay_s": 0.0, "unstart_enabled": False},
+            "/**": {"flight.mach": 6.0, "flight.altitude_ft": 80_000.0}},
+}
+
+
+_PLANT_DEFAULTS = {"vehicle": "ghv6dof", "delay_s": 0.01, "unstart_enabled": True}  # as the plant node
+
+
+def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
+    """E10 / E11 files: ``run_e10`` (F-16) or ``run_e11`` (GHV 6-DOF) at T = the velocity stage's
+    period, flying the reference node's body-rate profile (``reference: command_type:
+    body_rates``, channels p, q, r), for the plant's ``duration_s``. A parameter the loop cannot
+    honour is refused, naming it (``ghv launch`` runs the graph with any of them)."""
+    from ghv_ros.sim.sampled_data_loop import run_e10, run_e11
+
+    vp, pp, rp = _strip(p_all["velocity_ndi"]), _strip(p_all["plant"]), _strip(p_all["reference"])
+    preset = vp.get("preset", "e10")
+    if preset not in _SAMPLED_FIXED:
+        raise ValueError(f"parameter 'preset' of node 'velocity_ndi' = {preset!r}; allowed: e10, e11")
+    extra = sorted(k for k in set(vp) - {"law", "preset"} if not k.startswith("f16."))  # f16.*: below
+    if extra:
+        raise ValueError(f"ghv sim runs the chapter-7 laws with their preset only; velocity_ndi parameters "
+                         f"{extra} are honoured on the graph (ghv launch)")
+    fixed = _SAMPLED_FIXED[preset]
+    for key, want in fixed["plant"].items():
+        got = pp.get(key, _PLANT_DEFAULTS[key])
+        if got != want:
+            raise ValueError(f"ghv sim runs preset {preset} with plant parameter '{key}' = {want!r}; got {got!r}")
+    for key, want in fixed["/**"].items():
+        got = float(p_all["plant"].get(key, want))
+        if got != want:
+            raise ValueError(f"ghv sim runs preset {preset} with '{key}' = {want!r} (the loop's trim); got {got!r}")
+    if rp.get("command_type", "angles_aero") != "body_rates":
+        raise ValueError(f"preset {preset} needs 'command_type' of node 'reference' = body_rates")
+    commands = channel_commands(rp, ("p", "q", "r"))
+
+    def trajectory(t: float) -> np.ndarray:
+        return np.array([commands[c](t) for c in ("p", "q", "r")])
+
+    period_s = periods["velocity_ndi"] / 1e9       # the node's T (period_ns / 1e9)
+    t_final = float(pp.get("duration_s", 10.0))
+    if preset == "e10":
+        res = run_e10(period_s, law, t_final=t_final, trajectory=trajectory)
+    else:
+        seed = int(p_all["velocity_ndi"].get("assumed.uncertainty_seed", -1))
+        res = run_e11(period_s, law, t_final=t_final, trajectory=trajectory, seed=max(seed, 0),
+                      uncertain=seed >= 0, actuators=str(pp.get("actuators", "dissertation")))
+    out = SimResult()
+    # The plant's outputs on its own period (the loop records every 1 ms plant step).
+    every = int(round(periods["plant"] * 1e-9 / float(np.median(np.diff(res.t)))))
+    names = ("airspeed", "alpha", "beta", "phi", "theta", "psi", "p", "q", "r", "north", "east", "altitude")
+    order = [names.index(f) for f in TRUTH_FIELDS] if preset == "e10" else list(range(12))
+    for k in range(0, res.t.size, every):
+        out.add("truth/state", float(res.t[k]), x=res.x[k, order].copy())
+    for k, t in enumerate(res.t_samples):
+        out.add("control/surface_command", float(t), deflection=res.u_samples[k].copy(),
+                throttle=float(res.throttle_samples[k]))
+        out.add("reference/command", float(t), **dict(zip(("p", "q", "r"), (float(v) for v in res.y_star[k]))))
+    if res.diverged:
+        print(f"[ghv sim] DIVERGED at t = {res.t_stop:.2f} s: {res.reason}")
+    return out.finish()
