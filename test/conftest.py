@@ -192,3 +192,13 @@ class ClockProbe:
 
         rclpy.shutdown(context=self._ctx)
         self._thread.join(timeout=5.0)
+
+
+@pytest.hookimpl(tryfirst=True)  # before `-m` deselects by marker
+def pytest_collection_modifyitems(config, items):
+    """Mark every test that starts ROS 2 node processes (it takes ``ros_env``) as ``graph``:
+    tools/test.sh runs those one at a time (each graph uses both cores, and the realtime ones
+    measure timing) and the others on both cores (pytest-xdist)."""
+    for item in items:
+        if "ros_env" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.graph)
