@@ -12,8 +12,10 @@ rows show the reasons behind the defaults (printed EnKF Qf, printed ΔC̄m,δ, �
 the 6 s roll ramp and γ = 1e-3 in case 2). With the observer the law is fed the observer's
 rate estimate (``law_rates="auto"``, a deviation); "meas. rates" rows feed it the measured
 rates as the text does. With
-``--episodes N`` it also times N episodes each of ``run_e6_episode`` and ``run_e8_episode``
-(seconds per 40 s episode). All runs are seeded: the same command prints the same numbers.
+``--episodes N`` it also times N episodes each of ``run_e6_episode`` (the compiled loop of
+``ghv_ros.sim.observer_loop_kernel``, then the component loop with ``fast=False``, and checks
+they are equal) and ``run_e8_episode`` (seconds per 40 s episode). All runs are seeded: the
+same command prints the same numbers.
 """
 
 from __future__ import annotations
@@ -133,7 +135,12 @@ def main() -> None:
         t0 = time.perf_counter()
         m = run_loop(p).metrics()
         print_row(label, p, m, time.perf_counter() - t0)
-    for name, fn, extra in (("E6", run_e6_episode, {}), ("E8", run_e8_episode, None)):
+    if args.episodes > 0:  # load (or compile) the compiled E6 loop outside the timings
+        run_e6_episode({"seed": 0, "tf_s": 0.1})
+    e6_fast = {}
+    for name, fn, extra in (("E6", run_e6_episode, {}),
+                            ("E6 reference", lambda q: run_e6_episode(q, fast=False), {}),
+                            ("E8", run_e8_episode, None)):
         if args.episodes <= 0:
             break
         walls = []
@@ -142,6 +149,11 @@ def main() -> None:
             if extra is None:
                 params["axis"] = ("phi", "theta", "psi")[i % 3]
             r = fn(params)
+            if name == "E6":
+                e6_fast[i] = r
+            elif name == "E6 reference":  # the compiled loop gives the same numbers
+                same = all(r[k] == e6_fast[i][k] for k in r if k.startswith("ise_"))
+                print(f"  compiled E6 loop equal to the component loop: {same}")
             walls.append(r["wall_s"])
             keys = [k for k in r if k.startswith("ise_")]
             print(f"{name} episode seed {params['seed']}: " + " ".join(

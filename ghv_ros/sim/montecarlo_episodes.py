@@ -27,8 +27,13 @@ E5's truth plant is the fused 6-DOF model in symmetric flight (``plant="six_dof"
 same longitudinal equations as ``GhvLongitudinal``, ~3× faster per episode;
 ``test_observer_closed_loop`` checks the two give the same metrics).
 
-Cost (measured, one core, see benchmarks/observer_closed_loop.py --episodes): printed by
-the benchmark as seconds per 40 s episode.
+Cost. An E6 episode runs the compiled fast path of its loop,
+:mod:`ghv_ros.sim.observer_loop_kernel` (the same numbers as the component loop
+``observer_loops.run_loop``, bit for bit, ``test/test_observer_loop_kernel.py``), which
+returns the metrics without keeping the trajectory; ``fast=False`` runs the component loop.
+E8 episodes run the component loop. Seconds per 40 s episode on one core:
+``python benchmarks/observer_closed_loop.py --episodes N``; the full E6 campaign:
+``python benchmarks/bench_montecarlo.py``.
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ import time
 
 import numpy as np
 
+from ghv_ros.sim import observer_loop_kernel
 from ghv_ros.sim.observer_loops import LoopParams, run_loop
 
 __all__ = ["GRID", "run_e6_episode", "run_e8_episode", "e6_episode_params",
@@ -67,7 +73,8 @@ def _draw(params: dict, rng: np.random.Generator, amp_range: tuple[float, float]
 
 
 def _episode(experiment: str, params: dict, scale: dict, axis: str | None,
-             amp_range: tuple[float, float], metrics: tuple[str, ...]) -> dict:
+             amp_range: tuple[float, float], metrics: tuple[str, ...],
+             fast: bool | None = False) -> dict:
     if "seed" not in params:
         raise ValueError("an episode needs 'seed' (int) in its parameters")
     rng = np.random.default_rng(int(params["seed"]))
@@ -83,8 +90,14 @@ def _episode(experiment: str, params: dict, scale: dict, axis: str | None,
         loop["doublet_axis"] = axis
     loop.update({k: params[k] for k in _COMMON if k in params})
     t0 = time.perf_counter()
-    res = run_loop(LoopParams.from_dict(loop))
-    m = res.metrics()
+    p = LoopParams.from_dict(loop)
+    reason = observer_loop_kernel.unsupported_reason(p)
+    if fast and reason is not None:
+        raise ValueError(f"fast=True, but the compiled loop cannot fly this episode: {reason}")
+    if fast is not False and reason is None:
+        m = observer_loop_kernel.run_summary(p)  # the metrics only, no trajectory
+    else:
+        m = run_loop(p).metrics()
     out = {k: m.get(k, math.nan) for k in metrics}
     out.update(drawn)
     out.update({"seed": int(params["seed"]), "diverged": m["diverged"],
@@ -93,8 +106,12 @@ def _episode(experiment: str, params: dict, scale: dict, axis: str | None,
     return out
 
 
-def run_e6_episode(params: dict) -> dict:
+def run_e6_episode(params: dict, fast: bool | None = None) -> dict:
     """One E6 episode; ISE values in deg²·s ((deg/s)²·s for q).
+
+    ``fast``: None (default) flies the compiled loop (:mod:`~ghv_ros.sim.observer_loop_kernel`)
+    when it supports the parameters, else the component loop; True requires the compiled
+    loop; False the component loop (the reference: the same numbers, ~20× slower).
 
     Parameters (dict): ``seed`` (required), ``delta_L1``, ``delta_mq`` (default 0),
     optionally ``amplitude_deg``, ``var_vt_fps2``, ``var_rate_dps2`` (else drawn from the
@@ -107,7 +124,7 @@ def run_e6_episode(params: dict) -> dict:
     """
     scale = {"CL1": 1.0 + float(params.get("delta_L1", 0.0)),
              "Cmq": 1.0 + float(params.get("delta_mq", 0.0))}
-    out = _episode("E5", params, scale, None, (1.0, 6.0), E6_METRICS)
+    out = _episode("E5", params, scale, None, (1.0, 6.0), E6_METRICS, fast)
     out.update({"delta_L1": scale["CL1"] - 1.0, "delta_mq": scale["Cmq"] - 1.0})
     return out
 

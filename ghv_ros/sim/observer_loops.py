@@ -152,6 +152,17 @@ def _check_state(t: float, x: np.ndarray) -> None:
         raise DivergedError(t, f"alpha {x[5] / DEG:.1f} deg, beta {x[4] / DEG:.1f} deg")
 
 
+def _sensor_model(p: LoopParams, six: bool) -> SensorModel:
+    """The loop's sensors: VT, attitude, rates, altitude; noise σ of ``p`` on VT and the
+    rates (E5: q only)."""
+    sv, sw = p.sigmas
+    std = {"airspeed": sv, "q": sw}
+    if six:
+        std.update({"p": sw, "r": sw})
+    return SensorModel(SensorConfig(measured=("airspeed", "attitude", "rates", "altitude"),
+                                    std=std, seed=int(p.sensor_seed)))
+
+
 # -- estimators ---------------------------------------------------------------------------
 _NU_CHOICE = {True: "nu", "nu1": "nu1", False: "none"}
 
@@ -192,12 +203,7 @@ def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "Lo
     if six != (p.experiment != "E5"):
         raise ValueError("component and params are for different experiments")
     plant = _SixDofPlant(tr) if p.plant == "six_dof" else _LongitudinalPlant(tr)
-    sv, sw = p.sigmas
-    std = {"airspeed": sv, "q": sw}
-    if six:
-        std.update({"p": sw, "r": sw})
-    sensors = SensorModel(SensorConfig(measured=("airspeed", "attitude", "rates", "altitude"),
-                                       std=std, seed=int(p.sensor_seed)))
+    sensors = _sensor_model(p, six)
     x = plant.x
     est = _estimator(p, comp, x)
     T = comp.period_s
