@@ -9,9 +9,10 @@ RMS over the last quarter / RMS over the settled samples (deg), the tracking RMS
 commanded axes (deg), the EnKF's mean NEES over its state and over the aero angles with
 their expected values, the divergence time if any, and the wall time of the run. The extra
 rows show the reasons behind the defaults (printed EnKF Qf, printed ΔC̄m,δ, ν not passed,
-the 6 s roll ramp and γ = 1e-3 in case 2). With the observer the law is fed the observer's
-rate estimate (``law_rates="auto"``, a deviation); "meas. rates" rows feed it the measured
-rates as the text does. With
+the 6 s roll ramp and γ = 1e-3 in case 2, the printed rate entries of Qf in E7 at high
+noise, E5 with the E7 high-noise rate entries). The
+law is fed the estimator's rate estimate (observer and EnKF, ``law_rates="auto"``, a
+deviation); "meas. rates" rows feed it the measured rates as the text does. With
 ``--episodes N`` it also times N episodes each of ``run_e6_episode`` and ``run_e8_episode``
 (seconds per 40 s episode). All runs are seeded: the same command prints the same numbers.
 """
@@ -27,6 +28,7 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from ghv_ros.estimation.enkf import experiment_noise  # noqa: E402
 from ghv_ros.sim.montecarlo_episodes import run_e6_episode, run_e8_episode  # noqa: E402
 from ghv_ros.sim.observer_loops import models_at_trim, run_loop  # noqa: E402
 
@@ -39,7 +41,7 @@ def main_cases():
         rows.append(("E5 ramp", dict(experiment="E5", estimator="truth", noise=noise)))
         for est in EST:
             rows.append(("E5 ramp", dict(experiment="E5", estimator=est, noise=noise)))
-            if noise == "high" and est == "observer":
+            if noise == "high":
                 rows.append(("E5 ramp meas. rates", dict(experiment="E5", estimator=est,
                                                          noise=noise, law_rates="measured")))
     for case in ("case1", "case2"):
@@ -49,7 +51,7 @@ def main_cases():
             for est in EST:
                 rows.append((f"E7 {case}", dict(experiment="E7", case=case, estimator=est,
                                                 noise=noise)))
-                if noise == "high" and est == "observer":
+                if noise == "high":
                     rows.append((f"E7 {case} meas. rates", dict(
                         experiment="E7", case=case, estimator=est, noise=noise,
                         law_rates="measured")))
@@ -74,6 +76,11 @@ def extra_cases():
                                            estimator_nu=False)))
     rows.append(("E7 case1 Qf printed", dict(experiment="E7", estimator="enkf",
                                              enkf_qf_variant="printed")))
+    for case in ("case1", "case2"):  # (5.145) as printed: rate entries 4 (deg/s)² at high noise
+        rows.append((f"E7 {case} Qf printed", dict(experiment="E7", case=case, estimator="enkf",
+                                                   noise="high", enkf_qf_variant="printed")))
+    rows.append(("E5 ramp Qf,r 0.02", dict(experiment="E5", estimator="enkf", noise="high",
+                                           enkf_qf=_qf_with_rate_entries("E5", 0.02))))
     rows.append(("E9 alpha 3 Qf printed", dict(experiment="E9", case="alpha", estimator="enkf",
                                                noise="e9", enkf_qf_variant="printed")))
     rows.append(("E7 case2 ramp 6 s", dict(experiment="E7", case="case2", roll_ramp_s=6.0,
@@ -82,6 +89,15 @@ def extra_cases():
                                              estimator="observer", noise="high",
                                              law_rates="estimated")))
     return rows
+
+
+def _qf_with_rate_entries(experiment, rate_dps2):
+    """The 'consistent' Qf of ``experiment`` with its rate entries set to ``rate_dps2``
+    (deg/s)² per sample, as a diagonal override (E5 with the E7 high-noise rate entries)."""
+    qf, _ = experiment_noise(experiment, "low", qf_variant="consistent")
+    rates = [3] if experiment == "E5" else [6, 7, 8]
+    qf[rates] = rate_dps2 * (math.pi / 180.0) ** 2
+    return tuple(float(v) for v in qf)
 
 
 def fmt(v, w=6, p=3):

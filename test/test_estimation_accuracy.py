@@ -19,7 +19,10 @@ C̄m,δ, Cl0, Cn0): a bias in the pitch moment is indistinguishable from an α o
 Ĉm1 (0.018 of C̄m,δ is 16 deg of α at Ĉm1 = −0.063) and is what the adaptive weights absorb
 in the closed loop; without the controller's ν these open-loop runs cannot recover it (the
 closed-loop tests pass ν, ``test_observer_closed_loop``). The EnKF uses the "consistent" Qf
-(``experiment_noise``).
+(``experiment_noise``); its E7 high-noise rate entries are sized for the closed loop on the
+filter's own rates, and on the E7 high-noise truth run here (surface commands jittering
+~8 deg per sample) they are over-confident: α̂ RMS 0.35 deg, last quarter 0.52 (0.17 / 0.09
+with the printed entries), inside the bounds below.
 
 ``accuracy_table()`` is also called by benchmarks/bench_estimation.py to print the numbers.
 """

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from ghv_ros.estimation.batch_model import LongitudinalBatch, SixDofBatch
-from ghv_ros.estimation.enkf import EnkfConfig, EnsembleKalmanFilter, experiment_noise
+from ghv_ros.estimation.enkf import (HIGH_NOISE_RATE_QF_DPS2, EnkfConfig, EnsembleKalmanFilter,
+                                      experiment_noise)
 from ghv_ros.models.ghv.assumed_model import (TABLE_4_1, assumed_models_at_trim, perturbed)
 
 D2R = math.pi / 180.0
@@ -57,6 +58,23 @@ def test_experiment_noise_reads_the_printed_matrices():
     assert rf_rad[1] == 1e-6
     with pytest.raises(ValueError, match="experiment"):
         experiment_noise("E6")
+
+
+def test_consistent_qf_filters_the_rates_at_high_noise_only():
+    """The "consistent" Qf: (5.145) everywhere, and in E7 at high noise rate entries of
+    0.02 (deg/s)² instead of the printed 4 (reasons in ``experiment_noise``); E5, E9 and
+    "printed" keep 4."""
+    assert HIGH_NOISE_RATE_QF_DPS2 == 0.02
+    low, _ = experiment_noise("E7", "low", qf_variant="consistent")
+    high, _ = experiment_noise("E7", "high", qf_variant="consistent")
+    np.testing.assert_allclose(low[6:9], 4.0 * D2R**2)
+    np.testing.assert_allclose(high[6:9], 0.02 * D2R**2)
+    np.testing.assert_array_equal(low[:6], high[:6])
+    np.testing.assert_allclose(experiment_noise("E7", "high")[0][6:9], 4.0 * D2R**2)  # printed
+    np.testing.assert_allclose(experiment_noise("E5", "high", qf_variant="consistent")[0][3],
+                               4.0 * D2R**2)
+    np.testing.assert_allclose(experiment_noise("E9", "high", qf_variant="consistent")[0][6:9],
+                               4.0 * D2R**2)                      # E9: one noise case
 
 
 def _config(tr, **kw):

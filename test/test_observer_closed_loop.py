@@ -90,12 +90,45 @@ def test_e7_case1_enkf_low_noise_consistent():
 
 
 def test_e7_high_noise_measured_rate_law_is_not_flyable_even_with_truth():
-    """Why the observer's rates go into the law (``law_rates``): with the measured rates at
+    """Why the estimator's rates go into the law (``law_rates``): with the measured rates at
     σ = 0.5 deg/s the law's surface-command noise is ~6 deg per 10 ms sample, against 1 deg
     the 100 deg/s actuators follow; the roll loop rings and diverges (measured 18 s)."""
     m = run_loop(dict(experiment="E7", estimator="truth", noise="high", tf_s=20.0,
                       component=E7_CASE1)).metrics()
     assert m["diverged"] or m["phi_rms"] > 3.0
+
+
+@pytest.mark.parametrize("sensor_seed", [7, 8])
+@pytest.mark.parametrize("case", ["case1", "case2"])
+def test_e7_enkf_high_noise_flies_on_the_filters_rates(case, sensor_seed):
+    """Issue 6: E7 with the EnKF at high noise (σ 10 ft/s, 0.5 deg/s), the full 40 s of each
+    case, from α̂(0) = α + 0.5 deg, β̂(0) = β + 0.1 deg (the ensemble mean). The law flies on
+    the EnKF's rates (``law_rates="auto"``) and the high-noise "consistent" Qf has rate
+    entries 0.02 (deg/s)² (``enkf.experiment_noise``); before, the loop diverged at 25.4 s
+    (case 1) and 34.6 s (case 2). Measured (seed 7 / 8), α̂ RMS / peak / last quarter:
+    case 1 0.24 / 0.61 / 0.19 and 0.30 / 0.68 / 0.34, case 2 0.16 / 0.61 / 0.15 and
+    0.22 / 0.65 / 0.27 deg; β̂ peak ≤ 0.40, last quarter ≤ 0.08; φ RMS ≤ 0.10 deg; NEES
+    6.6-10.4 (n = 9). Over sensor seeds 7-13 the worst were α̂ RMS 0.30, peak 0.85, last
+    quarter 0.34, β̂ last quarter 0.13 deg."""
+    r = run_loop(dict(experiment="E7", case=case, estimator="enkf", noise="high",
+                      sensor_seed=sensor_seed))
+    m = r.metrics()
+    _show(f"E7 {case} enkf high seed {sensor_seed}", m)
+    assert not m["diverged"], r.divergence
+    assert abs(m["alpha_err0_deg"]) < 1.0                          # ensemble mean at t = 0
+    assert m["alpha_peak"] < 1.0 and m["alpha_rms"] < 0.4 and m["alpha_late_rms"] < 0.45
+    assert m["beta_peak"] < 0.5 and m["beta_rms"] < 0.15 and m["beta_late_rms"] < 0.15
+    assert m["phi_rms"] < 0.15 and m["theta_rms"] < 0.1
+    assert 9 / 3 < m["nees_mean"] < 3 * 9
+
+
+def test_e7_enkf_high_noise_printed_rate_qf_is_not_flyable():
+    """Why the high-noise rate entries of Qf are not the printed 4 (deg/s)² of (5.145): the
+    filter's rates are then the sensors passed through (x̂r − xr ≈ σ = 0.5 deg/s), the surface
+    commands jitter ~8 deg per sample and case 1 diverges (measured 19.8 s)."""
+    r = run_loop(dict(experiment="E7", estimator="enkf", noise="high", tf_s=24.0,
+                      enkf_qf_variant="printed"))
+    assert r.diverged or r.metrics()["phi_rms"] > 3.0
 
 
 def test_e7_case2_60deg_roll_with_the_observer():
@@ -151,8 +184,12 @@ def test_loop_params_are_validated():
         LoopParams.from_dict({"experiment": "E5", "sigma": 1.0})
     with pytest.raises(ValueError, match="plant"):
         LoopParams(experiment="E7", plant="longitudinal")
+    with pytest.raises(ValueError, match="law_rates"):
+        LoopParams(law_rates="filtered")
     assert LoopParams(estimator="observer").law_rates == "estimated"
-    assert LoopParams(estimator="enkf").law_rates == "measured"
+    assert LoopParams(estimator="enkf").law_rates == "estimated"
+    assert LoopParams(estimator="truth").law_rates == "measured"
+    assert LoopParams(estimator="enkf", law_rates="measured").law_rates == "measured"
 
 
 def test_monte_carlo_episodes_are_pure_functions_of_their_parameters():

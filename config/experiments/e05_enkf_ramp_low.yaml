@@ -3,8 +3,8 @@
 # and q the sensors' σ², on the GHV longitudinal truth plant (4.1)-(4.14).
 # θ ramp +8.5 deg over 8 s from t = 1 s, hold 20 s, ramp back (the text gives no ramp time);
 # low noise σ(VT, q) = (7.07 ft/s, 0.1 deg/s); assumed model perturbed per Table 4.1 (seed 1),
-# ΔC̄m,δ by the 20 %-of-trim rule; γ of Kq1 1e-4; the law uses the measured q
-# (observer_loops.LoopParams: law_rates "auto"). The same run in process:
+# ΔC̄m,δ by the 20 %-of-trim rule; γ of Kq1 1e-4; the law uses the EnKF's q̂
+# (observer_loops.LoopParams: law_rates "auto"; at low noise ≈ the measured q). The same run in process:
 # observer_loops.run_e5(estimator="enkf", noise="low", tf_s=40) (sensor seed 7).
 /**:
   ros__parameters:

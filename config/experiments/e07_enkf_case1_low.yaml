@@ -3,8 +3,9 @@
 # φ ramp 15 deg over 3 s from t = 1 s, hold 10 s, back; then θ ramp 5 deg over 3 s from 19 s,
 # hold 10 s, back; low noise σ(VT) = 7.07 ft/s, σ(p, q, r) = 0.1 deg/s; assumed model
 # perturbed per Table 5.1 (seed 1), ΔC̄m,δ by the 20 %-of-trim rule; γ of Kr1 1e-4; the law
-# uses the measured rates. The same run in process (its plant is the fused 6-DOF kernel,
-# plant_loop.FusedGhvPlant): observer_loops.run_e7(estimator="enkf", noise="low", tf_s=40).
+# uses the EnKF's rates (law_rates "auto"; at low noise ≈ the measured ones). The same run in
+# process (its plant is the fused 6-DOF kernel, plant_loop.FusedGhvPlant):
+# observer_loops.run_e7(estimator="enkf", noise="low", tf_s=40).
 /**:
   ros__parameters:
     observer_based.preset: e7

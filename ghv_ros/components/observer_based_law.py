@@ -29,8 +29,9 @@ from ghv_ros.components.observer_based_ndi import (ObserverBasedNdiComponent, Ra
 from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
 from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Sinusoid
 
-__all__ = ["LoopParams", "law_component", "loop_params_from_graph", "models_at_trim",
-           "OBSERVER_BASED_PARAMETERS", "GRAPH_PARAMETERS", "NOISE_CASES", "ESTIMATORS", "CASES"]
+__all__ = ["LoopParams", "law_component", "loop_params_from_graph", "models_at_trim", "law_rates_mode",
+           "OBSERVER_BASED_PARAMETERS", "GRAPH_PARAMETERS", "NOISE_CASES", "ESTIMATORS", "CASES",
+           "RATE_ESTIMATORS"]
 
 DEG = math.pi / 180.0
 #: σ(VT) ft/s, σ(p, q, r) deg/s of the dissertation's noise cases
@@ -38,6 +39,21 @@ NOISE_CASES = {"low": (7.07, 0.1), "high": (10.0, 0.5), "e9": (3.16, 0.1)}
 ESTIMATORS = ("observer", "enkf", "truth", "standin")
 CASES = {"E5": ("ramp", "sinusoid", "doublet"), "E7": ("case1", "case2", "doublet"),
          "E9": ("alpha", "beta")}
+#: estimators with rate states (q̂ / x̂r): with ``law_rates="auto"`` the law flies on them
+RATE_ESTIMATORS = ("observer", "enkf")
+LAW_RATES = ("measured", "estimated", "auto")
+
+
+def law_rates_mode(law_rates: str, estimator: str) -> str:
+    """``law_rates`` ("measured", "estimated" or "auto") resolved for ``estimator``: "auto" is
+    "estimated" with an estimator of :data:`RATE_ESTIMATORS`, "measured" otherwise (the
+    in-process loops, the velocity node and ``ghv sim`` all resolve it here;
+    :class:`LoopParams` ``law_rates`` has the reasons)."""
+    if law_rates not in LAW_RATES:
+        raise ValueError(f"law_rates = {law_rates!r} must be one of {LAW_RATES}")
+    if law_rates != "auto":
+        return law_rates
+    return "estimated" if estimator in RATE_ESTIMATORS else "measured"
 
 
 @lru_cache(maxsize=4)
@@ -100,21 +116,37 @@ class LoopParams:
         part); False: none.
     law_rates : "measured" (the text: xc = [VT, Φ, x̂a, xr] (4.29), (5.19) with the measured
         rates), "estimated" (deviation: the estimator's q̂ / x̂r replace the measured rates in
-        the law; with "truth" / "standin" it changes nothing) or "auto" (default:
-        "estimated" with the observer, "measured" otherwise). Why (measured, see
-        benchmarks/observer_closed_loop.py): with the measured rates the term 2(q̂ − q) of
-        (4.64) (2(x̂r − xr) of (5.65)) feeds the observer's rate error — its lag behind q in
-        a manoeuvre and the full sensor noise — into the adaptive law (ΓW = 1 on the α̂
-        weights); ν then runs away: E5 with the observer diverges at high noise (15 s) and,
+        the law; with "truth" / "standin" it changes nothing) or "auto" (default: "estimated"
+        with the observer and the EnKF, "measured" otherwise, :func:`law_rates_mode`). Why
+        (measured, see benchmarks/observer_closed_loop.py): with the measured rates the term
+        2(q̂ − q) of (4.64) (2(x̂r − xr) of (5.65)) feeds the observer's rate error — its lag
+        behind q in a manoeuvre and the full sensor noise — into the adaptive law (ΓW = 1 on the
+        α̂ weights); ν then runs away: E5 with the observer diverges at high noise (15 s) and,
         at low noise, on a θ ramp of 4 s instead of 8 s (6.6 s); E7 case 1 at high noise
-        diverges at 8.6 s. With the observer's rates in the law the term is zero, the law
-        sees filtered rates, and all of these fly. (With the EnKF, x̂r ≈ the measurement:
-        Qf of the rates ≫ Rf.) At high noise the measured-rate law also fails with the truth
-        estimator in E7 (surface-command noise 5.9 deg per 10 ms sample against the 1 deg
-        the 100 deg/s actuators can follow; diverged at 16 s).
+        diverges at 8.6 s. With the observer's rates in the law the term is zero, the law sees
+        filtered rates, and all of these fly. At high noise the measured-rate law also fails
+        with the truth estimator in E7 (surface-command noise 5.9 deg per 10 ms sample against
+        the 1 deg the 100 deg/s actuators can follow; diverged at 16 s), and so it does with the
+        EnKF: E7 case 1 / case 2 diverged at 25.4 / 34.6 s. The chain there (measured, case 1):
+        the rate noise times Kr = 15 makes the surface commands jitter 7-10 deg per sample from
+        t = 0; in the roll ramp the surface-limit scaling of the rate law engages (λ < 1 from
+        2.6 s, on 77 % of the samples at 6 s), the roll error grows (1 deg at 4.4 s), the bound
+        Xa(t) of (5.101)-(5.105), driven by |xr|, climbs (Xα 33 deg at 6 s, 128 at 12 s) and
+        with it Kr1 (5.125) (1 at 6.8 s, 400 at 12 s), which amplifies the noise further. The
+        adaptive term is not involved (|ν| < 3e-4 rad/s²; with ΓW ≈ 0 it diverges at 23.8 s);
+        with Kr1 off it does not diverge but flies φ 3.8 deg RMS off. The EnKF's own rates help
+        only if they are filtered: with the printed Qf of the rates (4 (deg/s)² per sample ≫ Rf
+        = 0.25) they are the sensors passed through (x̂r − xr 0.47-0.53 deg/s RMS) and the
+        "estimated" law diverges too (19.8 / 18.6 s); the E7 high-noise "consistent" Qf has
+        smaller rate entries for this (:func:`~ghv_ros.estimation.enkf.experiment_noise`), and
+        with them the EnKF's rates fly both cases while the measured-rate law still diverges
+        (28.3 / 18.3 s). At low noise "estimated" and "measured" give the same EnKF results to
+        within 0.001-0.005 deg (x̂r ≈ the measurement there).
     enkf_qf_variant : "consistent" (default) or "printed", see
         :func:`~ghv_ros.estimation.enkf.experiment_noise` (angle entries read as deg² per
-        sample); Rf of VT and rates is the sensor σ², Rf of the exact channels as printed.
+        sample; "consistent": (5.145) for every experiment, and in E7 at high noise rate entries
+        of 0.02 (deg/s)² instead of 4, a deviation, measured reasons there); Rf of VT and
+        rates is the sensor σ², Rf of the exact channels as printed.
     enkf_qf, enkf_rf : diagonal Qf / Rf overrides (internal units, per sample).
     enkf_qf_scale : multiplies the Qf that is used (1.0: as printed).
     enkf_members : ensemble size N (text: 100).
@@ -185,12 +217,7 @@ class LoopParams:
             v = getattr(self, name)
             if v is not None and not (v >= 0.0 and math.isfinite(v)):
                 raise ValueError(f"{name} = {v!r} must be finite and >= 0")
-        if self.law_rates not in ("measured", "estimated", "auto"):
-            raise ValueError(f"law_rates = {self.law_rates!r} must be 'measured', 'estimated' "
-                             "or 'auto'")
-        if self.law_rates == "auto":
-            object.__setattr__(self, "law_rates", "estimated" if self.estimator == "observer"
-                               else "measured")
+        object.__setattr__(self, "law_rates", law_rates_mode(self.law_rates, self.estimator))
         if self.estimator_nu not in (True, False, "nu1"):
             raise ValueError(f"estimator_nu = {self.estimator_nu!r} must be True, False or 'nu1'")
         if not (self.enkf_qf_scale >= 0.0):

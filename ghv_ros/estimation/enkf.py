@@ -47,7 +47,7 @@ from ghv_ros.estimation.interface import (EstimateOutput, altitude_for_qbar, fil
                                           measured_vector, split_input)
 
 __all__ = ["EnkfConfig", "EnsembleKalmanFilter", "experiment_noise", "MODEL_LAYOUT",
-           "QF_VARIANTS"]
+           "QF_VARIANTS", "HIGH_NOISE_RATE_QF_DPS2"]
 
 #: Per model: (filter state -> Ghv6Dof index, measured channels, filter-state index of each).
 MODEL_LAYOUT = {
@@ -155,6 +155,9 @@ class EnkfConfig:
 
 #: Qf variants of :func:`experiment_noise`
 QF_VARIANTS = ("printed", "consistent")
+#: rate entries of the "consistent" Qf of E7 in the high-noise case, (deg/s)² per sample (the
+#: text: 4 in every case; reasons in :func:`experiment_noise`)
+HIGH_NOISE_RATE_QF_DPS2 = 0.02
 
 
 def experiment_noise(experiment: str, noise: str = "low", angle_unit: str = "deg",
@@ -186,6 +189,33 @@ def experiment_noise(experiment: str, noise: str = "low", angle_unit: str = "deg
         really sees is far smaller than any of these (truth loop: 0.005-0.009 ft/s,
         1-3e−4 deg, 0.02-0.06 deg/s per 10 ms sample); what Qf must cover is the slowly
         varying bias of the perturbed coefficients, not white noise.
+
+        E7 at high noise (σ 0.5 deg/s), "consistent" only: the rate entries are
+        :data:`HIGH_NOISE_RATE_QF_DPS2` = 0.02 instead of 4 (deg/s)². Why (measured,
+        benchmarks/observer_closed_loop.py): with 4 the filter's rate states are the sensors
+        passed through (gain Qf/(Qf + Rf) = 0.94; x̂r − xr 0.47-0.53 deg/s RMS against σ = 0.5),
+        and the law, which flies on the estimator's rates (``LoopParams.law_rates``), gets the
+        full noise: in E7 the surface commands jitter 8 deg per 10 ms sample against the 1 deg
+        the 100 deg/s actuators follow, and both cases diverge (19.8 s, 18.6 s), as they do with
+        the measured rates and even with the true α, β. In that loop the filter's model predicts
+        the rates to 0.02-0.07 deg/s per sample (one-step error on the truth, 1-σ), which 0.02
+        (σ 0.14 deg/s) still covers: x̂r − xr 0.17-0.24 deg/s RMS, jitter 1.6-1.7 deg per
+        sample, and over sensor seeds 7-13 both cases fly (14 of 14 runs: α̂ RMS ≤ 0.30, peak ≤
+        0.85 deg, NEES 8.3 for n = 9). Larger entries fly worse (0.04: α̂ RMS ≤ 0.42, NEES 10.5;
+        0.1: α̂ peak up to 1.3 deg, NEES 14); 0.2 and 0.4 lose case 2 for one of three seeds
+        (0.4 flies case 1 4 deg RMS off in φ). E5 keeps the printed 4 at high noise: its law
+        flies on it, and 0.02 trades the last quarter for RMS and peak (means of three sensor
+        seeds, α̂ RMS 0.56 → 0.30 deg, peak 1.37 → 0.86, last quarter 0.43 → 0.47; with the
+        table's seed 7, 0.37 / 0.80 / 0.38 → 0.34 / 0.93 / 0.51). At low noise the printed 4 is
+        kept: there the sensor noise does not hurt the law, and a small rate entry moves the
+        rates' model bias (a mean one-step error of up to −1 deg/s² in ṗ and q̇ with the
+        perturbed model) into α̂ (E7 case 1 low, α̂ RMS 0.10 deg with 4, 0.16 with 0.1, 0.25
+        with 0.04; means of three seeds). The entry is tied to the loop it was measured in: on a
+        high-noise truth-estimator run like the one test_estimation_accuracy records (E7 case 1,
+        16 s; the law on the measured rates: surface commands jitter 7.6 deg per sample, which
+        the actuators do not follow) the model's one-step rate error is 1.0-1.1 deg/s, and there
+        0.02 is over-confident (E7 high α̂ RMS 0.17 → 0.35 deg, last quarter 0.09 → 0.52, NEES
+        15 → 25; that test's bounds still hold).
     """
     if angle_unit not in ("deg", "rad"):
         raise ValueError(f"angle_unit = {angle_unit!r} must be 'deg' or 'rad'")
@@ -210,8 +240,10 @@ def experiment_noise(experiment: str, noise: str = "low", angle_unit: str = "deg
     else:
         raise ValueError(f"experiment = {experiment!r} must be 'E5', 'E7' or 'E9'")
     if qf_variant == "consistent":
-        q7 = [1.0, 0.01 * s, 0.1 * s, 0.01 * s, 1e-4 * s, 1e-3 * s, 4.0 * s, 4.0 * s, 4.0 * s]
-        qf = [1.0, 1e-5 * s, 1e-3 * s, 4.0 * s] if experiment == "E5" else q7
+        # E7 at high noise only (docstring); E9 has one noise case (σ 0.1 deg/s)
+        r = HIGH_NOISE_RATE_QF_DPS2 * d2 if (noise == "high" and experiment == "E7") else 4.0 * s
+        q7 = [1.0, 0.01 * s, 0.1 * s, 0.01 * s, 1e-4 * s, 1e-3 * s, r, r, r]
+        qf = [1.0, 1e-5 * s, 1e-3 * s, r] if experiment == "E5" else q7
     qf, rf_arr = np.array(qf), np.array(rf)
     return qf, rf_arr
 

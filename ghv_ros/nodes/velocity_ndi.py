@@ -147,7 +147,7 @@ class VelocityNdiNode(StageNode):
         self.params, self.component = declare_observer_based_law(self)
         self.law_rates = self.declare_choice(
             "law_rates", "auto", "rates in the law's xc: measured (the text, (4.29)/(5.19)), estimated (the "
-            "observer's q̂ / x̂r) or auto (estimated with the observer, measured otherwise; "
+            "estimator's q̂ / x̂r) or auto (estimated with the observer and the EnKF, measured otherwise; "
             "observer_loops.LoopParams.law_rates)", ("auto", "measured", "estimated"))
         self.six = self.component.config.experiment != "E5"
         self.add_input("estimate/state", StateEstimate)
@@ -157,18 +157,18 @@ class VelocityNdiNode(StageNode):
         self.start_timer()
 
     def _compute_observer_based(self, t_ns: int, inputs: dict) -> None:
+        from ghv_ros.components.observer_based_law import RATE_ESTIMATORS, law_rates_mode
         from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
         from ghv_ros.nodes.ndi_common import measurement_dict
 
         est, y = inputs["estimate/state"], measurement_dict(inputs["sensors/measurement"])
         x_meas = np.array([y["airspeed"], y["phi"], y["theta"], y["psi"], math.nan, math.nan,
                            y["p"], y["q"], y["r"], 0.0, 0.0, y["altitude"]])
-        has_rates = est.estimator in ("observer", "enkf")
+        has_rates = est.estimator in RATE_ESTIMATORS
         rates_hat = None
         if has_rates:
             rates_hat = np.array([est.p, est.q, est.r]) if self.six else float(est.q)
-        mode = self.law_rates if self.law_rates != "auto" else (
-            "estimated" if est.estimator == "observer" else "measured")
+        mode = law_rates_mode(self.law_rates, est.estimator)
         if mode == "estimated" and rates_hat is not None:
             x_meas[6:9] = rates_hat if self.six else (0.0, rates_hat, 0.0)
         # k·T as the in-process loop computes it (t_ns·1e-9 differs from it in the last bit)

@@ -37,9 +37,11 @@ itself works with is f̂ + ĝu − ν ((4.86) / (5.87) written with the applied 
 caveat of ``longitudinal_observer``).
 
 Defaults that deviate from the component configs or the text, each measured (reasons in
-the :class:`LoopParams` attributes): ``law_rates="auto"`` (the observer's x̂r / q̂ replace
-the measured rates in the law when the observer is the estimator), ``gamma_tv = 1e-4``,
-``cm_delta_bar_rule="20_percent_of_trim"``, ``enkf_qf_variant="consistent"``.
+the :class:`LoopParams` attributes): ``law_rates="auto"`` (the estimator's x̂r / q̂ replace
+the measured rates in the law when the observer or the EnKF is the estimator), ``gamma_tv =
+1e-4``, ``cm_delta_bar_rule="20_percent_of_trim"``, ``enkf_qf_variant="consistent"`` ((5.145)
+for every experiment; in E7 at high noise the rate entries 0.02 instead of 4 (deg/s)² per
+sample).
 
 Per controller sample (T = 10 ms), in this order: sensors → estimator → law → plant over
 [t_k, t_{k+1}). One row per sample is recorded (the truth and the estimate at t_k).

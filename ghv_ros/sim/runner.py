@@ -237,7 +237,7 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     from ghv_ros.components.estimator import EstimatorComponent, EstimatorConfig
     from ghv_ros.components.longitudinal_plant import LongitudinalPlantComponent
     from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
-    from ghv_ros.components.observer_based_law import law_component, loop_params_from_graph
+    from ghv_ros.components.observer_based_law import law_component, law_rates_mode, loop_params_from_graph
 
     used = {periods[s] for s in ("plant", "sensors", "estimator", "velocity_ndi")}
     if len(used) != 1:
@@ -278,9 +278,7 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
                                   {"estimator": kind, "model": model, "experiment": params.experiment})
         est = EstimatorComponent(ecfg, law, law.trim.x)
         hist = est.history(law.trim.u[:4], float(law.trim.u[4]))
-    law_rates = _strip(vp).get("law_rates", "auto")
-    if law_rates == "auto":
-        law_rates = "estimated" if kind == "observer" else "measured"
+    law_rates = law_rates_mode(str(_strip(vp).get("law_rates", "auto")), kind)
     n_w = 3 if six else 1
     out = SimResult()
     t_ns, k = 0, 0
