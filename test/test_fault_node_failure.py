@@ -16,7 +16,15 @@ from conftest import REPO, ClockProbe, child_pids, launch_argv, processes_matchi
 from ghv_ros.analysis.load import load_run
 from ghv_ros.recording import loss
 
-ROLES = ["plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor", "reference", "recorder"]
+ALL_ROLES = ["plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor", "reference",
+             "recorder"]
+#: The default suite kills four: the /clock owner, the recorder (its file then needs `ghv recover`),
+#: and two of the six stage nodes (one producer, one controller). The other four are stage nodes
+#: too (``nodes/stage.py``: the same run loop, end-of-run report and signal handling), so their
+#: death takes the same path through the launcher and the recorder; GHV_TEST_ALL_ROLES=1 kills
+#: each of the eight (about 2 min more).
+ROLES = ALL_ROLES if os.environ.get("GHV_TEST_ALL_ROLES") == "1" else [
+    "plant", "estimator", "velocity_ndi", "recorder"]
 
 
 def _start(ros_env, tmp_path):

@@ -12,6 +12,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from conftest import REPO
+from ghv_ros.sim.runner import run as sim_run
 
 
 def read_run(path):
@@ -77,9 +78,15 @@ def test_lockstep_run_is_complete_consistent_and_deterministic(ros_env, tmp_path
         a = [(m.header.stamp.nanosec, m.airspeed, m.theta) for _, m in topics[topic]]
         b = [(m.header.stamp.nanosec, m.airspeed, m.theta) for _, m in again[topic]]
         assert a == b, topic
-    # Another seed: other noise.
-    other, _ = launch(ros_env, tmp_path, "c", overrides + "sensors:\n  ros__parameters:\n    seed: 2\n")
-    assert [m.airspeed for _, m in other["/sensors/measurement"]] != [m.airspeed for _, m in topics["/sensors/measurement"]]
+    # The noise is the seeded sensor model's: `ghv sim` of the same files draws the same samples,
+    # and another seed other ones (in process: a third graph run would show nothing more).
+    base = [str(REPO / "config" / "default.yaml"), str(tmp_path / "a.yaml")]
+    graph_vt = np.array([m.airspeed for _, m in topics["/sensors/measurement"]])
+    assert np.array_equal(sim_run(base).streams["sensors/measurement"]["airspeed"], graph_vt)
+    other = tmp_path / "seed2.yaml"
+    other.write_text("sensors:\n  ros__parameters:\n    seed: 2\n")
+    other_vt = sim_run(base + [str(other)]).streams["sensors/measurement"]["airspeed"]
+    assert other_vt.shape == graph_vt.shape and not np.array_equal(other_vt, graph_vt)
 
 
 def test_realtime_run_paces_simulated_time(ros_env, tmp_path):
