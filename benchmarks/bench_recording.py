@@ -91,6 +91,41 @@ def _wait4(proc: subprocess.Popen, timeout: float) -> tuple[int, float]:
 # ----------------------------------------------------------------------------------- publisher
 
 
+def _run_steps(rates: list[str], step_s: float, drain_s: float, fast_cap: int, publish, key: str) -> None:
+    """For each rate step i: call ``publish(k, ns)`` for instants k = 0, 1, ... (stamp ``ns`` on the
+    10 ms grid inside the step's own window) paced at the step's rate ("max": as fast as possible,
+    at most ``fast_cap`` per wall second), for ``step_s`` wall seconds; print one JSON line
+    (``key``: the number published) and pause ``drain_s`` so the recorder drains."""
+    for i, rate in enumerate(rates, start=1):
+        fastest = rate == "max"
+        hz = float("inf") if fastest else float(rate)
+        n = int(fast_cap * step_s) if fastest else int(round(hz * step_s))
+        base_ns = i * STEP_WINDOW_S * 1_000_000_000
+        published = 0
+        t0 = time.perf_counter()
+        for k in range(n):
+            now = time.perf_counter()
+            if fastest:
+                if now - t0 >= step_s:
+                    break
+            else:
+                ahead = t0 + k / hz - now
+                if ahead > 0.0005:
+                    time.sleep(ahead)
+            publish(base_ns + k * 10_000_000)
+            published += 1
+        wall = time.perf_counter() - t0
+        print(json.dumps({"step": i, "rate": rate, key: published, "wall_s": wall}), flush=True)
+        time.sleep(drain_s)
+    print(json.dumps({"done": True}), flush=True)
+
+
+def _pack_stamp(buf: bytearray, ns: int) -> bytes:
+    """The CDR message ``buf`` with its leading header stamp (bytes 4-12) set to ``ns``."""
+    struct.pack_into("<iI", buf, 4, ns // 1_000_000_000, ns % 1_000_000_000)
+    return bytes(buf)
+
+
 def publisher_main(mode: str, rates: list[str], step_s: float, drain_s: float) -> int:
     """The publisher process: one line of JSON per rate step on stdout, then waits for stdin EOF
     (the parent closes it after the recorder is stopped: a reliable writer must outlive its
@@ -116,33 +151,7 @@ def publisher_main(mode: str, rates: list[str], step_s: float, drain_s: float) -
         time.sleep(0.05)
     time.sleep(1.0)  # reliable: let the reader's handshake settle
     print(json.dumps({"matched": True}), flush=True)
-    for i, rate in enumerate(rates, start=1):
-        fastest = rate == "max"
-        hz = float("inf") if fastest else float(rate)
-        n = int(60_000 * step_s) if fastest else int(round(hz * step_s))
-        base_ns = i * STEP_WINDOW_S * 1_000_000_000
-        msgs = []
-        for k in range(n):  # pre-built: only the stamp differs (CDR bytes 4-12)
-            ns = base_ns + k * 10_000_000
-            struct.pack_into("<iI", template, 4, ns // 1_000_000_000, ns % 1_000_000_000)
-            msgs.append(bytes(template))
-        published = 0
-        t0 = time.perf_counter()
-        for k, msg in enumerate(msgs):
-            now = time.perf_counter()
-            if fastest:
-                if now - t0 >= step_s:
-                    break
-            else:
-                ahead = t0 + k / hz - now
-                if ahead > 0.0005:
-                    time.sleep(ahead)
-            pub.publish(msg)
-            published += 1
-        wall = time.perf_counter() - t0
-        print(json.dumps({"step": i, "rate": rate, "published": published, "wall_s": wall}), flush=True)
-        time.sleep(drain_s)
-    print(json.dumps({"done": True}), flush=True)
+    _run_steps(rates, step_s, drain_s, 60_000, lambda ns: pub.publish(_pack_stamp(template, ns)), "published")
     sys.stdin.read()
     node.destroy_node()
     rclpy.shutdown()
@@ -301,31 +310,12 @@ def mix_publisher_main(mode: str, topics: list[str], templates: Path, rates: lis
     time.sleep(1.0)
     print(json.dumps({"matched": True}), flush=True)
     sys.stdin.readline()  # every publisher starts its steps together
-    for i, rate in enumerate(rates, start=1):
-        fastest = rate == "max"
-        hz = float("inf") if fastest else float(rate)
-        n = int(20_000 * step_s) if fastest else int(round(hz * step_s))
-        base_ns = i * STEP_WINDOW_S * 1_000_000_000
-        published = 0
-        t0 = time.perf_counter()
-        for k in range(n):
-            now = time.perf_counter()
-            if fastest:
-                if now - t0 >= step_s:
-                    break
-            else:
-                ahead = t0 + k / hz - now
-                if ahead > 0.0005:
-                    time.sleep(ahead)
-            ns = base_ns + k * 10_000_000
-            for pub, buf in pubs:
-                struct.pack_into("<iI", buf, 4, ns // 1_000_000_000, ns % 1_000_000_000)
-                pub.publish(bytes(buf))
-            published += 1
-        wall = time.perf_counter() - t0
-        print(json.dumps({"step": i, "rate": rate, "instants": published, "wall_s": wall}), flush=True)
-        time.sleep(drain_s)
-    print(json.dumps({"done": True}), flush=True)
+
+    def publish(ns: int) -> None:
+        for pub, buf in pubs:
+            pub.publish(_pack_stamp(buf, ns))
+
+    _run_steps(rates, step_s, drain_s, 20_000, publish, "instants")
     sys.stdin.read()
     node.destroy_node()
     rclpy.shutdown()
