@@ -14,8 +14,9 @@ rate estimate (``law_rates="auto"``, a deviation); "meas. rates" rows feed it th
 rates as the text does. With
 ``--episodes N`` it also times N episodes each of ``run_e6_episode`` (the compiled loop of
 ``ghv_ros.sim.observer_loop_kernel``, then the component loop with ``fast=False``, and checks
-they are equal) and ``run_e8_episode`` (seconds per 40 s episode). All runs are seeded: the
-same command prints the same numbers.
+they are equal) and likewise ``run_e8_episode`` (the compiled loop of
+``ghv_ros.sim.observer_loop_kernel_6dof``, then ``fast=False``) (seconds per 40 s episode).
+All runs are seeded: the same command prints the same numbers.
 """
 
 from __future__ import annotations
@@ -135,12 +136,14 @@ def main() -> None:
         t0 = time.perf_counter()
         m = run_loop(p).metrics()
         print_row(label, p, m, time.perf_counter() - t0)
-    if args.episodes > 0:  # load (or compile) the compiled E6 loop outside the timings
+    if args.episodes > 0:  # load (or compile) the compiled loops outside the timings
         run_e6_episode({"seed": 0, "tf_s": 0.1})
-    e6_fast = {}
+        run_e8_episode({"seed": 0, "axis": "phi", "tf_s": 0.1})
+    fast_runs = {}
     for name, fn, extra in (("E6", run_e6_episode, {}),
                             ("E6 reference", lambda q: run_e6_episode(q, fast=False), {}),
-                            ("E8", run_e8_episode, None)):
+                            ("E8", run_e8_episode, None),
+                            ("E8 reference", lambda q: run_e8_episode(q, fast=False), None)):
         if args.episodes <= 0:
             break
         walls = []
@@ -149,11 +152,12 @@ def main() -> None:
             if extra is None:
                 params["axis"] = ("phi", "theta", "psi")[i % 3]
             r = fn(params)
-            if name == "E6":
-                e6_fast[i] = r
-            elif name == "E6 reference":  # the compiled loop gives the same numbers
-                same = all(r[k] == e6_fast[i][k] for k in r if k.startswith("ise_"))
-                print(f"  compiled E6 loop equal to the component loop: {same}")
+            if name in ("E6", "E8"):
+                fast_runs[name, i] = r
+            else:  # the compiled loop gives the same numbers
+                f = fast_runs[name.split()[0], i]
+                same = all(r[k] == f[k] for k in r if k.startswith("ise_"))
+                print(f"  compiled {name.split()[0]} loop equal to the component loop: {same}")
             walls.append(r["wall_s"])
             keys = [k for k in r if k.startswith("ise_")]
             print(f"{name} episode seed {params['seed']}: " + " ".join(

@@ -31,9 +31,10 @@ Cost. An E6 episode runs the compiled fast path of its loop,
 :mod:`ghv_ros.sim.observer_loop_kernel` (the same numbers as the component loop
 ``observer_loops.run_loop``, bit for bit, ``test/test_observer_loop_kernel.py``), which
 returns the metrics without keeping the trajectory; ``fast=False`` runs the component loop.
-E8 episodes run the component loop. Seconds per 40 s episode on one core:
-``python benchmarks/observer_closed_loop.py --episodes N``; the full E6 campaign:
-``python benchmarks/bench_montecarlo.py``.
+E8 episodes likewise run :mod:`ghv_ros.sim.observer_loop_kernel_6dof` (bit for bit the
+component loop, ``test/test_observer_loop_kernel_6dof.py``). Seconds per 40 s episode on one
+core: ``python benchmarks/observer_closed_loop.py --episodes N``; the full campaigns:
+``python benchmarks/bench_montecarlo.py [--study e8]``.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ import time
 
 import numpy as np
 
-from ghv_ros.sim import observer_loop_kernel
+from ghv_ros.sim import observer_loop_kernel, observer_loop_kernel_6dof
 from ghv_ros.sim.observer_loops import LoopParams, run_loop
 
 __all__ = ["GRID", "run_e6_episode", "run_e8_episode", "e6_episode_params",
@@ -91,11 +92,12 @@ def _episode(experiment: str, params: dict, scale: dict, axis: str | None,
     loop.update({k: params[k] for k in _COMMON if k in params})
     t0 = time.perf_counter()
     p = LoopParams.from_dict(loop)
-    reason = observer_loop_kernel.unsupported_reason(p)
+    kernel = observer_loop_kernel if experiment == "E5" else observer_loop_kernel_6dof
+    reason = kernel.unsupported_reason(p)
     if fast and reason is not None:
         raise ValueError(f"fast=True, but the compiled loop cannot fly this episode: {reason}")
     if fast is not False and reason is None:
-        m = observer_loop_kernel.run_summary(p)  # the metrics only, no trajectory
+        m = kernel.run_summary(p)  # the metrics only, no trajectory
     else:
         m = run_loop(p).metrics()
     out = {k: m.get(k, math.nan) for k in metrics}
@@ -129,9 +131,14 @@ def run_e6_episode(params: dict, fast: bool | None = None) -> dict:
     return out
 
 
-def run_e8_episode(params: dict) -> dict:
+def run_e8_episode(params: dict, fast: bool | None = None) -> dict:
     """One E8 episode; as :func:`run_e6_episode` with ``delta_L1``, ``delta_Y1`` and
     ``axis`` ("phi", "theta" (amplitude U(1, 6) deg) or "psi" (U(1, 3) deg); required).
+
+    ``fast``: None (default) flies the compiled loop
+    (:mod:`~ghv_ros.sim.observer_loop_kernel_6dof`) when it supports the parameters, else
+    the component loop; True requires the compiled loop; False the component loop (the
+    reference: the same numbers, ~20-30x slower, measured on 40 s episodes).
 
     Returns the ISE of α̃, β̃, eφ, eθ, eψ, ep, eq, er (and the measured-rate ep, eq, er)."""
     axis = params.get("axis")
@@ -140,7 +147,7 @@ def run_e8_episode(params: dict) -> dict:
     scale = {"CL1": 1.0 + float(params.get("delta_L1", 0.0)),
              "CY1": 1.0 + float(params.get("delta_Y1", 0.0))}
     amp = (1.0, 3.0) if axis == "psi" else (1.0, 6.0)
-    out = _episode("E7", params, scale, axis, amp, E8_METRICS)
+    out = _episode("E7", params, scale, axis, amp, E8_METRICS, fast)
     out.update({"delta_L1": scale["CL1"] - 1.0, "delta_Y1": scale["CY1"] - 1.0,
                 "axis": axis})
     return out
