@@ -91,6 +91,13 @@ else
   "$vpy" -c 'from ghv_ros.models.ghv.trim import trim_level; trim_level(6.0, 80000.0)
 from ghv_ros.models.f16 import F16Model; F16Model(backend="auto")' \
     || die "the installed ghv_ros does not import or its plant kernels do not compile"
+  # ... and the Monte Carlo loop kernels (E6, E8), which `ghv montecarlo` workers would
+  # otherwise each compile at once on first use (about a minute together).
+  log "compiling the Monte Carlo loop kernels (numba cache)"
+  "$vpy" -c 'from ghv_ros.sim.montecarlo_episodes import run_e6_episode, run_e8_episode
+run_e6_episode({"seed": 1, "tf_s": 0.1}, fast=True)
+run_e8_episode({"seed": 1, "axis": "phi", "tf_s": 0.1}, fast=True)' \
+    || die "the Monte Carlo loop kernels do not compile"
   mark pkg "$h"
 fi
 
