@@ -23,11 +23,14 @@
    launch``), then writes SYNTHETIC longer files by tiling it in time (``RunWriter``: log and
    publish times and the CDR header stamp, bytes 4-12 of each message, shifted by the tile offset
    so the 10 ms grid continues; /ghv/publish_counts only from the first tile; metadata copied plus a
-   ``ghv_ros.synthetic_tiling`` record), cut at exactly N minutes. Runs ``ghv analyze`` on each in a
-   subprocess and prints minutes of flight, file size, messages, analysis wall time, s per minute
-   of flight and the peak resident memory (``os.wait4`` rusage of that child, ru_maxrss). For
-   every file it measures, in its own subprocess, the wall time and peak memory of the streaming
-   ``load_run`` with the fields ``ghv analyze`` keeps, and for files up to ``--old-max-minutes``
+   ``ghv_ros.synthetic_tiling`` record), cut at exactly N minutes. Runs ``ghv analyze`` (the
+   streaming analysis, ``analysis/stream.py``: one pass, accumulators and fixed-size figure
+   envelopes) on each in a subprocess and prints minutes of flight, file size, messages, analysis
+   wall time, s per minute of flight and the peak resident memory (``os.wait4`` rusage of that
+   child, ru_maxrss). For comparison it measures, each in its own subprocess, the wall time and
+   peak memory of loading the whole run into arrays: ``load_run`` with the fields ``ghv analyze``
+   decodes (what the former ``ghv analyze`` held before computing; its metrics are compared with
+   the streamed metrics.json, which must be equal), and for files up to ``--old-max-minutes``
    also with all fields and with the former loader (a copy kept in this file: every decoded
    message kept until the columns are built).
 
@@ -341,7 +344,13 @@ def load_main(which: str, path: str) -> int:
         from ghv_ros.analysis.report import analysis_fields
 
         run = load_run(path, fields=analysis_fields() if which == "selected" else None)
-    print(json.dumps({"wall_s": time.perf_counter() - t0, "topics": len(run.topics)}), flush=True)
+    wall = time.perf_counter() - t0
+    out = {"wall_s": wall, "topics": len(run.topics)}
+    if which == "selected":  # the full-array metrics, to compare with the streamed ones
+        from ghv_ros.analysis.metrics import run_metrics
+
+        out["metrics"] = run_metrics(run)
+    print(json.dumps(out), flush=True)
     return 0
 
 
@@ -369,23 +378,29 @@ def analysis(minutes_list: list[float], old_max: float, workdir: Path, domain: i
         t_write = time.perf_counter() - t0
         with open(path, "rb") as f:
             assert make_reader(f).get_summary().statistics.message_count == n
+        report_dir = workdir / f"report_{minutes:g}min"
         wall, peak, _ = measure([sys.executable, "-m", "ghv_ros.cli.main", "analyze", str(path),
-                                 "--out", str(workdir / f"report_{minutes:g}min")])
+                                 "--out", str(report_dir)])
+        streamed = json.loads((report_dir / "metrics.json").read_text())
         loads = {}
+        equal = None
         for which in ("selected",) + (("all", "old") if minutes <= old_max else ()):
             lw, lp, out = measure([sys.executable, __file__, "--load", which, str(path)])
-            loads[which] = (json.loads(out.strip().splitlines()[-1])["wall_s"], lp)
-        rows.append((minutes, path.stat().st_size / 1e6, n, wall, peak, loads, t_write))
+            res = json.loads(out.strip().splitlines()[-1])
+            loads[which] = (res["wall_s"], lp)
+            if "metrics" in res:
+                equal = res["metrics"] == streamed
+        rows.append((minutes, path.stat().st_size / 1e6, n, wall, peak, loads, t_write, equal))
         print(f"[analysis] {minutes:g} min: tiled {n} messages in {t_write:.1f} s; ghv analyze {wall:.1f} s, "
-              f"peak RSS {peak:.0f} MB", flush=True)
+              f"peak RSS {peak:.0f} MB; streamed metrics == full-array metrics: {equal}", flush=True)
     print("\n[analysis] ghv analyze of SYNTHETIC files: one recorded 24 s E1 graph run tiled in time "
           "(see the module docstring)")
-    print("  minutes  file MB   messages  analyze wall s  s per minute  peak RSS MB")
-    for minutes, mb, n, wall, peak, _, _ in rows:
-        print(f"  {minutes:>7g} {mb:>8.1f} {n:>10} {wall:>15.1f} {wall / minutes:>13.2f} {peak:>12.0f}")
-    print("\n[analysis] loading only (each in its own process): wall s / peak RSS MB")
-    print("  minutes   streaming, analyze's fields   streaming, all fields   former loader (keeps every message)")
-    for minutes, _, _, _, _, loads, _ in rows:
+    print("  minutes  file MB   messages  analyze wall s  s per minute  peak RSS MB  metrics == full-array")
+    for minutes, mb, n, wall, peak, _, _, equal in rows:
+        print(f"  {minutes:>7g} {mb:>8.1f} {n:>10} {wall:>15.1f} {wall / minutes:>13.2f} {peak:>12.0f}  {equal}")
+    print("\n[analysis] loading the whole run into arrays instead (each in its own process): wall s / peak RSS MB")
+    print("  minutes  load_run (analyze's fields) + run_metrics   load_run, all fields   former loader (keeps every message)")
+    for minutes, _, _, _, _, loads, _, _ in rows:
         cells = []
         for which in ("selected", "all", "old"):
             cells.append(f"{loads[which][0]:.1f} s / {loads[which][1]:.0f} MB" if which in loads else "not run")

@@ -7,7 +7,8 @@ graph run short: the inlet unstarts at 6.13 s and restarts at 7.16 s (``ghv sim`
 of metric is exercised: ISE of the α and β tracking errors (4.138), peak constraint
 exceedance, unstart events and time to restart, time in actuator position / rate saturation.
 The graph run (lockstep, every node its own process) is recorded and analysed by `ghv analyze`
-(its metrics.json) and by the analysis API (``load_run`` + ``metrics.run_metrics``); the same
+(its metrics.json: the streaming pass of ``analysis.stream``, also run here with small chunks)
+and by the analysis API (``load_run`` + ``metrics.run_metrics``, whole arrays); the same
 files run in this process (``sim.runner.run``) and their arrays go through the same metric code
 (``load.run_from_sim``). The two must be equal exactly (the graph equals `ghv sim` bit for bit,
 and the adapter gives the stamps as the loader makes them)."""
@@ -24,6 +25,7 @@ import pytest
 from conftest import REPO, launch_argv
 from ghv_ros.analysis.load import load_run, run_from_sim
 from ghv_ros.analysis.metrics import run_metrics
+from ghv_ros.analysis.stream import summarize_file
 from ghv_ros.sim.runner import run as sim_run
 
 METRICS = ("ise_alpha_deg2s", "ise_beta_deg2s", "alpha_exceedance_deg", "beta_exceedance_deg", "unstart_events",
@@ -49,6 +51,8 @@ def test_metrics_of_the_graph_run_equal_those_of_the_in_process_arrays(ros_env, 
     assert a.returncode == 0, a.stdout[-3000:] + a.stderr[-3000:]
     from_cli = json.loads((out / "metrics.json").read_text())
     from_api = run_metrics(load_run(str(mcap)))
+    # the streaming pass of `ghv analyze`, cut into small chunks: the same numbers as whole arrays
+    assert summarize_file(str(mcap), chunk_messages=97).metrics == from_api
     in_process = run_metrics(run_from_sim(sim_run([str(f) for f in e4_files])))
 
     assert set(METRICS) <= set(in_process), sorted(in_process)

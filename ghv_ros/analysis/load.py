@@ -25,6 +25,10 @@ former rule: one length gives a float array, else the list).
 
 ``run_from_sim(result)`` gives the in-process runner's arrays (``ghv sim``, ``sim.runner.run``)
 the same form, so that the metrics (``analysis.metrics.run_metrics``) and figures take either.
+
+``load_run`` keeps whole columns (memory grows with the run): the API for full arrays. ``ghv
+analyze`` does not use it; it reads with the same decoding loop (``_add_messages``) and hands
+the rows to its accumulators chunk by chunk (``analysis.stream``).
 """
 
 from __future__ import annotations
@@ -210,6 +214,10 @@ class _TopicColumns:
         self.log_t = array("d")
         self.columns: dict[str, _Column] | None = None
         self.raw_stamps = False  # stamps read from the CDR bytes, no decoding
+        self.checked_raw = False
+
+    def __len__(self) -> int:
+        return len(self.t)
 
     def add_decoded(self, msg, publish_time_ns: int) -> None:
         self.t.append(_stamp(msg))
@@ -230,6 +238,14 @@ class _TopicColumns:
         return TopicData(self.topic, self.schema, np.frombuffer(self.t, dtype=np.float64),
                          np.frombuffer(self.log_t, dtype=np.float64), cols)
 
+    def take(self) -> TopicData:
+        """The rows so far as a ``TopicData`` (a chunk of the topic); the columns start empty
+        again (a chunk's column kinds are set by its own first sample)."""
+        chunk = self.finish()
+        self.t, self.log_t = array("d"), array("d")
+        self.columns = None
+        return chunk
+
 
 def _wanted_fields(fields, topic: str) -> set[str] | None:
     if fields is None:
@@ -240,6 +256,63 @@ def _wanted_fields(fields, topic: str) -> set[str] | None:
                 return set(fields[key])
         return None
     return set(fields)
+
+
+def _add_messages(f, path: str, per_topic: dict[str, _TopicColumns], topics=None, fields=None, records=None):
+    """Read the MCAP file ``f`` (open, binary) message by message in log-time order (or the
+    (schema, channel, message) of ``records``), adding each to its topic's columns in
+    ``per_topic`` (created on a topic's first message); yields those columns after each message,
+    so that a caller can take the rows so far (``_TopicColumns.take``) and go on in bounded
+    memory (``analysis.stream``)."""
+    decoders: dict[int, object] = {}
+    factory = DecoderFactory()
+    if records is None:
+        records = make_reader(f).iter_messages(topics=topics)
+    for schema, channel, message in records:
+        cols = per_topic.get(channel.topic)
+        if cols is None:
+            cols = per_topic[channel.topic] = _TopicColumns(
+                channel.topic, schema.name if schema is not None else "",
+                _wanted_fields(fields, channel.topic))
+        if cols.raw_stamps:
+            stamp = cdr_stamp(message.data)
+            if stamp is not None:
+                cols.t.append(stamp[0] + 1e-9 * stamp[1])
+                cols.log_t.append(message.publish_time * 1e-9)
+                yield cols
+                continue
+            cols.raw_stamps = False  # not this layout after all: decode from here on
+        decoder = decoders.get(message.channel_id)
+        if decoder is None:
+            decoder = factory.decoder_for(channel.message_encoding, schema)
+            if decoder is None:
+                raise ValueError(f"{path}: no decoder for topic {channel.topic} (message encoding "
+                                 f"{channel.message_encoding!r}, schema "
+                                 f"{getattr(schema, 'encoding', None)!r}); load_run reads ros2msg/CDR")
+            decoders[message.channel_id] = decoder
+        msg = decoder(message.data)
+        first = cols.columns is None
+        cols.add_decoded(msg, message.publish_time)
+        if first and not cols.columns and not cols.checked_raw:
+            # Nothing kept but the stamps: when the CDR bytes give the decoded stamp, the
+            # rest of this topic is read without decoding.
+            lead, raw = _leading_time(msg), cdr_stamp(message.data)
+            cols.raw_stamps = lead is not None and raw == (lead.sec, lead.nanosec)
+            cols.checked_raw = True
+        yield cols
+
+
+def read_metadata(f) -> dict[str, dict[str, str]]:
+    """The MCAP metadata records of the open file ``f`` (run parameters, seed, software
+    version, loss accounting); none for an unfinished file (no metadata index)."""
+    metadata: dict[str, dict[str, str]] = {}
+    f.seek(0)
+    try:
+        for record in make_reader(f).iter_metadata():
+            metadata[record.name] = dict(record.metadata)
+    except Exception:  # noqa: BLE001 - an unfinished file has no metadata index
+        pass
+    return metadata
 
 
 def load_run(path: str, topics: Iterable[str] | None = None,
@@ -255,47 +328,10 @@ def load_run(path: str, topics: Iterable[str] | None = None,
         topics = [topics]
     topics = None if topics is None else list(topics)
     per_topic: dict[str, _TopicColumns] = {}
-    decoders: dict[int, object] = {}
-    factory = DecoderFactory()
-    metadata: dict[str, dict[str, str]] = {}
     with open(path, "rb") as f:
-        reader = make_reader(f)
-        for schema, channel, message in reader.iter_messages(topics=topics):
-            cols = per_topic.get(channel.topic)
-            if cols is None:
-                cols = per_topic[channel.topic] = _TopicColumns(
-                    channel.topic, schema.name if schema is not None else "",
-                    _wanted_fields(fields, channel.topic))
-            if cols.raw_stamps:
-                stamp = cdr_stamp(message.data)
-                if stamp is not None:
-                    cols.t.append(stamp[0] + 1e-9 * stamp[1])
-                    cols.log_t.append(message.publish_time * 1e-9)
-                    continue
-                cols.raw_stamps = False  # not this layout after all: decode from here on
-            decoder = decoders.get(message.channel_id)
-            if decoder is None:
-                decoder = factory.decoder_for(channel.message_encoding, schema)
-                if decoder is None:
-                    raise ValueError(f"{path}: no decoder for topic {channel.topic} (message encoding "
-                                     f"{channel.message_encoding!r}, schema "
-                                     f"{getattr(schema, 'encoding', None)!r}); load_run reads ros2msg/CDR")
-                decoders[message.channel_id] = decoder
-            msg = decoder(message.data)
-            first = cols.columns is None
-            cols.add_decoded(msg, message.publish_time)
-            if first and not cols.columns:
-                # Nothing kept but the stamps: when the CDR bytes give the decoded stamp, the
-                # rest of this topic is read without decoding.
-                lead, raw = _leading_time(msg), cdr_stamp(message.data)
-                cols.raw_stamps = lead is not None and raw == (lead.sec, lead.nanosec)
-        f.seek(0)
-        reader = make_reader(f)
-        try:
-            for record in reader.iter_metadata():
-                metadata[record.name] = dict(record.metadata)
-        except Exception:  # noqa: BLE001 - an unfinished file has no metadata index
+        for _ in _add_messages(f, path, per_topic, topics, fields):
             pass
+        metadata = read_metadata(f)
     data = {topic: cols.finish() for topic, cols in per_topic.items()}
     return Run(path, data, metadata)
 

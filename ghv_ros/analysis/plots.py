@@ -1,6 +1,11 @@
 """Figures of a run in the manner of the dissertation's: α, β, surfaces and VT; Euler angles and
 body rates; adaptive parameters; the α-β plane with the inlet unstart ellipses. PNG files, Agg
-backend (no display needed). Angles are plotted in degrees."""
+backend (no display needed). Angles are plotted in degrees.
+
+The figures draw ``traces.FigureTraces``: each series decimated to the minimum and maximum of
+every time bucket (at most 4,096 points a series, every sample of a short run), which the
+streaming analysis builds in one pass over a file; a run in memory (``load.Run``) is turned
+into them on the way (``traces.traces_of``)."""
 
 from __future__ import annotations
 
@@ -14,73 +19,64 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ghv_ros.analysis.load import Run  # noqa: E402
+from ghv_ros.analysis.traces import FIELDS, FigureTraces, traces_of  # noqa: E402,F401 - FIELDS: this module's API
 
 DEG = 180.0 / math.pi
 
-#: The topics and fields the figures read (see ``metrics.FIELDS``).
-FIELDS: dict[str, tuple[str, ...]] = {
-    "/truth/state": ("alpha", "beta", "airspeed", "phi", "theta", "psi", "p", "q", "r"),
-    "/truth/actuators": ("position", "names"),
-    "/reference/command": ("alpha", "beta"),
-    "/control/body_rate_command": ("p", "q", "r"),
-    "/control/position_diagnostics": ("weight_column_norms",),
-    "/control/velocity_diagnostics": ("weight_column_norms",),
-}
+
+def _traces(runs) -> list[FigureTraces]:
+    return [traces_of(r) if isinstance(r, Run) else r for r in runs]
 
 
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    # Agg rasterises a line's whole path at once: a dense min/max envelope (every column spanning
+    # the band) took ~25 MB more; cut into pieces of 200 vertices it does not.
+    with plt.rc_context({"agg.path.chunksize": 200}):
+        fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
 
 
-def _reference(run: Run, field: str):
-    if not run.has("reference/command"):
-        return None
-    ref = run["reference/command"]
-    y = np.asarray(ref[field], dtype=float)
-    return (ref.t, y) if np.any(np.isfinite(y)) else None
+def _plot(ax, tr: FigureTraces, topic: str, field: str, column=None, scale: float = 1.0, *args, **kw) -> None:
+    xy = tr.series(topic, field, column)
+    if xy is not None:
+        ax.plot(xy[0], xy[1] * scale, *args, **kw)
 
 
-def aero_angles_surfaces_speed(runs: list[Run], labels: list[str], out: Path) -> Path:
+def aero_angles_surfaces_speed(runs, labels: list[str], out: Path) -> Path:
+    runs = _traces(runs)
     fig, ax = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
-    for run, label in zip(runs, labels):
-        s = run["truth/state"]
-        ax[0].plot(s.t, s["alpha"] * DEG, label=label)
-        ax[1].plot(s.t, s["beta"] * DEG, label=label)
-        ax[3].plot(s.t, s["airspeed"], label=label)
-        if run.has("truth/actuators"):
-            a = run["truth/actuators"]
-            pos = np.asarray(a["position"]) * DEG
-            names = a["names"][0] if a["names"] else []
-            for i in range(pos.shape[1]):
-                ax[2].plot(a.t, pos[:, i], label=f"{label} {names[i] if i < len(names) else i}")
+    for tr, label in zip(runs, labels):
+        _plot(ax[0], tr, "truth/state", "alpha", None, DEG, label=label)
+        _plot(ax[1], tr, "truth/state", "beta", None, DEG, label=label)
+        _plot(ax[3], tr, "truth/state", "airspeed", None, 1.0, label=label)
+        names = tr.labels("truth/actuators")
+        for i in tr.columns("truth/actuators", "position"):
+            _plot(ax[2], tr, "truth/actuators", "position", i, DEG,
+                  label=f"{label} {names[i] if i < len(names) else i}")
     for i, field in ((0, "alpha"), (1, "beta")):
-        ref = _reference(runs[0], field)
-        if ref is not None:
-            ax[i].plot(ref[0], ref[1] * DEG, "k--", lw=0.8, label="command")
+        _plot(ax[i], runs[0], "reference/command", field, None, DEG, "k--", lw=0.8, label="command")
     for a_, name in zip(ax, ("α, deg", "β, deg", "surfaces, deg", "VT, ft/s")):
         a_.set_ylabel(name)
         a_.grid(True, alpha=0.3)
     ax[0].legend(fontsize=7)
-    ax[2].legend(fontsize=6, ncol=2)
+    if ax[2].lines:
+        ax[2].legend(fontsize=6, ncol=2)
     ax[3].set_xlabel("t, s")
     return _save(fig, out)
 
 
-def euler_and_rates(runs: list[Run], labels: list[str], out: Path) -> Path:
+def euler_and_rates(runs, labels: list[str], out: Path) -> Path:
+    runs = _traces(runs)
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for run, label in zip(runs, labels):
-        s = run["truth/state"]
+    for tr, label in zip(runs, labels):
         for f in ("phi", "theta", "psi"):
-            ax[0].plot(s.t, s[f] * DEG, label=f"{label} {f}")
+            _plot(ax[0], tr, "truth/state", f, None, DEG, label=f"{label} {f}")
         for f in ("p", "q", "r"):
-            ax[1].plot(s.t, s[f] * DEG, label=f"{label} {f}")
-        if run.has("control/body_rate_command"):
-            c = run["control/body_rate_command"]
-            for f in ("p", "q", "r"):
-                ax[1].plot(c.t, c[f] * DEG, "--", lw=0.8, label=f"{label} {f} desired")
+            _plot(ax[1], tr, "truth/state", f, None, DEG, label=f"{label} {f}")
+        for f in ("p", "q", "r"):
+            _plot(ax[1], tr, "control/body_rate_command", f, None, DEG, "--", lw=0.8, label=f"{label} {f} desired")
     ax[0].set_ylabel("Euler angles, deg")
     ax[1].set_ylabel("body rates, deg/s")
     ax[1].set_xlabel("t, s")
@@ -90,42 +86,48 @@ def euler_and_rates(runs: list[Run], labels: list[str], out: Path) -> Path:
     return _save(fig, out)
 
 
-def adaptive_parameters(runs: list[Run], labels: list[str], out: Path) -> Path | None:
+def adaptive_parameters(runs, labels: list[str], out: Path) -> Path | None:
+    runs = _traces(runs)
     topics = ("control/position_diagnostics", "control/velocity_diagnostics")
-    if not any(r.has(t) for r in runs for t in topics):
+    if not any(tr.has(t) for tr in runs for t in topics):
         return None
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for run, label in zip(runs, labels):
+    for tr, label in zip(runs, labels):
         for a_, topic in zip(ax, topics):
-            if run.has(topic):
-                d = run[topic]
-                norms = d["weight_column_norms"]
-                if isinstance(norms, np.ndarray) and norms.ndim == 2:
-                    for i in range(norms.shape[1]):
-                        a_.plot(d.t, norms[:, i], label=f"{label} ‖Ŵ col {i}‖")
+            for i in tr.columns(topic, "weight_column_norms"):
+                if i is not None:  # an array per sample: one line per column of Ŵ
+                    _plot(a_, tr, topic, "weight_column_norms", i, 1.0, label=f"{label} ‖Ŵ col {i}‖")
     ax[0].set_ylabel("position level")
     ax[1].set_ylabel("velocity level")
     ax[1].set_xlabel("t, s")
     for a_ in ax:
         a_.grid(True, alpha=0.3)
-        a_.legend(fontsize=6, ncol=3)
+        if a_.lines:
+            a_.legend(fontsize=6, ncol=3)
     return _save(fig, out)
 
 
-def alpha_beta_plane(runs: list[Run], labels: list[str], out: Path, mach: float = 6.0) -> Path:
-    from ghv_ros.models.ghv.unstart import InletUnstartModel
+def alpha_beta_plane(runs, labels: list[str], out: Path, mach: float = 6.0) -> Path:
+    # the ellipses' numbers only: not the model module (it loads numba)
+    from ghv_ros.models.ghv.unstart_limits import ellipse_limits_rad
 
-    model = InletUnstartModel()
+    runs = _traces(runs)
     fig, ax = plt.subplots(figsize=(6, 6))
     th = np.linspace(0.0, 2.0 * math.pi, 400)
     for inner, style in ((False, "r-"), (True, "g-")):
-        a_max, a_min, b_max = model.limits_rad(mach, inner=inner)
+        a_max, a_min, b_max = ellipse_limits_rad(mach, inner=inner)
         centre, semi = 0.5 * (a_max + a_min), 0.5 * (a_max - a_min)
         ax.plot(b_max * np.sin(th) * DEG, (centre + semi * np.cos(th)) * DEG, style,
                 label=("inner (restart)" if inner else "outer (unstart)") + f" ellipse, Mach {mach:g}")
-    for run, label in zip(runs, labels):
-        s = run["truth/state"]
-        ax.plot(s["beta"] * DEG, s["alpha"] * DEG, lw=1.0, label=label)
+    for tr, label in zip(runs, labels):
+        ba = tr.pairs("truth/state", "beta", "alpha")
+        if ba is None:
+            continue
+        if ba[0].size == tr.samples("truth/state"):  # every sample kept: the trajectory
+            ax.plot(ba[0] * DEG, ba[1] * DEG, lw=1.0, label=label)
+        else:  # decimated: the extreme samples as dots (a line would join them by chords)
+            ax.plot(ba[0] * DEG, ba[1] * DEG, ".", ms=2.0,
+                    label=f"{label} (α, β extremes of every {tr.bucket_width_s('truth/state'):g} s)")
     ax.set_xlabel("β, deg")
     ax.set_ylabel("α, deg")
     ax.grid(True, alpha=0.3)

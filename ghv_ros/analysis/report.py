@@ -1,5 +1,9 @@
 """`ghv analyze` and `ghv compare`: metrics and figures of recorded runs, as PNG files and a
-one-page Markdown report."""
+one-page Markdown report.
+
+Both read each file in one streaming pass (``stream.summarize_file``): memory that does not
+grow with the length of the run, the metrics equal (==) to ``metrics.run_metrics`` of the same
+run loaded whole (``load.load_run``)."""
 
 from __future__ import annotations
 
@@ -7,45 +11,44 @@ import json
 import math
 from pathlib import Path
 
-from ghv_ros.analysis import metrics, plots
+from ghv_ros.analysis import plots, stream
 from ghv_ros.analysis.metrics import run_metrics  # noqa: F401 - part of this module's API
-from ghv_ros.analysis.load import Run, load_run
-from ghv_ros.graph import DEFAULT_RATES_HZ, PRODUCER
+from ghv_ros.analysis.load import Run
+from ghv_ros.analysis.stream import RunSummary, analysis_fields, summarize_file  # noqa: F401 - API
 
 
-def analysis_fields() -> dict[str, tuple[str, ...]]:
-    """The fields ``analyze`` and ``compare`` keep per topic (``load_run(fields=...)``): those of
-    the metrics and the figures; any other topic keeps only its stamps (for the timing table)."""
-    out: dict[str, tuple[str, ...]] = {"*": ()}
-    for table in (metrics.FIELDS, plots.FIELDS):
-        for topic, names in table.items():
-            out[topic] = tuple(dict.fromkeys(out.get(topic, ()) + names))
-    return out
-
-
-def stage_periods(run: Run) -> dict[str, float]:
+def stage_periods(run) -> dict[str, float]:
     """Stage periods (s) from the run's recorded parameters, else the defaults."""
-    rates = dict(DEFAULT_RATES_HZ)
-    params = run.metadata.get("ghv_ros.parameters", {})
-    graph = json.loads(params.get("resolved", "{}")).get("/**", {}).get("ros__parameters", {}) if params else {}
-    for stage in rates:
-        rates[stage] = float(graph.get(f"graph.{stage}_rate_hz", rates[stage]))
-    return {stage: 1.0 / hz for stage, hz in rates.items()}
+    return stream.stage_periods(run.metadata)
 
 
-def timing_table(run: Run) -> list[tuple[str, dict[str, float]]]:
+def timing_table(run) -> list[tuple[str, dict[str, float]]]:
+    """Per topic (sorted): samples, rate, jitter, missing instants, latency - of a summary as
+    computed in its pass, of a run in memory (``load.Run``) with the same accumulators."""
+    if isinstance(run, RunSummary):
+        return run.timing
     periods = stage_periods(run)
     rows = []
     for topic, data in sorted(run.topics.items()):
-        producer = PRODUCER.get(topic.lstrip("/")) or PRODUCER.get(topic)
-        row = metrics.timing(data.t, periods.get(producer) if producer else None)
-        row.update(metrics.latency(data.t, data.log_t))
+        acc = stream.topic_timing(topic, periods)
+        acc.add(data.t, data.log_t)
+        row = acc.timing()
+        row.update(acc.latency())
         rows.append((topic, row))
     return rows
 
 
-def loss_section(run: Run) -> list[str]:
-    """Markdown of the recorder's loss accounting (metadata record ``ghv_loss``)."""
+def _summary(run) -> RunSummary:
+    if isinstance(run, RunSummary):
+        return run
+    if isinstance(run, Run):
+        return stream.summarize(run)
+    return summarize_file(str(run))
+
+
+def loss_section(run) -> list[str]:
+    """Markdown of the recorder's loss accounting (metadata record ``ghv_loss``) of a run or a
+    summary (anything with the file's ``metadata``)."""
     from ghv_ros.recording import loss
 
     head = ["## Message loss (what each publisher reported it published - what was recorded)", ""]
@@ -65,21 +68,25 @@ def loss_section(run: Run) -> list[str]:
     return lines
 
 
-def analyze(path: str, out_dir: str) -> Path:
-    run = load_run(path, fields=analysis_fields())  # streams: memory of these columns only
+def analyze(path, out_dir: str) -> Path:
+    """The report of one run: ``path`` a recorded file (read in one streaming pass), or a run
+    already summarised / in memory (``RunSummary``, ``load.Run``)."""
+    run = _summary(path)
+    name = Path(run.path).name
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figs = []
     if run.has("truth/state"):
-        figs.append(plots.aero_angles_surfaces_speed([run], ["run"], out / "aero_angles_surfaces_speed.png"))
-        figs.append(plots.euler_and_rates([run], ["run"], out / "euler_and_rates.png"))
-        figs.append(plots.alpha_beta_plane([run], ["run"], out / "alpha_beta_plane.png"))
-    fig = plots.adaptive_parameters([run], ["run"], out / "adaptive_parameters.png")
+        tr = [run.traces]
+        figs.append(plots.aero_angles_surfaces_speed(tr, ["run"], out / "aero_angles_surfaces_speed.png"))
+        figs.append(plots.euler_and_rates(tr, ["run"], out / "euler_and_rates.png"))
+        figs.append(plots.alpha_beta_plane(tr, ["run"], out / "alpha_beta_plane.png"))
+    fig = plots.adaptive_parameters([run.traces], ["run"], out / "adaptive_parameters.png")
     if fig is not None:
         figs.append(fig)
-    m = run_metrics(run)
+    m = run.metrics
     (out / "metrics.json").write_text(json.dumps(m, indent=2, sort_keys=True))
-    lines = [f"# Run report: `{Path(path).name}`", ""]
+    lines = [f"# Run report: `{name}`", ""]
     info = run.metadata.get("ghv_ros", {})
     if info:
         lines += [f"Software: ghv_ros {info.get('version', '?')}; seed {info.get('seed', '?')}.", ""]
@@ -99,15 +106,18 @@ def analyze(path: str, out_dir: str) -> Path:
     return report
 
 
-def compare(paths: list[str], out_dir: str, labels: list[str] | None = None) -> Path:
-    runs = [load_run(p, fields=analysis_fields()) for p in paths]
-    labels = labels or [Path(p).stem for p in paths]
+def compare(paths: list, out_dir: str, labels: list[str] | None = None) -> Path:
+    """Metrics side by side and figures overlaid; each file read in its own streaming pass (only
+    its summary is kept: memory of one run's pass plus the fixed-size traces of each)."""
+    runs = [_summary(p) for p in paths]
+    labels = labels or [Path(r.path).stem for r in runs]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    figs = [plots.aero_angles_surfaces_speed(runs, labels, out / "compare_aero_angles.png"),
-            plots.euler_and_rates(runs, labels, out / "compare_euler_rates.png"),
-            plots.alpha_beta_plane(runs, labels, out / "compare_alpha_beta_plane.png")]
-    table = [run_metrics(r) for r in runs]
+    tr = [r.traces for r in runs]
+    figs = [plots.aero_angles_surfaces_speed(tr, labels, out / "compare_aero_angles.png"),
+            plots.euler_and_rates(tr, labels, out / "compare_euler_rates.png"),
+            plots.alpha_beta_plane(tr, labels, out / "compare_alpha_beta_plane.png")]
+    table = [r.metrics for r in runs]
     keys = sorted(set().union(*table))
     lines = ["# Comparison", "", "| metric | " + " | ".join(labels) + " |",
              "| --- |" + " --- |" * len(labels)]

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 
 from ghv_ros.models._jit import njit, python_version
+from ghv_ros.models.ghv.unstart_limits import INNER_SCALE, OUTER_DEG, REFERENCE_MACH, ellipse_limits_rad
 
 SHAPES = ("ellipse", "split")
 
@@ -67,8 +68,8 @@ class InletUnstartModel:
         See the module docstring.
     """
 
-    def __init__(self, outer_deg=(14.5, -5.7, 5.4), inner_scale: float = 0.3,
-                 reference_mach: float = 6.0, shape: str = "ellipse"):
+    def __init__(self, outer_deg=OUTER_DEG, inner_scale: float = INNER_SCALE,
+                 reference_mach: float = REFERENCE_MACH, shape: str = "ellipse"):
         a_max, a_min, b_max = (float(v) for v in outer_deg)
         if not (a_max > 0.0 > a_min):
             raise ValueError(f"outer_deg alpha limits ({a_max}, {a_min}) must satisfy "
@@ -89,11 +90,7 @@ class InletUnstartModel:
 
     def limits_rad(self, mach: float, inner: bool = False) -> tuple[float, float, float]:
         """(α_max, α_min, β_max) in rad of the outer (or inner) ellipse at ``mach``."""
-        k = mach / self.reference_mach
-        if inner:
-            k *= self.inner_scale
-        a_max, a_min, b_max = self.outer_rad
-        return a_max * k, a_min * k, b_max * k
+        return ellipse_limits_rad(mach, inner, self.outer_rad, self.inner_scale, self.reference_mach)
 
     def ellipse_value(self, mach: float, alpha_rad: float, beta_rad: float,
                       inner: bool = False) -> float:
