@@ -31,8 +31,10 @@ def _traces(runs) -> list[FigureTraces]:
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
     # Agg rasterises a line's whole path at once: a dense min/max envelope (every column spanning
-    # the band) took ~25 MB more; cut into pieces of 200 vertices it does not.
-    with plt.rc_context({"agg.path.chunksize": 200}):
+    # the band) takes ~25 MB more than a path cut into pieces. The pieces leave hairline gaps where
+    # they join, so the cut is at 10,000 vertices: above the ~4,100 of an envelope series (2,048
+    # buckets, min and max), so its line stays whole; it only cuts full-resolution arrays.
+    with plt.rc_context({"agg.path.chunksize": 10_000}):
         fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

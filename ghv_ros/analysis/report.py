@@ -68,6 +68,15 @@ def loss_section(run) -> list[str]:
     return lines
 
 
+#: What the report's tracking ISE is measured against (the figures of the text use other references
+#: in places: the chapter-7 loops, ``sim.sampled_data_loop``, report the error to the reference-model
+#: output ym, which lags a step command, so their ISE is smaller than this one of the same run).
+METRICS_NOTE = ("ISE (4.138) of a tracking error `ise_<f>_deg2s`: the truth minus the command as published on "
+                "/reference/command (the truth interpolated at the command's stamps, trapezoidal rule), not "
+                "minus a reference-model output; of an estimation error `ise_<f>_estimate_deg2s`: the estimate "
+                "minus the truth at the estimate's stamps. Angles in deg, rates in deg/s.")
+
+
 def analyze(path, out_dir: str) -> Path:
     """The report of one run: ``path`` a recorded file (read in one streaming pass), or a run
     already summarised / in memory (``RunSummary``, ``load.Run``)."""
@@ -90,7 +99,7 @@ def analyze(path, out_dir: str) -> Path:
     info = run.metadata.get("ghv_ros", {})
     if info:
         lines += [f"Software: ghv_ros {info.get('version', '?')}; seed {info.get('seed', '?')}.", ""]
-    lines += ["## Metrics", "", "| metric | value |", "| --- | --- |"]
+    lines += ["## Metrics", "", METRICS_NOTE, "", "| metric | value |", "| --- | --- |"]
     lines += [f"| {k} | {v:.6g} |" for k, v in sorted(m.items())]
     lines += ["", "## Timing (stamps on simulated time; latency = recorder receive time - stamp, simulated s)", "",
               "| topic | samples | rate, Hz | jitter, s | missing instants | mean latency, s |",
