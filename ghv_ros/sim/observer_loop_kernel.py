@@ -468,19 +468,25 @@ def _loop_kernel(c, gains, gamma_w, h1, tp, vp, pw, noise, std, bias, surf0,
 
 
 # -- Python side ----------------------------------------------------------------------------
-def unsupported_reason(p) -> str | None:
-    """Why the kernel cannot fly the loop of ``p`` (LoopParams), or None if it can."""
-    if p.experiment != "E5":
-        return f"experiment {p.experiment} (E5 only)"
+def unsupported_for(p, experiment: str) -> str | None:
+    """Why a loop kernel for ``experiment`` ("E5" here, "E7" in ``observer_loop_kernel_6dof``)
+    cannot fly the loop of ``p`` (LoopParams), or None if it can: the Monte Carlo episodes only."""
+    if p.experiment != experiment:
+        return f"experiment {p.experiment} ({experiment} only)"
     if p.estimator != "observer":
         return f"estimator {p.estimator!r} (the nonlinear observer only)"
     if p.plant != "six_dof":
         return f"plant {p.plant!r} (the fused six_dof plant only)"
-    if (p.case or "ramp") != "doublet":
+    if (p.case or "") != "doublet":
         return f"case {p.case!r} (the Monte Carlo doublet only)"
     if p.component:
         return "component overrides"
     return None
+
+
+def unsupported_reason(p) -> str | None:
+    """Why the kernel cannot fly the loop of ``p`` (LoopParams), or None if it can."""
+    return unsupported_for(p, "E5")
 
 
 def _settings(p, comp, est, n: int, n_plant: int):

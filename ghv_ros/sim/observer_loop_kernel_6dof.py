@@ -62,9 +62,9 @@ from ghv_ros.models.atmosphere import us76_kernel
 from ghv_ros.models.ghv.plant_loop import plant_loop_kernel
 from ghv_ros.scenarios.profiles import Doublet
 from ghv_ros.sim import observer_loops as ol
-from ghv_ros.sim.observer_loop_kernel import (_POW, SENSOR_CHANNELS, _STATE_OF_CHANNEL,
+from ghv_ros.sim.observer_loop_kernel import (_NU_MODES, _POW, SENSOR_CHANNELS, _STATE_OF_CHANNEL,
                                               _gravity, _profile_points, _pymax, _pymin,
-                                              _rk4_substeps, _rms)
+                                              _rk4_substeps, _rms, _thrust, unsupported_for)
 
 __all__ = ["unsupported_reason", "run_summary", "run_signals", "summary_metrics", "SUMMARY_KEYS"]
 
@@ -96,7 +96,6 @@ _FLOATS = (
 )
 _INTS = ("n", "n_plant", "n_delay", "nu_mode", "law_est", "o_n_min", "o_n_max", "has_lim")
 SETTINGS_DTYPE = np.dtype([(n, np.float64) for n in _FLOATS] + [(n, np.int64) for n in _INTS])
-_NU_MODES = {"none": 0, "nu": 1, "nu1": 2}
 _P_K, _P_STOPPED = 0, 1
 
 
@@ -123,13 +122,6 @@ else:  # pragma: no cover
 
 
 # -- scalar pieces, each the reference's expression ------------------------------------------
-@njit
-def _thrust(c, throttle, qbar):
-    """``GhvVehicle.thrust_lbf``, lbf."""
-    th = _pymin(_pymax(throttle, 0.0), 1.0)
-    return _pymin(th * c.ct_max * qbar, c.thrust_max)
-
-
 @njit
 def _profile(ramped, tp, vp, t):
     """(value, rate) of a doublet profile (RampedDoublet / Doublet, ``command``), rad, rad/s."""
@@ -658,17 +650,7 @@ def _loop_kernel(c, pw, gains, oih, oii, oilow, ih, ii, H, lih, lii, llow, mii, 
 # -- Python side ----------------------------------------------------------------------------
 def unsupported_reason(p) -> str | None:
     """Why the kernel cannot fly the loop of ``p`` (LoopParams), or None if it can."""
-    if p.experiment != "E7":
-        return f"experiment {p.experiment} (E7 only)"
-    if p.estimator != "observer":
-        return f"estimator {p.estimator!r} (the nonlinear observer only)"
-    if p.plant != "six_dof":
-        return f"plant {p.plant!r} (the fused six_dof plant only)"
-    if (p.case or "") != "doublet":
-        return f"case {p.case!r} (the Monte Carlo doublet only)"
-    if p.component:
-        return "component overrides"
-    return None
+    return unsupported_for(p, "E7")
 
 
 def _settings(p, comp, est, n: int, n_plant: int):
