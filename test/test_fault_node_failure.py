@@ -96,7 +96,7 @@ def test_killed_launcher_takes_its_nodes_down_with_it(ros_env, tmp_path):
         try:
             clock.wait_until(1.0, timeout=180.0, proc=proc)
             nodes = child_pids(proc.pid)
-            assert set(nodes) == set(ROLES)
+            assert set(nodes) == set(ALL_ROLES)
             proc.kill()                                # SIGKILL: the launcher cannot stop anything itself
             proc.wait()
         finally:
