@@ -22,7 +22,7 @@ from rclpy.node import Node
 
 from ghv_ros.components.schedule import period_ns
 from ghv_ros.graph import CLOCK_MODES, DEFAULT_RATES_HZ
-from ghv_ros.nodes.runtime import ConfigurationError, qos_for
+from ghv_ros.nodes.runtime import ConfigurationError, qos_for, say
 from ghv_ros.topics import PUBLISH_COUNTS, PUBLISH_COUNTS_ACK
 
 # Parameters rclpy itself may receive for any node.
@@ -138,7 +138,7 @@ class GhvNode(Node):
                 if taken is not None:
                     self._on_ack(taken[0])
         if not self._acked:
-            print(f"[{self.get_name()}] the recorder did not acknowledge the publish counts within "
+            say(f"[{self.get_name()}] the recorder did not acknowledge the publish counts within "
                   f"{self.COUNTS_ACK_TIMEOUT_S} s (no recorder, or it is gone)", flush=True)
         return self._acked
 

@@ -53,7 +53,7 @@ from ghv_ros.components.schedule import InputSpec, TickInputs
 from ghv_ros.graph import PRODUCER
 from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.nodes.ndi_common import declare_flight_condition
-from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run
+from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.nodes.stage import StageNode, stamp_ns
 from ghv_ros.topics import BY_NAME, DATA_TOPICS, PUBLISH_COUNTS, RECORDER_READY
 
@@ -238,7 +238,7 @@ class PlantNode(StageNode):
         except (FloatingPointError, ValueError) as exc:
             # A closed loop that diverges is a result, not a software fault: end the run here,
             # say so, and leave everything recorded up to now.
-            print(f"[plant] DIVERGED at t = {self.t_ns * 1e-9:.3f} s: {exc}; the run ends", flush=True)
+            say(f"[plant] DIVERGED at t = {self.t_ns * 1e-9:.3f} s: {exc}; the run ends", flush=True)
             self._at_end = self.run_complete = True
             return
         self.t_ns += self.period_ns
@@ -279,7 +279,7 @@ class PlantNode(StageNode):
         self._lockstep_advance()
         waited = time.monotonic() - self._waiting_since
         if self._at_end and not self.run_complete and waited > self.stall_warning_s:
-            print(f"[plant] duration reached; the inputs of the final instant t = {self.t_ns * 1e-9:.3f} s "
+            say(f"[plant] duration reached; the inputs of the final instant t = {self.t_ns * 1e-9:.3f} s "
                   f"did not come within {self.stall_warning_s:g} s ({self.waits.missing(self.t_ns)}); "
                   "the run ends without them", flush=True)
             self.run_complete = True
@@ -346,18 +346,18 @@ class PlantNode(StageNode):
 
     def close(self) -> None:
         # print, not the logger: after SIGINT the context (and /rosout) is already shut down.
-        print(f"[plant] stopped at t = {self.t_ns * 1e-9:.3f} s ({self.clock_mode}); late instants "
+        say(f"[plant] stopped at t = {self.t_ns * 1e-9:.3f} s ({self.clock_mode}); late instants "
               f"{self.late_instants}, rejected commands {self.rejected_commands}; inputs: {self.gate.summary()}"
               + (f"; rate episodes {self.watch.rate_episodes}, latency episodes {self.watch.latency_episodes}"
                  if self.watch is not None else ""), flush=True)
         if self.clock_mode == "realtime":
             # the plant's missed ticks: its lasting lag behind the wall clock, in wall periods
             self.missed_ticks = max(0, round(self.pacing_lag_ns * self.rate_factor / self.period_ns))
-            print(f"[plant] pacing: the last tick {self.pacing_lag_ns * 1e-6:.1f} ms behind its wall-clock time "
+            say(f"[plant] pacing: the last tick {self.pacing_lag_ns * 1e-6:.1f} ms behind its wall-clock time "
                   f"(t0 + t / rate_factor)", flush=True)
         elif self._first_advance_wall is not None and self._last_advance_wall > self._first_advance_wall:
             wall = self._last_advance_wall - self._first_advance_wall
-            print(f"[plant] lockstep: {self.t_ns * 1e-9:.2f} s simulated in {wall:.2f} s wall from the first "
+            say(f"[plant] lockstep: {self.t_ns * 1e-9:.2f} s simulated in {wall:.2f} s wall from the first "
                   f"to the last advance ({self.t_ns * 1e-9 / wall:.2f}x real time, start-up excluded)", flush=True)
         self.print_realtime_report()
 

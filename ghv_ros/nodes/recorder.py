@@ -34,7 +34,7 @@ from rclpy.clock import Clock as RclClock, ClockType
 
 from ghv_ros import __version__
 from ghv_ros.nodes.base import GhvNode
-from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run
+from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.recording import loss
 from ghv_ros.recording.cdr import cdr_stamp_ns
 from ghv_ros.recording.mcap_writer import RunWriter
@@ -212,15 +212,15 @@ class RecorderNode(GhvNode):
             return
         self.loss_report = loss.compare(self.reports, self.writer.counts, self.expected, ignore=(PUBLISH_COUNTS,))
         self.writer.add_metadata(loss.METADATA_NAME, loss.to_metadata(self.loss_report))
-        print(f"[recorder] {loss.format_report(self.loss_report)}", flush=True)
+        say(f"[recorder] {loss.format_report(self.loss_report)}", flush=True)
         if self.dropped:
-            print(f"[recorder] dropped by fault injection (fault.drop_*): {self.dropped}", flush=True)
+            say(f"[recorder] dropped by fault injection (fault.drop_*): {self.dropped}", flush=True)
 
     def close(self) -> None:
         self._account()
         self.writer.finish()
         total = sum(self.writer.counts.values())
-        print(f"[recorder] wrote {total} messages to {self.writer.path}: {self.writer.counts}", flush=True)
+        say(f"[recorder] wrote {total} messages to {self.writer.path}: {self.writer.counts}", flush=True)
 
 
 def main(args=None) -> int:

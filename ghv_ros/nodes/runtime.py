@@ -67,6 +67,27 @@ def qos_for(topic: str, clock_mode: str = "realtime") -> QoSProfile:
                       history=QoSHistoryPolicy.KEEP_LAST)
 
 
+def say(text: str, file=None, flush: bool = True) -> None:
+    """Print one line of a node's output in a single write.
+
+    Every node of ``ghv launch`` writes to the launcher's stdout. ``print`` writes the text and the
+    newline in two calls, so another node's line could land between them and glue two lines
+    together (a test then missed a node's end-of-run line). One ``os.write`` of a line shorter
+    than the pipe's atomic size (4096 bytes) cannot be split. ``flush`` is accepted for the
+    ``print`` signature; the line is always written at once."""
+    stream = sys.stdout if file is None else file
+    data = (str(text) + "\n").encode("utf-8", errors="replace")
+    try:
+        fd = stream.fileno()
+    except (AttributeError, OSError, ValueError):  # a replaced stream (e.g. captured): no descriptor
+        stream.write(str(text) + "\n")
+        stream.flush()
+        return
+    stream.flush()  # whatever is buffered goes first
+    while data:
+        data = data[os.write(fd, data):]
+
+
 #: Longest wall time, s, between two checks for SIGINT/SIGTERM while spinning.
 SPIN_POLL_S = 0.1
 
@@ -134,7 +155,7 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
         rclpy.init(args=args if args is not None else sys.argv,
                    signal_handler_options=SignalHandlerOptions.NO)
     except RCLError as exc:  # e.g. a --params-file that rcl cannot parse
-        print(f"[ghv_ros] configuration error: {exc}", file=sys.stderr, flush=True)
+        say(f"[ghv_ros] configuration error: {exc}", file=sys.stderr)
         os._exit(2)
     # Our own executor, shut down before the node is destroyed: the executor's callback generator
     # holds the node's handles, and destroying a node whose handles are still held blocks
@@ -160,7 +181,7 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         reason = "SIGINT"
     except ConfigurationError as exc:
-        print(f"[ghv_ros] configuration error: {exc}", file=sys.stderr)
+        say(f"[ghv_ros] configuration error: {exc}", file=sys.stderr)
         status = 2
     except Exception as exc:  # noqa: BLE001 - reported, with traceback, and turned into exit status 1
         if isinstance(exc, RCLError) and not rclpy.ok():

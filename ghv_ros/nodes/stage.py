@@ -68,7 +68,7 @@ from ghv_ros.components.rate_watch import IntervalStats, RateWatch, WatchConfig
 from ghv_ros.components.schedule import InputSpec, TickInputs, seconds_to_ns
 from ghv_ros.graph import PRODUCER
 from ghv_ros.nodes.base import GhvNode
-from ghv_ros.nodes.runtime import qos_for
+from ghv_ros.nodes.runtime import qos_for, say
 
 
 def stamp_ns_of(t) -> int:
@@ -317,7 +317,7 @@ class StageNode(GhvNode):
         if self.watch is not None and self.watch.streams:
             health += (f"; rate episodes {self.watch.rate_episodes}, latency episodes "
                        f"{self.watch.latency_episodes}")
-        print(f"[{self.get_name()}] {self.computed_instants} instants computed, "
+        say(f"[{self.get_name()}] {self.computed_instants} instants computed, "
               f"{self.late_instants} without their exact inputs ({self.clock_mode}){health}", flush=True)
         self.print_realtime_report()
 
@@ -326,6 +326,6 @@ class StageNode(GhvNode):
         if self.clock_mode != "realtime":
             return
         name = self.get_name()
-        print(f"[{name}] timer: {self.timer_stats.summary()}; missed ticks {self.missed_ticks}", flush=True)
+        say(f"[{name}] timer: {self.timer_stats.summary()}; missed ticks {self.missed_ticks}", flush=True)
         if self.watch is not None and self.watch.streams:
-            print(f"[{name}] rate/latency watch: {self.watch.summary()}", flush=True)
+            say(f"[{name}] rate/latency watch: {self.watch.summary()}", flush=True)

@@ -37,6 +37,7 @@ from __future__ import annotations
 from rcl_interfaces.msg import SetParametersResult
 
 from ghv_ros.components.config_io import NOT_TUNABLE, tuned_config
+from ghv_ros.nodes.runtime import say
 
 
 def _fmt(value) -> str:
@@ -107,5 +108,5 @@ class RuntimeTuning:
             new = self.component.set_gains(**gains)
             for k in gains:
                 self.applied.append((t_ns, k, getattr(new, k), old[k]))
-                print(f"[{name}] tuned {k} = {_fmt(getattr(new, k))} (was {_fmt(old[k])}), "
+                say(f"[{name}] tuned {k} = {_fmt(getattr(new, k))} (was {_fmt(old[k])}), "
                       f"effective from t = {_fmt_t(t_ns)} s", flush=True)
