@@ -20,6 +20,11 @@ PUBLISH_COUNTS_ACK = "/ghv/publish_counts_ack"
 #: t = 0 before it (``start_when_recorder_ready``), so no early sample escapes the file.
 #: Not a graph topic: not recorded.
 RECORDER_READY = "/ghv/recorder_ready"
+#: A stage's announcement (``std_msgs/msg/String``: its name, transient-local) that each of its
+#: required inputs has matched its publisher. In realtime the plant does not start instant 0
+#: before every launched stage has announced (``start_when_inputs_ready``): realtime streams
+#: are volatile, and each producer sends its sample of instant 0 once. Not recorded.
+INPUTS_READY = "/ghv/inputs_ready"
 
 
 class Topic(NamedTuple):

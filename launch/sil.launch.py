@@ -35,8 +35,10 @@ def _nodes(context):
         chosen = (doc.get("launcher", {}).get("ros__parameters", {}) or {}).get("nodes", NODES)
     record = LaunchConfiguration("record").perform(context)
     recorder = {"expected_publishers": list(chosen), "output": record}
-    # The plant holds t = 0 until the recorder has matched every stream (as `ghv launch` does).
-    extra = {"plant": [{"start_when_recorder_ready": True}]}
+    # The plant holds t = 0 until the recorder has matched every stream and (realtime) every
+    # stage's inputs have matched their publishers, as `ghv launch` does.
+    stages = [n for n in chosen if n != "plant"]
+    extra = {"plant": [{"start_when_recorder_ready": True, "start_when_inputs_ready": ",".join(stages)}]}
     return [Node(package="ghv_ros", executable=n, name=n, output="screen",
                  parameters=files + extra.get(n, []))
             for n in chosen] + [

@@ -3,6 +3,7 @@ components in one process): the same parameter files give the same numbers, to t
 (E1 on the graph against `ghv sim`, bit for bit, is also checked by test_runtime_tuning,
 test_fault_bad_values and test_isolation.)"""
 
+import re
 import subprocess
 import sys
 
@@ -47,3 +48,52 @@ def test_lockstep_e3_graph_equals_in_process_oracle_twice_in_a_row(ros_env, tmp_
     assert set(runs[0]["control/position_diagnostics"]["law"]) == {"bfsc"}
     a = np.degrees(x[:, 5])
     assert a.max() - a[0] > 5.0        # the +10 deg half of the doublet is being flown
+
+
+def test_realtime_graph_equals_oracle_until_its_first_late_instant(ros_env, tmp_path):
+    """Issue 7, realtime semantics (nodes/stage.py, nodes/plant.py): each instant is computed once
+    its inputs of that instant have arrived, at the latest when the next instant is due (then
+    counted late, the first one named). So an E3 case flown in realtime at rate factor 1 equals
+    `ghv sim` of the same files bit for bit up to the first late instant any node reports; on a
+    quiet machine that is the whole run. Before this semantics most realtime instants used the
+    previous sample of their inputs (93 % at position_ndi)."""
+    layer = tmp_path / "realtime.yaml"
+    layer.write_text("/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
+                     "plant:\n  ros__parameters:\n    duration_s: 4.0\n    rate_factor: 1.0\n    start_delay_s: 1.0\n")
+    files = [str(REPO / "config/default.yaml"), str(REPO / "config/experiments/e03_bfsc_alpha10.yaml")]
+    oracle = sim_run(files + [str(_duration(tmp_path, 4.0))])
+    mcap = tmp_path / "rt.mcap"
+    argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--record", str(mcap)]
+    for f in files + [str(layer)]:
+        argv += ["--params", f]
+    r = subprocess.run(argv, env=ros_env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    firsts = [float(v) for v in re.findall(r"the first at t = ([0-9.]+) s", r.stdout)]
+    late = sum(int(v) for v in re.findall(r"late instants (\d+)", r.stdout)) + sum(
+        int(v) for v in re.findall(r"instants computed, (\d+) without their exact inputs", r.stdout))
+    t_end = min(firsts, default=4.0)
+    print(f"realtime E3: {late} late instants in all nodes; compared up to t = {t_end:.2f} s")
+    assert (late == 0) == (not firsts)
+    assert t_end >= 1.0, "a late instant within the first second: the machine is too loaded to show anything"
+    graph = load_run(str(mcap))
+    truth = graph["truth/state"]
+    x = oracle.streams["truth/state"]["x"]
+    n_in_time = int(round(t_end * 100)) + 1  # truth stamped up to t_end: commands before it only
+    # truth/state is best effort in realtime: compare every recorded sample of the span
+    k, first = np.unique(np.round(np.asarray(truth.t) * 100).astype(int), return_index=True)
+    sel = k < n_in_time
+    assert sel.sum() >= 0.95 * n_in_time
+    for i, f in enumerate(FIELDS):
+        assert np.array_equal(np.asarray(truth[f])[first][sel], x[k[sel], i]), f
+    cmd = graph["control/surface_command"]
+    kc = np.round(np.asarray(cmd.t) * 100).astype(int)
+    selc = kc < n_in_time - 1
+    assert np.array_equal(kc[selc], np.arange(n_in_time - 1))  # reliable: every command recorded
+    assert np.array_equal(np.asarray(cmd["deflection"])[selc],
+                          oracle.streams["control/surface_command"]["deflection"][: n_in_time - 1])
+
+
+def _duration(tmp_path, seconds: float):
+    path = tmp_path / "duration.yaml"
+    path.write_text(f"plant:\n  ros__parameters:\n    duration_s: {seconds}\n")
+    return path

@@ -38,8 +38,8 @@ def test_plant_holds_t0_until_the_recorder_is_ready(ros_env, node_processes, tmp
         stamps = [m.log_time for _, _, m in make_reader(f).iter_messages(topics=["/truth/state"])]
     report = loss.from_metadata(records[loss.METADATA_NAME])
     state = report.topics["/truth/state"]
-    # The run from t = 0 on is in the file. (Realtime: t = 0 is republished while held, so the
-    # plant's count also holds the repeats sent before the recorder existed.)
+    # The run from t = 0 on is in the file. (Realtime: while t = 0 is held only /clock goes out;
+    # with no velocity stage here, the warm-up ends after its wait and the plant paces on.)
     # truth/state is best effort in realtime: under load a few samples may drop, so the test asks
     # for the start of the run (not one exact sample) and nearly all of it.
     advanced = sorted(s for s in stamps if s > 0)

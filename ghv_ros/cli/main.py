@@ -102,6 +102,11 @@ def cmd_launch(args: argparse.Namespace) -> int:
     if record is not None:
         # ... and until the recorder has matched every stream of the launched nodes.
         specs[0].args += ["-p", "start_when_recorder_ready:=true"]
+    # Realtime: instant 0 also waits until every launched stage's inputs have matched (their
+    # streams are volatile: a sample of instant 0 sent before the match would be lost to it).
+    stages = [s.executable for s in specs if s.executable not in ("plant", "recorder")]
+    if stages and specs[0].executable == "plant":
+        specs[0].args += ["-p", f"start_when_inputs_ready:={','.join(stages)}"]
     launcher = Launcher(specs, params)
     launcher.start()
     status = launcher.wait(args.duration)

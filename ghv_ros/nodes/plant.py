@@ -16,8 +16,10 @@ Clock modes (``graph.clock_mode``):
   sample for t_k (by default the surface command): deterministic, as fast as the machine allows.
   While it waits longer than ``stall_warning_s`` of wall time it says what it is waiting for.
 * realtime: simulated time is paced to the wall clock times ``rate_factor``, after
-  ``start_delay_s`` of wall time at t = 0 for discovery; an instant whose command had not arrived
-  is counted late (the last command is held), reported at shutdown. The end-of-run report also
+  ``start_delay_s`` of wall time at t = 0 for discovery. Each tick makes one instant t_k due; the
+  plant advances past it as soon as the command of t_k has arrived, at the latest at the next
+  tick, then with the last command held and the instant counted late (reported at shutdown). A
+  run in which no instant is late integrates exactly the commands of the lockstep run. The end-of-run report also
   gives the timer's wall-interval jitter, the pacing lag (how far the last tick was behind
   t0 + t / rate_factor; rcl skips the periods a late timer missed, so each missed tick leaves one
   period of lag: the plant's "missed ticks") and the rate/latency watch of the surface command
@@ -50,12 +52,12 @@ from ghv_ros.components.f16_plant import F16PlantComponent, F16PlantConfig
 from ghv_ros.components.longitudinal_plant import LongitudinalPlantComponent
 from ghv_ros.components.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
 from ghv_ros.components.schedule import InputSpec, TickInputs
-from ghv_ros.graph import PRODUCER
+from ghv_ros.graph import NODES, PRODUCER
 from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.nodes.stage import StageNode, stamp_ns
-from ghv_ros.topics import BY_NAME, DATA_TOPICS, PUBLISH_COUNTS, RECORDER_READY
+from ghv_ros.topics import BY_NAME, DATA_TOPICS, INPUTS_READY, PUBLISH_COUNTS, RECORDER_READY
 
 
 class PlantNode(StageNode):
@@ -109,6 +111,10 @@ class PlantNode(StageNode):
         self.rate_factor = self.declare_float("rate_factor", 1.0, "realtime: simulated s per wall s", 0.01, 100.0)
         self.duration_ns = int(round(1e9 * self.declare_float(
             "duration_s", 0.0, "simulated duration, s (0: until stopped)", 0.0, 1e6)))
+        self.warmup_ns = max(self.period_ns, int(round(1e9 * self.declare_float(
+            "realtime_warmup_s", 0.2, "realtime: the first simulated s advance as in lockstep (each instant once "
+            "its command has arrived, unpaced) so that the first calls of every node's code are not counted "
+            "late; at least t = 0, s", 0.0, 60.0))))
         self.start_delay_s = self.declare_float(
             "start_delay_s", 3.0, "realtime: wall time given to discovery before t = 0 advances, s", 0.0, 600.0)
         self.start_subscribers = self.declare_int(
@@ -124,6 +130,18 @@ class PlantNode(StageNode):
                 f"parameter 'start_when_recorder_ready' of node 'plant'{self._where('start_when_recorder_ready')} "
                 f"must be true or false; got {self.wait_for_recorder!r}")
         self._recorder_ready = not self.wait_for_recorder
+        awaited = self.declare_parameter(
+            "start_when_inputs_ready", "", ParameterDescriptor(
+                description="realtime: comma-separated stage names; instant 0 does not start before each has "
+                f"announced on {INPUTS_READY} that its inputs matched their publishers (the launcher sets "
+                "it to the launched stages)")).value
+        self._inputs_awaited = {n.strip() for n in str(awaited).split(",") if n.strip()}
+        unknown = sorted(self._inputs_awaited - set(NODES))
+        if unknown:
+            raise ConfigurationError(
+                f"parameter 'start_when_inputs_ready' of node 'plant'{self._where('start_when_inputs_ready')} "
+                f"names unknown nodes {unknown}; allowed: {list(NODES)}")
+        self._inputs_ready: set[str] = set()
         self.stall_warning_s = self.declare_float("stall_warning_s", 5.0, "lockstep: warn after waiting, s", 0.1, 3600.0)
         wait_for = self.declare_parameter(
             "lockstep_wait_for", ["control/surface_command"],
@@ -165,14 +183,19 @@ class PlantNode(StageNode):
             from std_msgs.msg import String
 
             self.create_subscription(String, RECORDER_READY, self._on_recorder_ready, qos_for(PUBLISH_COUNTS))
+        if self.clock_mode == "realtime" and self._inputs_awaited:
+            from std_msgs.msg import String
+
+            self.create_subscription(String, INPUTS_READY, lambda m: self._inputs_ready.add(m.data),
+                                     qos_for(PUBLISH_COUNTS))
         self.rejected_commands = 0
         self.late_instants = 0
         self.t_ns = 0
         self._waiting_since = time.monotonic()
         self._last_reannounce = 0.0
         self._warned = False
-        self._publish()
         if self.clock_mode == "lockstep":
+            self._publish()  # t = 0 (transient local: a reader that matches later still gets it)
             self.create_timer(0.05, self._watchdog, clock=self._wall_clock())
         else:
             self._start_wall = time.monotonic() + self.start_delay_s
@@ -207,6 +230,10 @@ class PlantNode(StageNode):
                 self._report_rejection(topic, stamp, why)
         if self.clock_mode == "lockstep":
             self._lockstep_advance()
+        elif self._due:
+            self._realtime_advance()
+        elif self._cold_start and self._t0_wall_ns is None:
+            self._warmup_advance()
 
     def _apply_command(self, msg: SurfaceCommand | None) -> None:
         if msg is None:
@@ -247,23 +274,30 @@ class PlantNode(StageNode):
         self._last_advance_wall = self._waiting_since
         self._warned = False
         if self.duration_ns and self.t_ns >= self.duration_ns:
-            # The spin loop ends the node normally once run_complete is set (runtime.run). In
-            # lockstep the plant first waits for the inputs of the final instant, so that its
-            # whole chain (down to the surface command) is computed and recorded.
+            # The spin loop ends the node normally once run_complete is set (runtime.run). The
+            # plant first waits for the inputs of the final instant (realtime: until the next
+            # tick), so that its whole chain (down to the surface command) is computed and recorded.
             self._at_end = True
-            self.run_complete = self.clock_mode != "lockstep"
 
     def _graph_ready(self) -> bool:
         if self._at_end:
             return False
         if self.t_ns > 0:
             return True
-        return self._recorder_ready and self.state_pub.get_subscription_count() >= self.start_subscribers
+        return (self._recorder_ready and self.state_pub.get_subscription_count() >= self.start_subscribers
+                and not self._stages_not_ready())
+
+    def _stages_not_ready(self) -> list[str]:
+        if self.clock_mode != "realtime":
+            return []  # lockstep streams are transient-local: a late match still gets instant 0
+        return sorted(self._inputs_awaited - self._inputs_ready)
 
     def _not_ready_reason(self) -> str:
         why = []
         if not self._recorder_ready:
             why.append(f"the recorder's announcement on {RECORDER_READY}")
+        if self._stages_not_ready():
+            why.append(f"the inputs of {', '.join(self._stages_not_ready())} to match ({INPUTS_READY})")
         n = self.state_pub.get_subscription_count()
         if n < self.start_subscribers:
             why.append(f"truth/state subscribers ({n} of {self.start_subscribers} matched)")
@@ -298,8 +332,16 @@ class PlantNode(StageNode):
     def _realtime_tick(self) -> None:
         if self.run_complete:
             return
+        if self._at_end:  # duration reached: the final instant's command, or this tick ends the run
+            self._due += 1
+            self._realtime_advance()
+            return
         if time.monotonic() < self._start_wall or not self._graph_ready():
-            self._publish()  # keep t = 0 visible while the graph discovers itself
+            # Realtime streams are volatile: a sample published before its reader matched is lost
+            # to it, and each stage computes instant 0 once, on its first inputs. So while the
+            # graph discovers itself only /clock (t = 0) goes out; truth(0) starts the chain at
+            # the first tick after start_delay_s with every truth/state reader matched.
+            self.clock_pub.publish(Clock(clock=Time(nanoseconds=0).to_msg()))
             waited = time.monotonic() - self._start_wall
             if waited > self.stall_warning_s and not self._warned:
                 self._warned = True
@@ -309,14 +351,74 @@ class PlantNode(StageNode):
         now = time.monotonic_ns()
         self.timer_stats.tick(now)
         if self._t0_wall_ns is None:
-            self._t0_wall_ns = now  # the tick that advances t = 0
+            # Cold start: the first instants are the first calls of every node's code (slow, and
+            # not what a run measures); see _warmup_advance.
+            if not self._cold_start:
+                self._cold_start = True
+                self._warmup_since = time.monotonic()
+                self._publish()  # truth(0): the chain of instant 0 starts now
+            self._warmup_advance()
+            return
         # Pacing: how far this tick is behind its wall-clock time t0 + t/rate_factor. rcl skips
         # the periods a late timer missed, so a missed tick leaves a lasting lag of one period.
-        self.pacing_lag_ns = now - self._t0_wall_ns - int(self.t_ns / self.rate_factor)
-        if not self.waits.ready(self.t_ns):
-            self.late_instants += 1
+        self.pacing_lag_ns = now - self._t0_wall_ns - int(self._ticks * self.period_ns / self.rate_factor)
+        self._ticks += 1
+        self._due += 1
         self.check_watch(self.t_ns)
-        self._advance_one()
+        self._realtime_advance()
+
+    first_late_ns: int | None = None  # realtime: the first instant advanced without its command
+    _cold_start = False  # realtime: truth(0) is out, instant 0's command awaited
+    _ticks = 0  # realtime ticks since the one that made t = 0 due
+    _due = 0  # realtime: instants made due by a tick and not yet advanced past
+
+    #: Realtime warm-up: wall s an instant waits for its command before pacing starts without it.
+    WARMUP_WAIT_S = 2.0
+    _warmup_since = 0.0
+
+    def _count_late(self) -> None:
+        self.late_instants += 1
+        if self.first_late_ns is None:
+            self.first_late_ns = self.t_ns
+
+    def _warmup_advance(self) -> None:
+        """Realtime warm-up: the instants before ``realtime_warmup_s`` (at least t = 0) advance as in
+        lockstep, each once its command has arrived, unpaced and never late; pacing starts once
+        the plant has advanced past them (the next tick makes the first paced instant due), or
+        at once when an instant's command has not come within ``WARMUP_WAIT_S`` of wall time
+        (counted late, logged: e.g. a plant launched without a velocity stage)."""
+        while self.t_ns < self.warmup_ns and not self._at_end and self.waits.ready(self.t_ns):
+            self._advance_one()
+            self._warmup_since = time.monotonic()
+        timed_out = time.monotonic() - self._warmup_since > self.WARMUP_WAIT_S
+        if timed_out and self.t_ns < self.warmup_ns and not self._at_end:
+            # no command for WARMUP_WAIT_S (e.g. no velocity stage launched): this instant is
+            # late, and pacing starts now
+            self.get_logger().warning(f"realtime warm-up: no command for t = {self.t_ns * 1e-9:.3f} s within "
+                                      f"{self.WARMUP_WAIT_S:g} s of wall time; pacing starts without it")
+            self._count_late()
+            self._advance_one()
+        if self.t_ns >= self.warmup_ns or self._at_end or timed_out:
+            self._t0_wall_ns = time.monotonic_ns() - int(self.period_ns / self.rate_factor)
+            self._ticks = 1
+
+    def _realtime_advance(self) -> None:
+        """Realtime: advance past each due instant t once its command (every topic of
+        ``lockstep_wait_for``) has arrived, at the latest at the next tick: then with the last
+        command held, counted late. An instant whose command arrives in time is integrated with
+        exactly the command lockstep would use."""
+        while self._due > 0 and not self.run_complete:
+            ready = self.waits.ready(self.t_ns)
+            if self._at_end:
+                # the final instant: its command arrives (and is recorded), or the next tick ends it
+                self.run_complete = ready or self._due >= 2
+                return
+            if not ready:
+                if self._due < 2:
+                    return  # wait for the command until the next tick
+                self._count_late()
+            self._due -= 1
+            self._advance_one()
 
     def _publish(self) -> None:
         p = self.plant
@@ -346,8 +448,9 @@ class PlantNode(StageNode):
 
     def close(self) -> None:
         # print, not the logger: after SIGINT the context (and /rosout) is already shut down.
+        first = "" if self.first_late_ns is None else f" (the first at t = {self.first_late_ns * 1e-9:.3f} s)"
         say(f"[plant] stopped at t = {self.t_ns * 1e-9:.3f} s ({self.clock_mode}); late instants "
-              f"{self.late_instants}, rejected commands {self.rejected_commands}; inputs: {self.gate.summary()}"
+              f"{self.late_instants}{first}, rejected commands {self.rejected_commands}; inputs: {self.gate.summary()}"
               + (f"; rate episodes {self.watch.rate_episodes}, latency episodes {self.watch.latency_episodes}"
                  if self.watch is not None else ""), flush=True)
         if self.clock_mode == "realtime":

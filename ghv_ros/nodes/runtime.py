@@ -50,7 +50,8 @@ def qos_for(topic: str, clock_mode: str = "realtime") -> QoSProfile:
     """QoS of a graph topic (see README, "Nodes and topics").
 
     realtime: sensor streams best effort, keep last 10 (a late sample is worth less than the next
-    one); commands reliable, keep last 10.
+    one); commands reliable and transient-local, keep last 10 (latched: a stage that matches its
+    producer late still gets the command of instant 0, which the reference node sends at start).
     lockstep: every stream reliable and transient-local with a history of 100, so that no sample a
     stage waits for is lost and a node that joins late still receives the samples it needs.
     report (/ghv/publish_counts, both modes): reliable, transient-local, keep last 100 (one
@@ -64,7 +65,7 @@ def qos_for(topic: str, clock_mode: str = "realtime") -> QoSProfile:
     if BY_NAME[topic].qos == "sensor":
         return qos_profile_sensor_data
     return QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE,
-                      history=QoSHistoryPolicy.KEEP_LAST)
+                      durability=QoSDurabilityPolicy.TRANSIENT_LOCAL, history=QoSHistoryPolicy.KEEP_LAST)
 
 
 def say(text: str, file=None, flush: bool = True) -> None:

@@ -6,9 +6,11 @@ node clock (``use_sim_time``: simulated time from the plant's /clock).
 * lockstep: the stage computes instant t as soon as the node clock has reached t and every
   required input's latest sample at or before t has arrived (checked on every input and on every
   tick of its timer); outputs are stamped t. Nothing is skipped, so the run is deterministic.
-* realtime: its timer fires at each instant and the stage computes at once with what it has
-  (the exact sample when it has arrived, else the newest older one); every instant computed
-  without its exact inputs is counted as late, and the count is logged at shutdown.
+* realtime: its timer makes each instant due on time; the stage computes instant t as soon as
+  every required input's sample for t has arrived, as in lockstep, but at the latest when the
+  next instant is due (its next timer tick): then with what it has (the newest older samples),
+  counted as late; the count is logged at shutdown. A stage with no late instant computes
+  exactly what it computes in lockstep.
 
 Subclasses declare inputs with ``add_input`` and implement ``compute(t_ns, inputs)``, which
 publishes. Messages are matched by ``header.stamp`` (the instant of the producer's sample).
@@ -69,6 +71,7 @@ from ghv_ros.components.schedule import InputSpec, TickInputs, seconds_to_ns
 from ghv_ros.graph import PRODUCER
 from ghv_ros.nodes.base import GhvNode
 from ghv_ros.nodes.runtime import qos_for, say
+from ghv_ros.topics import INPUTS_READY, PUBLISH_COUNTS
 
 
 def stamp_ns_of(t) -> int:
@@ -138,9 +141,57 @@ class StageNode(GhvNode):
         self.create_timer(self.period_ns * 1e-9, self._on_timer)
         if self.clock_mode == "lockstep" and self.get_parameter("use_sim_time").value:
             # Lockstep must not depend on when a sim-time timer notices a clock jump (a timer
-            # created before the first /clock may not): every /clock sample also advances.
+            # created before the first /clock may not): every /clock sample also advances. This
+            # reliable subscription also feeds the node's time source, in place of rclpy's own
+            # best-effort, depth-1 /clock subscription: one /clock reader per node instead of two
+            # (the plant's /clock publish is on the critical path of every lockstep instant).
+            self._replace_time_source_subscription()
             self.create_subscription(Clock, "/clock", self._on_clock, qos_for("/clock", self.clock_mode))
+        if self.clock_mode == "realtime":
+            self._announce_when_inputs_matched()
         self._advance()  # instant 0 needs no timer tick
+
+    #: Realtime: wall s after which a stage announces its inputs ready even if some required input
+    #: has no publisher (a graph fed from outside, e.g. a replay started later), with a warning.
+    INPUTS_MATCH_TIMEOUT_S = 20.0
+
+    def _announce_when_inputs_matched(self) -> None:
+        """Realtime: publish the node's name on INPUTS_READY once every required input's
+        subscription has matched a publisher (checked every 20 ms of wall time)."""
+        from rclpy.clock import Clock as RclClock, ClockType
+        from std_msgs.msg import String
+
+        pub = self.create_publisher(String, INPUTS_READY, qos_for(PUBLISH_COUNTS))
+        subs = {sub.topic_name.lstrip("/"): sub for sub in self.subscriptions
+                if sub.topic_name.lstrip("/") in self.inputs.inputs and self.inputs.inputs[sub.topic_name.lstrip("/")].required}
+        started = time.monotonic()
+
+        def check() -> None:
+            missing = [t for t, sub in subs.items() if sub.get_publisher_count() == 0]
+            waited = time.monotonic() - started
+            if missing and waited < self.INPUTS_MATCH_TIMEOUT_S:
+                return
+            if missing:
+                self.get_logger().warning(f"inputs {missing} have no publisher after {waited:.0f} s; "
+                                          "announcing ready anyway")
+            pub.publish(String(data=self.get_name()))
+            timer.cancel()
+
+        timer = self.create_timer(0.02, check, clock=RclClock(clock_type=ClockType.STEADY_TIME))
+
+    def _replace_time_source_subscription(self) -> None:
+        """Lockstep: drop the time source's own /clock subscription; ``_on_clock`` passes every
+        sample to ``TimeSource.clock_callback`` instead. Reaches into rclpy's ``TimeSource``
+        (``_time_source._clock_sub``); if that attribute is absent (another rclpy), both
+        subscriptions stay, as before."""
+        source = getattr(self, "_time_source", None)
+        sub = getattr(source, "_clock_sub", None)
+        if sub is None:
+            self._feeds_time_source = False
+            return
+        self.destroy_subscription(sub)
+        source._clock_sub = None
+        self._feeds_time_source = True
 
     # -- scheduling -----------------------------------------------------------------------
     def _on_input(self, topic: str, msg) -> None:
@@ -154,8 +205,7 @@ class StageNode(GhvNode):
             self.inputs.add_lost(topic, stamp)  # held: the last valid sample stands in for it
             if verdict == REJECT:
                 self._report_rejection(topic, stamp, why)
-        if self.clock_mode == "lockstep":
-            self._advance()
+        self._advance(now)
 
     def _report_rejection(self, topic: str, stamp: int, why: str) -> None:
         n = self.gate.health[topic].rejected
@@ -192,8 +242,12 @@ class StageNode(GhvNode):
                 self.get_logger().info(text)
 
     def _on_clock(self, msg: Clock) -> None:
-        # This callback may run before the node's own time source has taken the sample.
+        if self._feeds_time_source:
+            self._time_source.clock_callback(msg)  # the node clock (and its timers) move first
+        # Without that, this callback may run before the node's own time source took the sample.
         self._advance(max(self._now_ns(), stamp_ns_of(msg.clock)))
+
+    _feeds_time_source = False
 
     def _now_ns(self) -> int:
         return self.get_clock().now().nanoseconds
@@ -203,8 +257,8 @@ class StageNode(GhvNode):
         while self._next_ns <= now:
             t = self._next_ns
             ready = self.inputs.ready(t)
-            if self.clock_mode == "lockstep" and not ready:
-                return
+            if not ready and (self.clock_mode == "lockstep" or now < t + self.period_ns):
+                return  # wait for the inputs of t (realtime: until the next instant is due)
             values = {topic: self.inputs.get(topic, t) for topic in self.inputs.inputs}
             missing = any(values[k] is None for k, s in self.inputs.inputs.items()
                           if s.required and self.inputs.needed(k, t))
@@ -218,6 +272,8 @@ class StageNode(GhvNode):
                 return
             if not ready:
                 self.late_instants += 1
+                if self.first_late_ns is None:
+                    self.first_late_ns = t
             self._next_ns += self.period_ns
             if missing:
                 continue  # realtime: an input with nothing valid received yet (all rejected)
@@ -247,6 +303,7 @@ class StageNode(GhvNode):
             self.inputs.release(t)
 
     _was_stale = False
+    first_late_ns: int | None = None  # the first instant computed without its exact inputs
     #: Run-time gain tuning (``nodes/tuning.RuntimeTuning``): the NDI nodes set it at the end of
     #: their constructor; None for the other stages.
     tuning = None
@@ -317,8 +374,9 @@ class StageNode(GhvNode):
         if self.watch is not None and self.watch.streams:
             health += (f"; rate episodes {self.watch.rate_episodes}, latency episodes "
                        f"{self.watch.latency_episodes}")
+        first = "" if self.first_late_ns is None else f", the first at t = {self.first_late_ns * 1e-9:.3f} s"
         say(f"[{self.get_name()}] {self.computed_instants} instants computed, "
-              f"{self.late_instants} without their exact inputs ({self.clock_mode}){health}", flush=True)
+            f"{self.late_instants} without their exact inputs{first} ({self.clock_mode}){health}", flush=True)
         self.print_realtime_report()
 
     def print_realtime_report(self) -> None:
