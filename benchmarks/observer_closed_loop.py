@@ -10,7 +10,9 @@ commanded axes (deg), the EnKF's mean NEES over its state and over the aero angl
 their expected values, the divergence time if any, and the wall time of the run. The extra
 rows show the reasons behind the defaults (printed EnKF Qf, printed ΔC̄m,δ, ν not passed,
 the 6 s roll ramp and γ = 1e-3 in case 2, the printed rate entries of Qf in E7 at high
-noise, E5 with the E7 high-noise rate entries). The
+noise, E5 with the E7 high-noise rate entries). "E9 beta 6 lim+hold 8s" is the 6 deg β
+doublet with 8 s halves and the E9 position-level options (β̇ limit 2 deg/s, roll hold
+kφ = 1 1/s) of ``config/experiments/e09_observer_beta6.yaml``. The
 law is fed the estimator's rate estimate (observer and EnKF, ``law_rates="auto"``, a
 deviation); "meas. rates" rows feed it the measured rates as the text does. With
 ``--episodes N`` it also times N episodes each of ``run_e6_episode`` (the compiled loop of
@@ -64,6 +66,10 @@ def main_cases():
             rows.append((f"E9 {which} {amp:.0f}deg/{about}", dict(
                 experiment="E9", case=which, amplitude_deg=amp, doublet_about=about,
                 estimator=est, noise="e9")))
+    for est in ("truth",) + EST:   # the 6 deg β doublet as e09_observer_beta6.yaml flies it
+        rows.append(("E9 beta 6 lim+hold 8s", dict(
+            experiment="E9", case="beta", amplitude_deg=6.0, e9_doublet_width_s=8.0,
+            beta_rate_limit_dps=2.0, roll_hold_gain=1.0, tf_s=20.0, estimator=est, noise="e9")))
     return rows
 
 

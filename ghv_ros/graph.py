@@ -48,7 +48,8 @@ GLOBAL_PARAMETERS = frozenset(
     # the observer-based law settings, read by the estimator and velocity nodes
     # (components/observer_based_law.OBSERVER_BASED_PARAMETERS)
     | {f"observer_based.{k}" for k in ("preset", "case", "amplitude_deg", "doublet_about", "roll_ramp_s",
-                                       "model_seed", "gamma_tv", "cm_delta_bar_rule")}
+                                       "model_seed", "gamma_tv", "cm_delta_bar_rule", "doublet_width_s",
+                                       "beta_rate_limit_dps", "roll_hold_gain")}
     # both NDI levels' command limits (nodes/ndi_common.py)
     | {"reference_limits.alpha_deg", "reference_limits.beta_deg", "reference_limits.rate_dps"})
 

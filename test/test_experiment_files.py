@@ -160,6 +160,36 @@ def test_unknown_component_parameter_in_an_experiment_file_is_refused(tmp_path):
         run([BASE, str(bad)])
 
 
+def test_e9_observer_beta6_holds_beta_and_beta_hat_inside_the_box_and_equals_its_loop():
+    """E9's 6 deg β doublet file (observer, β̇ limit 2 deg/s, roll hold kφ = 1 1/s, 8 s halves):
+    β and β̂ stay inside ±4.5 deg, α within 1 deg of trim, φ within ±2.5 deg (measured β −4.30 /
+    4.18, β̂ ±4.22, α 2.28 / 3.32, φ −1.29 / 2.00 deg), and `ghv sim` of the file is the
+    in-process loop sample for sample. The same file without the two options (the printed
+    (6.8)) loses the vehicle (β −5.4 deg, φ 77 deg)."""
+    from ghv_ros.sim.observer_loops import run_e9
+    res = sim("e09_observer_beta6")
+    x, xh = res.streams["truth/state"]["x"], res.streams["estimate/state"]["x"]
+    for b in (x[:, 4], xh[:, 4]):
+        assert np.abs(b).max() < np.radians(4.5) and b.min() < np.radians(-4.0)
+        assert b.max() > np.radians(4.0)
+    assert np.abs(x[:, 5] - x[0, 5]).max() < np.radians(1.5)
+    assert np.abs(x[:, 1]).max() < np.radians(2.5)
+    loop = run_e9(estimator="observer", case="beta", amplitude_deg=6.0, e9_doublet_width_s=8.0,
+                  beta_rate_limit_dps=2.0, roll_hold_gain=1.0, tf_s=20.0)
+    n = loop.t.size
+    assert not loop.diverged and x.shape[0] >= n
+    assert np.array_equal(x[:n], loop.rows["x"])
+    assert np.array_equal(res.streams["control/surface_command"]["deflection"][:n],
+                          loop.rows["surfaces"])
+
+
+def test_e9_position_level_options_out_of_range_are_refused_naming_the_parameter(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("/**:\n  ros__parameters:\n    observer_based.roll_hold_gain: 30.0\n")
+    with pytest.raises(ValueError, match="roll_hold_gain"):
+        run([BASE, str(REPO / "config/experiments/e09_observer_beta6.yaml"), str(bad)])
+
+
 def _inlet(name):
     res = sim(name)
     s = res.streams["inlet/status"]

@@ -175,6 +175,33 @@ def test_e9_6deg_alpha_doublet_printed_box_with_the_observer():
     assert m["alpha_peak"] < 1.5 and m["beta_peak"] < 0.2
 
 
+#: E9 6 deg β doublet as config/experiments/e09_observer_beta6.yaml flies it
+E9_BETA6 = dict(experiment="E9", case="beta", amplitude_deg=6.0, e9_doublet_width_s=8.0,
+                beta_rate_limit_dps=2.0, roll_hold_gain=1.0, noise="e9", tf_s=20.0)
+
+
+@pytest.mark.parametrize("estimator", ["observer", "enkf"])
+def test_e9_6deg_beta_doublet_held_inside_the_box_on_the_estimates(estimator):
+    """The text's 6 deg β doublet (8 s halves) with the E9 options β̇ limit 2 deg/s and
+    roll-angle hold kφ = 1 1/s: β and β̂ inside ±4.5 deg (measured: observer β −4.30 / 4.18,
+    β̂ ±4.22; EnKF β −4.31 / 4.18, β̂ −4.28 / 4.29 deg), α within 1 deg of trim, φ within
+    ±2 deg; both halves press the box. Without the options (the printed law) this doublet is
+    lost (test_control_observer_based_bfsc)."""
+    r = run_loop(dict(E9_BETA6, estimator=estimator))
+    m = r.metrics()
+    _show(f"E9 6 deg beta {estimator}", m)
+    assert not m["diverged"]
+    x, xh = r.rows["x"], r.rows["x_hat"]
+    for b in (x[:, 4], xh[:, 4]):
+        assert np.abs(b).max() < 4.5 * DEG and b.max() > 4.0 * DEG and b.min() < -4.0 * DEG
+    for a in (x[:, 5], xh[:, 5]):
+        assert a.min() > -4.5 * DEG and a.max() < 13.5 * DEG
+        assert np.abs(a - x[0, 5]).max() < 1.5 * DEG
+    assert np.abs(x[:, 1]).max() < 2.5 * DEG
+    assert m["beta_peak"] < 0.3 and m["alpha_peak"] < 0.6               # estimate errors
+    assert np.nanmax(r.rows["f_prime"][:, 1]) > 0.0                     # bounding function acted
+
+
 def test_loop_params_are_validated():
     with pytest.raises(ValueError, match="estimator"):
         LoopParams(estimator="kalman")
@@ -186,6 +213,14 @@ def test_loop_params_are_validated():
         LoopParams(experiment="E7", plant="longitudinal")
     with pytest.raises(ValueError, match="law_rates"):
         LoopParams(law_rates="filtered")
+    with pytest.raises(ValueError, match="roll_hold_gain"):
+        LoopParams(experiment="E7", roll_hold_gain=1.0)
+    with pytest.raises(ValueError, match="e9_doublet_width_s"):
+        LoopParams(experiment="E9", e9_doublet_width_s=0.0)
+    with pytest.raises(ValueError, match="roll_hold_gain"):
+        LoopParams(experiment="E9", roll_hold_gain=30.0)
+    with pytest.raises(ValueError, match="beta_rate_limit_dps"):
+        LoopParams(experiment="E9", beta_rate_limit_dps=-1.0)
     assert LoopParams(estimator="observer").law_rates == "estimated"
     assert LoopParams(estimator="enkf").law_rates == "estimated"
     assert LoopParams(estimator="truth").law_rates == "measured"

@@ -77,6 +77,14 @@ class LoopParams:
         ``doublet_start_s``, ``doublet_width_s``.
     amplitude_deg : doublet amplitude, deg (E9 default 3; the Monte Carlo draws it).
     doublet_about : E9 only: "trim" or "zero" (``sim.observer_loops`` module docstring).
+    e9_doublet_width_s : E9 only: half-length of the doublet, s (+A on [1, 1 + w) s, −A on
+        [1 + w, 1 + 2w) s; the text gives no timing), > 0; default 4.
+    beta_rate_limit_dps : E9 only: β̇ limit of the position level, deg/s, in [0, 100] (0,
+        default: none, the printed (6.8); the E9 6 deg β file: 2, as E2/E3), the
+        component's ``position_rate_limit_dps = (0, beta_rate_limit_dps)``.
+    roll_hold_gain : E9 only: kφ of the position level's roll-angle hold, 1/s, in [0, 20]
+        (0, default: φ free, the printed (6.8); the E9 6 deg β file: 1), see
+        ``control.observer_based_bfsc``.
     doublet_axis : E7 "doublet" case: "phi", "theta" or "psi".
     doublet_start_s, doublet_width_s : the doublet's start and half-length, s (sections 4.7 /
         5.7: "each doublet command lasted for a total of 20 s" in a 40 s episode; start 5 s).
@@ -158,6 +166,9 @@ class LoopParams:
     case: str | None = None
     amplitude_deg: float | None = None
     doublet_about: str = "trim"
+    e9_doublet_width_s: float = 4.0
+    beta_rate_limit_dps: float = 0.0
+    roll_hold_gain: float = 0.0
     doublet_axis: str = "theta"
     doublet_start_s: float = 5.0
     doublet_width_s: float = 10.0
@@ -211,6 +222,18 @@ class LoopParams:
             raise ValueError(f"roll_ramp_s = {self.roll_ramp_s!r} must be > 0 s")
         if self.doublet_about not in ("trim", "zero"):
             raise ValueError(f"doublet_about = {self.doublet_about!r} must be 'trim' or 'zero'")
+        if not (self.e9_doublet_width_s > 0.0 and math.isfinite(self.e9_doublet_width_s)):
+            raise ValueError(f"e9_doublet_width_s = {self.e9_doublet_width_s!r} must be > 0 s")
+        if not (0.0 <= self.beta_rate_limit_dps <= 100.0):
+            raise ValueError(f"beta_rate_limit_dps = {self.beta_rate_limit_dps!r} must lie in "
+                             "[0, 100] deg/s (0: no limit)")
+        if not (0.0 <= self.roll_hold_gain <= 20.0):
+            raise ValueError(f"roll_hold_gain = {self.roll_hold_gain!r} must lie in [0, 20] 1/s "
+                             "(0: phi free)")
+        if self.experiment != "E9" and (self.beta_rate_limit_dps != 0.0
+                                        or self.roll_hold_gain != 0.0):
+            raise ValueError("beta_rate_limit_dps and roll_hold_gain are E9 options; "
+                             f"experiment {self.experiment!r} has none")
         if self.doublet_axis not in ("phi", "theta", "psi"):
             raise ValueError(f"doublet_axis = {self.doublet_axis!r} must be phi, theta or psi")
         for name in ("sigma_vt_fps", "sigma_rate_dps"):
@@ -280,8 +303,10 @@ def _component(p: LoopParams) -> ObserverBasedNdiComponent:
             over.setdefault("yaw_profile", d if p.doublet_axis == "psi" else None)
         cfg = e7_config(**over)
     else:
-        d = Doublet(_amp(p, 3.0), 1.0, 4.0)
+        d = Doublet(_amp(p, 3.0), 1.0, p.e9_doublet_width_s)
         over.setdefault("doublet_reference", p.doublet_about)
+        over.setdefault("position_rate_limit_dps", (0.0, float(p.beta_rate_limit_dps)))
+        over.setdefault("roll_hold_gain", float(p.roll_hold_gain))
         if case == "alpha":
             over.setdefault("alpha_doublet", d)
         else:
@@ -312,6 +337,11 @@ OBSERVER_BASED_PARAMETERS = {
                                 "('': the experiment's first)"),
     "observer_based.amplitude_deg": (3.0, "E9 doublet amplitude, deg"),
     "observer_based.doublet_about": ("trim", "E9: doublet about the trim α, β ('trim') or about 0 deg ('zero')"),
+    "observer_based.doublet_width_s": (4.0, "E9 doublet half-length, s (> 0)"),
+    "observer_based.beta_rate_limit_dps": (0.0, "E9 position-level β̇ limit, deg/s, 0-100 (0: none, "
+                                                "the printed law)"),
+    "observer_based.roll_hold_gain": (0.0, "E9 position-level roll-angle hold gain kφ, 1/s, 0-20 "
+                                           "(0: φ free, the printed law)"),
     "observer_based.roll_ramp_s": (12.0, "E7 case 2 roll ramp time, s"),
     "observer_based.model_seed": (1, "seed of the Table 4.1 / 5.1 perturbation of the assumed model (-1: none)"),
     "observer_based.gamma_tv": (1e-4, "γ of the time-varying gains Kq1 (4.115) / Kr1 (5.125)"),
@@ -321,6 +351,9 @@ OBSERVER_BASED_PARAMETERS = {
 GRAPH_PARAMETERS = {"observer_based.preset": "experiment", "observer_based.case": "case",
                     "observer_based.amplitude_deg": "amplitude_deg",
                     "observer_based.doublet_about": "doublet_about",
+                    "observer_based.doublet_width_s": "e9_doublet_width_s",
+                    "observer_based.beta_rate_limit_dps": "beta_rate_limit_dps",
+                    "observer_based.roll_hold_gain": "roll_hold_gain",
                     "observer_based.roll_ramp_s": "roll_ramp_s", "observer_based.model_seed": "model_seed",
                     "observer_based.gamma_tv": "gamma_tv",
                     "observer_based.cm_delta_bar_rule": "cm_delta_bar_rule"}
@@ -335,6 +368,7 @@ def loop_params_from_graph(values: dict, estimator: str = "observer") -> LoopPar
     kw["experiment"] = str(kw["experiment"]).upper()
     kw["case"] = kw["case"] or None
     kw["model_seed"] = None if int(kw["model_seed"]) < 0 else int(kw["model_seed"])
-    for f in ("amplitude_deg", "roll_ramp_s", "gamma_tv"):
+    for f in ("amplitude_deg", "roll_ramp_s", "gamma_tv", "e9_doublet_width_s",
+              "beta_rate_limit_dps", "roll_hold_gain"):
         kw[f] = float(kw[f])
     return LoopParams(estimator=estimator, **kw)

@@ -134,6 +134,15 @@ class ObserverBasedNdiConfig:
     (Assumption 4.2.1, trim 5866 ft/s); q̄d = 10 deg/s, x̄r,d = 20 deg/s per axis; Ŵ norm bounds
     w_bound (normalised weights: coefficient units for E5, coefficient·ft for E7/E9) and
     wp_bound; dβ is printed (1.2), dΘ = 1.4 enters only the analysis.
+
+    E9 options (our additions, off by default: the printed law (6.8)):
+    position_rate_limit_dps : (α̇, β̇) limits of the position level, deg/s, each in [0, 100]
+        (0: no limit): the desired [α̇ β̇] of (6.8) is clipped before the inversion
+        (``TrackingNDI.set_output_rate_limit``), as the E2/E3 position level does with
+        (0, 2) (``components/position_ndi``). E9's 6 deg β doublet file selects (0, 2).
+    roll_hold_gain : kφ of the roll-angle hold in the null space of Cp gp, 1/s, in [0, 20]
+        (0: φ free, the printed minimum-norm command; see ``control.observer_based_bfsc``).
+        E9's 6 deg β doublet file selects 1.
     """
 
     experiment: str = "E7"
@@ -172,6 +181,8 @@ class ObserverBasedNdiConfig:
     wp_bound: float = 10.0
     constraints_deg: tuple = (13.0, -4.0, 0.5, 4.0, -4.0, 0.5)
     rho: tuple = (2.0, 3.0)
+    position_rate_limit_dps: tuple = (0.0, 0.0)
+    roll_hold_gain: float = 0.0
     # commands (offsets from trim; rad)
     theta_profile: RampHoldReturn | None = None
     roll_profile: RampHoldReturn | None = None
@@ -191,6 +202,16 @@ class ObserverBasedNdiConfig:
                              f"got {self.cm_delta_bar_rule!r}")
         if not (0.0 <= self.delta_g_bar < 1.0):
             raise ValueError(f"delta_g_bar must lie in [0, 1); got {self.delta_g_bar!r}")
+        lim = tuple(float(v) for v in self.position_rate_limit_dps)
+        if len(lim) != 2 or not all(0.0 <= v <= 100.0 for v in lim):
+            raise ValueError("position_rate_limit_dps must be two limits (alpha_dot, beta_dot) "
+                             f"in [0, 100] deg/s (0: no limit); got {self.position_rate_limit_dps!r}")
+        if not (0.0 <= float(self.roll_hold_gain) <= 20.0):
+            raise ValueError(f"roll_hold_gain must lie in [0, 20] 1/s (0: phi free); "
+                             f"got {self.roll_hold_gain!r}")
+        if self.experiment != "E9" and (any(lim) or float(self.roll_hold_gain) != 0.0):
+            raise ValueError("position_rate_limit_dps and roll_hold_gain are options of the E9 "
+                             f"position level; experiment {self.experiment!r} has none")
         if self.doublet_reference not in ("trim", "zero"):
             raise ValueError("doublet_reference must be 'trim' or 'zero'; "
                              f"got {self.doublet_reference!r}")
@@ -220,8 +241,9 @@ def e9_config(**over) -> ObserverBasedNdiConfig:
     """E9 (section 6.3): Ap,m = −I2, Bp,m = I2, Av,m = −10·I3, Bv,m = 10·I3, Kp = diag(1, 2),
     Kv = diag(5, 10, 5), ΓW,p = 1e-3·I5, ΓW,v (5.144), constraints (3.57) of section 3.6
     with ρα = 2, ρβ = 3; 6 deg α doublet about trim by default. (The text's 6 deg β doublet
-    is not flown on this truth vehicle: holding β = 6 deg needs 13.4 deg of surface, but the
-    step into the β reference model asks ~43 deg of yaw control at once; see
+    with the printed law overshoots the β box, to −4.98 deg in the stand-in loop with 4 s
+    halves, and is lost with 8 s halves; it is flown inside the box with the options
+    ``position_rate_limit_dps = (0, 2)`` and ``roll_hold_gain = 1``, see
     ``test_control_observer_based_bfsc``.) ΔC̄m,δ defaults to the
     "20_percent_of_trim" rule: with the printed 0.018 the pitch-moment error (up to 1.3 rad/s²)
     against Kv,q = 10 leaves a pitch-rate error of several deg/s that the α loop (Kp = 1, no
@@ -291,7 +313,10 @@ class ObserverBasedNdiComponent:
                                                   rho_max=c.rho)
         est = AdaptiveEstimates(5, 2, 3, c.gamma_wp * np.eye(5), c.wp_bound)
         ref = ReferenceModel(np.diag(c.Apm), np.diag(c.Bpm), T, ym0=[alpha_t, beta_t])
-        self.law = ObserverBasedBFSC(BFSC(C_P, np.diag(c.Kp), ref, est, T, bset), rate)
+        pos = BFSC(C_P, np.diag(c.Kp), ref, est, T, bset)
+        if any(float(v) > 0.0 for v in c.position_rate_limit_dps):   # else: (6.8) as printed
+            pos.set_output_rate_limit(np.radians(c.position_rate_limit_dps))
+        self.law = ObserverBasedBFSC(pos, rate, roll_hold_gain=c.roll_hold_gain)
 
     # -- commands -------------------------------------------------------------------------
     def command(self, t: float):

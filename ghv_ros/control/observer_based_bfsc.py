@@ -14,6 +14,24 @@ loops, evaluated at xc = [VT, Φ, x̂a, xr] (5.19):
 The position level is :class:`~ghv_ros.control.bfsc.BFSC` itself, fed ŷp; the bounding
 functions are those of section 3.6 (constraints (3.57), ρα = 2, ρβ = 3).
 
+Roll-angle hold (option, our addition; off by default): (6.8) asks two rates, α̇ and β̇, of
+three commands [pd qd rd]; the right pseudo-inverse takes the minimum-norm solution and leaves
+φ free (the text does not feed φ back in chapter 6, nor in chapters 1-3). With
+``roll_hold_gain`` kφ > 0 the free direction n (unit null vector of Cp gp(xc)) is used to
+hold the roll angle instead:
+
+    x_rd = x_rd,(6.8) + w n,   w = (−kφ (φ − φ_hold) − f̂φ − gp,φ x_rd,(6.8)) / (gp,φ n)
+
+so that the assumed φ̇ = f̂φ + gp,φ x_rd equals −kφ(φ − φ_hold) (f̂φ = 0: the Euler kinematics
+(1.31) carry no drift) while Cp gp x_rd, i.e. the α̇, β̇ that (6.8) commands, is unchanged.
+The adaptive law (6.12) does not depend on x_rd (δΛ̂p frozen, Λp = I3 known), so it is
+unchanged too. Why (measured, E9 6 deg β doublet with 8 s halves and the 2 deg/s β̇ limit,
+``test_control_observer_based_bfsc`` and ``observer_loops.run_e9``): with φ free the roll
+angle reaches −5.8 deg (stand-in estimator), 8.6 deg (observer), −6.1 deg (truth); with
+kφ = 1 1/s it stays within ±1.3, −1.3 / 2.0, ±1.3 deg. Without the β̇ limit (the printed
+law) φ runs away in the same doublet (77-166 deg). φ_hold is the roll angle at the first
+sample (wings level at trim).
+
 Units: rad, rad/s; surfaces rad.
 """
 
@@ -39,9 +57,13 @@ class ObserverBasedBFSC:
         ΓWp = 1e-3·I5 and δΛ̂ frozen (Λp = I3 known).
     rate_law : ObserverBasedRateLaw
         E9: Av,m = −10·I3, Bv,m = 10·I3, Kv = diag(5, 10, 5), ΓW,v (5.144).
+    roll_hold_gain : float
+        kφ of the roll-angle hold (module docstring), 1/s, in [0, 20]; 0 (default): the
+        printed minimum-norm command of (6.8), φ free.
     """
 
-    def __init__(self, position_law: BFSC, rate_law: ObserverBasedRateLaw):
+    def __init__(self, position_law: BFSC, rate_law: ObserverBasedRateLaw,
+                 roll_hold_gain: float = 0.0):
         if not isinstance(position_law, BFSC):
             raise ValueError("position_law must be a BFSC")
         if not isinstance(rate_law, ObserverBasedRateLaw):
@@ -51,10 +73,28 @@ class ObserverBasedBFSC:
                              "(yp = [alpha, beta] of xp = [phi, theta, psi, beta, alpha])")
         if abs(position_law.dt - rate_law.dt) > 1e-12:
             raise ValueError("position_law and rate_law must share dt")
+        k = float(roll_hold_gain)
+        if not (0.0 <= k <= 20.0):
+            raise ValueError(f"roll_hold_gain = {roll_hold_gain!r} must lie in [0, 20] 1/s "
+                             "(0: the printed minimum-norm command, phi free)")
         self.position_law = position_law
         self.rate_law = rate_law
+        self.roll_hold_gain = k
+        self.phi_hold: float | None = None
         self.dt = rate_law.dt
         self.last: dict = {}
+
+    def _hold_roll(self, x_rd: np.ndarray, phi: float, fp: np.ndarray,
+                   gp: np.ndarray) -> np.ndarray:
+        """x_rd moved along the null space of Cp gp so that f̂φ + gp,φ x_rd = −kφ(φ − φ_hold)."""
+        if self.phi_hold is None:
+            self.phi_hold = phi
+        n = np.linalg.svd(C_P @ gp)[2][-1]                # unit null vector of the 2×3 Cp gp
+        g_phi = float(gp[0] @ n)
+        if abs(g_phi) < 1e-6:
+            return x_rd                                   # n does not move φ: nothing to add
+        phi_dot = -self.roll_hold_gain * (phi - self.phi_hold)
+        return x_rd + (phi_dot - fp[0] - float(gp[0] @ x_rd)) / g_phi * n
 
     def step(self, yp_cmd, x_meas, beta_hat: float, alpha_hat: float, throttle: float,
              xr_hat=None, unstarted: bool = False) -> np.ndarray:
@@ -83,6 +123,8 @@ class ObserverBasedBFSC:
         bp = position_level_basis(qbar, xc[0], alpha_hat, beta_hat)        # (6.11)
         xp = np.array([xc[1], xc[2], xc[3], beta_hat, alpha_hat])
         x_rd = self.position_law.step(yp_cmd, xp, fp, gp, bp, unstarted)   # (6.8), (6.12)
+        if self.roll_hold_gain > 0.0:
+            x_rd = self._hold_roll(x_rd, float(xc[1]), fp, gp)
         u = self.rate_law.step(x_rd, xc, throttle, e_phi=None, xr_hat=xr_hat)  # (6.9)
         pl = self.position_law.last
         self.last = {"yp_hat": pl["y"], "yp_m": pl["ym"], "e_p_hat": pl["e"],

@@ -65,8 +65,11 @@ Experiment profiles (offsets from trim; the text gives no ramp or doublet timing
   loop falls into a limit cycle, with the truth estimator too (measured in
   benchmarks/observer_closed_loop.py); 12 s (5 deg/s) is flown;
 * E9 ``"alpha"`` / ``"beta"``: a doublet of ``amplitude_deg`` (3 or 6), +A on [1, 5) s, −A on
-  [5, 9) s, about trim (``doublet_about="trim"``) or about 0 deg (``"zero"``: the text's
-  trim, α(0) = 0, so a 6 deg α doublet commands α = +6 then −6 deg and crosses αmin = −4 deg).
+  [5, 9) s (``e9_doublet_width_s`` = 4 s halves by default), about trim
+  (``doublet_about="trim"``) or about 0 deg (``"zero"``: the text's trim, α(0) = 0, so a 6 deg
+  α doublet commands α = +6 then −6 deg and crosses αmin = −4 deg). The 6 deg β doublet flies
+  inside the box with the E9 options ``beta_rate_limit_dps = 2`` and ``roll_hold_gain = 1``
+  (``config/experiments/e09_observer_beta6.yaml``, 8 s halves).
 
 Units: ft, s, rad internally; the metrics in deg (deg/s).
 """
