@@ -63,6 +63,24 @@ def test_aero_angle_bound_grows_with_rates_and_starts_at_5_102(models):
     assert np.all(ab2.X > ab.X)
 
 
+def test_aero_angle_bound_decays_at_the_slowest_rate_the_bounds_allow_5_103(models):
+    """Aa,max of (5.103): −(1/dβ)|ĈY1 + ΔC̄Y1| and −|ĈL1 − ΔC̄L1| with ĈY1 < 0 < ĈL1, the
+    smallest |CY1|, |CL1| within the bounds (the former code took |ĈY1| + ΔC̄Y1 for β, a
+    faster decay than any CY1 the bounds allow: no longer a bound of |β|)."""
+    _, m6, _, _ = models
+    v = m6.known.vehicle
+    cy1, cl1 = m6.coeffs.CY[1], m6.coeffs.CL[1]
+    assert cl1 > 0.0 > cy1
+    ab = AeroAngleBound(m6.coeffs, {"CL1": 0.22, "CY1": 0.06}, 5000.0, 1.2, v.mass_slug,
+                        v.S_ft2, [0.0, 0.0], [0.5 * DEG, 1 * DEG], 0.01)
+    assert ab.k_beta == pytest.approx((abs(cy1) - 0.06) / 1.2, rel=1e-12)
+    assert ab.k_alpha == pytest.approx(cl1 - 0.22, rel=1e-12)
+    flipped = m6.coeffs.with_scalars({"CY1": -cy1})
+    with pytest.raises(ValueError, match="CY1"):
+        AeroAngleBound(flipped, {}, 5000.0, 1.2, v.mass_slug, v.S_ft2, [0.0, 0.0],
+                       [0.5 * DEG, 1 * DEG], 0.01)
+
+
 def test_direction_preserving_scale():
     assert largest_feasible_scale(np.zeros(4), np.full(4, 0.1), 0.5) == 1.0
     lam = largest_feasible_scale(np.array([0.2, 0, 0, 0]), np.array([0.6, 0.1, 0, 0]), 0.5)

@@ -50,6 +50,40 @@ def test_e8_splits_its_60_episodes_evenly_over_roll_pitch_yaw():
         assert 0.01 <= s.params["var_rate_dps2"] <= 0.25
 
 
+def test_ramped_doublet_reversal_sets_the_slope_of_the_sign_change():
+    from ghv_ros.components.observer_based_ndi import RampedDoublet
+
+    old = RampedDoublet(2.0, start=5.0, width=10.0, ramp=2.0)        # reversal = ramp
+    even = RampedDoublet(2.0, start=5.0, width=10.0, ramp=2.0, reversal=4.0)
+    assert [c[0] for c in old.corners()] == [5.0, 7.0, 14.0, 16.0, 23.0, 25.0]
+    assert [c[0] for c in even.corners()] == [5.0, 7.0, 13.0, 17.0, 23.0, 25.0]
+    for d in (old, even):
+        assert d(6.0) == 1.0 and d(10.0) == 2.0 and d(15.0) == 0.0 and d(20.0) == -2.0
+        assert d(24.0) == -1.0 and d(4.0) == 0.0 and d(26.0) == 0.0
+    # slopes: the former reversal 2A/ramp, the even one A/ramp like the entry and the exit
+    assert math.isclose(old(14.5) - old(15.5), 2.0) and math.isclose(even(14.5) - even(15.5), 1.0)
+    with pytest.raises(ValueError, match="reversal"):
+        RampedDoublet(2.0, width=10.0, ramp=2.0, reversal=0.0)
+
+
+def test_e8_yaw_draw_that_diverged_with_the_steep_reversal_flies():
+    """Episode 8 of the E8 study (seed 1; ψ doublet of 2.84 deg), the centre cell: with the
+    former doublet (the +A → −A reversal over 2 s: ψ̇*d steps by A per second, the law asks
+    15·A deg/s² of yaw acceleration) a roll limit cycle starts at the reversal (14 s) and the
+    loop diverges at 24.8 s (21.7-29.0 s over the 25 cells, as draws 11, 14, 41); with
+    the reversal over 4 s (E8's default, every edge the slope A/ramp) it flies."""
+    from ghv_ros.sim.montecarlo_episodes import run_e8_episode
+
+    spec = next(s for s in plan(E8, seed=1) if (s.row, s.col, s.k) == (2, 2, 8))
+    p = dict(spec.params)
+    assert p["axis"] == "psi" and math.isclose(p["amplitude_deg"], 2.8378, abs_tol=1e-4)
+    new = run_e8_episode(dict(p))
+    assert not new["diverged"]
+    assert new["ise_psi"] < 0.05 and new["ise_phi"] < 1.0 and new["ise_p"] < 20.0
+    former = run_e8_episode(dict(p, doublet_reversal_s=2.0))
+    assert former["diverged"] and 22.0 < former["diverged_at_s"] < 26.0
+
+
 def test_reduced_study_and_bad_names():
     s = study("e6", episodes=2, tf_s=3.0, rows=(0.0,), cols=(-0.25, 0.25), estimator="enkf")
     assert s.n_episodes == 4 and s.fixed["estimator"] == "enkf" and s.cols.values == (-0.25, 0.25)

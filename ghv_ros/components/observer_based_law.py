@@ -82,6 +82,8 @@ class LoopParams:
         5.7: "each doublet command lasted for a total of 20 s" in a 40 s episode; start 5 s).
     doublet_ramp_s : ramp time of the Monte Carlo doublets
         (:class:`~ghv_ros.components.observer_based_ndi.RampedDoublet`), s; 0: steps.
+    doublet_reversal_s : duration of their +A → −A ramp, s; None: ``doublet_ramp_s`` (the
+        former shape; the E8 episodes use 2·``doublet_ramp_s``, ``montecarlo_episodes``).
     roll_ramp_s : E7 case 2 ramp time, s (``sim.observer_loops`` module docstring: 12 s; 6 s
         is not flyable here).
     tf_s : run length, s (> 0); None: 40 s (E5, E7), 12 s (E9).
@@ -162,6 +164,7 @@ class LoopParams:
     doublet_start_s: float = 5.0
     doublet_width_s: float = 10.0
     doublet_ramp_s: float = 2.0
+    doublet_reversal_s: float | None = None
     roll_ramp_s: float = 12.0
     tf_s: float | None = None
     plant: str | None = None
@@ -295,7 +298,8 @@ def _mc_doublet(p: LoopParams):
     amp = _amp(p, 3.0)
     if p.doublet_ramp_s == 0.0:
         return Doublet(amp, p.doublet_start_s, p.doublet_width_s)
-    return RampedDoublet(amp, p.doublet_start_s, p.doublet_width_s, p.doublet_ramp_s)
+    return RampedDoublet(amp, p.doublet_start_s, p.doublet_width_s, p.doublet_ramp_s,
+                         p.doublet_reversal_s)
 
 
 def _amp(p: LoopParams, default_deg: float) -> float:

@@ -165,8 +165,13 @@ class AeroAngleBound:
         self.d_beta = scalar_in("d_beta", d_beta, 1.0, 100.0)
         cy0, cy1 = coeffs.CY
         cl0, cl1 = coeffs.CL
+        if not (cl1 > 0.0 > cy1):
+            raise ValueError("Lemma 5.5.1 needs CL1 > 0 > CY1 (Assumption 5.2.1); "
+                             f"got the assumed CL1 = {float(cl1)!r}, CY1 = {float(cy1)!r}")
         sgn = lambda v: math.copysign(1.0, v)  # noqa: E731
-        self.k_beta = abs(cy1 + float(bounds.get("CY1", 0.0)) * sgn(cy1)) / self.d_beta
+        # (5.103) as printed: |ĈY1 + ΔC̄Y1| and |ĈL1 − ΔC̄L1|, the smallest |CY1|, |CL1| the
+        # bounds allow (ĈY1 < 0 < ĈL1): the slowest decay, so that Xa bounds |xa|
+        self.k_beta = abs(cy1 + float(bounds.get("CY1", 0.0))) / self.d_beta
         self.k_alpha = abs(cl1 - float(bounds.get("CL1", 0.0)))
         if self.k_beta <= 0 or self.k_alpha <= 0:
             raise ValueError("the CY1 and CL1 bounds must leave a decaying Aa,max (5.103)")

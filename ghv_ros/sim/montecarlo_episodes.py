@@ -17,7 +17,18 @@ gives the same numbers. What an episode is (the text, sections 4.7 and 5.7):
 Choices where the text is silent (parameters of the episode dict): Ĉ⁰ is the fitted assumed
 model (no further Table 4.1 / 5.1 draw: ``model_seed`` None; the laws' and observers'
 bounds stay those of the tables); the doublet starts at 5 s (+A for 10 s, −A for 10 s, then
-15 s of level flight), positive half first; ΔC̄m,δ by the "20_percent_of_trim" rule; the
+15 s of level flight), positive half first, with 2 s ramps (``doublet_ramp_s``); E8's
+reversal +A → −A lasts 4 s (``doublet_reversal_s`` = 2·ramp: every edge of the doublet has
+the slope A/ramp), E6's 2 s (the former shape, slope 2A/ramp). Why E8's (measured): the
+ψ*d reversal of the former shape steps ψ̇*d by A per second, and through Bm = 15 the law asks
+15·A deg/s² of yaw acceleration at once; along the law's allocation this truth vehicle gives
+about 25 deg/s² (the V-tail ruddervators' rudder-equivalent hold at 20 deg) and the 100 deg/s
+actuators cannot cancel the surfaces' roll in time, so for A above ~2.7 deg a roll limit
+cycle started at the reversal (|p| 30-45 deg/s, rate-limited actuators on ~85 % of the
+samples), and Kr1 (5.125), through the |xr|-driven bound Xa(t) (5.104), turned it into a
+divergence at 21.7-29.0 s: the yaw draws 8, 11, 14, 41 (2.84-2.98 deg) of the study
+(seed 1) in every cell; with the 4 s reversal the threshold is ~5 deg (E8's ψ: 1-3 deg).
+ΔC̄m,δ by the "20_percent_of_trim" rule; the
 variances are drawn once per episode (the text: "varied randomly through out each
 episode" is read as per episode: one σ per channel and episode); the eθ, eq of the ISE are
 the errors of the truth (θd − θ, qm − q); ``ise_q_meas`` (and p, r) is the law's own error
@@ -50,13 +61,15 @@ from ghv_ros.sim.observer_loops import LoopParams, run_loop
 __all__ = ["GRID", "run_e6_episode", "run_e8_episode", "e6_episode_params",
            "e8_episode_params", "cell_averages", "E6_METRICS", "E8_METRICS"]
 
+#: E8: the doublet's +A → −A ramp lasts this many ramp times (every edge the slope A/ramp)
+E8_REVERSAL_PER_RAMP = 2.0
 #: ΔL1, Δmq (E6) and ΔL1, ΔY1 (E8) values of the grid
 GRID = (-0.25, -0.125, 0.0, 0.125, 0.25)
 E6_METRICS = ("ise_alpha", "ise_theta", "ise_q", "ise_q_meas")
 E8_METRICS = ("ise_alpha", "ise_beta", "ise_phi", "ise_theta", "ise_psi", "ise_p", "ise_q",
               "ise_r", "ise_p_meas", "ise_q_meas", "ise_r_meas")
 _COMMON = ("estimator", "tf_s", "doublet_start_s", "doublet_width_s", "doublet_ramp_s",
-           "cm_delta_bar_rule",
+           "doublet_reversal_s", "cm_delta_bar_rule",
            "model_seed", "plant", "observer_gains", "estimator_nu", "law_rates")
 
 
@@ -90,6 +103,9 @@ def _episode(experiment: str, params: dict, scale: dict, axis: str | None,
     if axis is not None:
         loop["doublet_axis"] = axis
     loop.update({k: params[k] for k in _COMMON if k in params})
+    if experiment == "E7" and "doublet_reversal_s" not in params:
+        ramp = float(loop.get("doublet_ramp_s", LoopParams.doublet_ramp_s))
+        loop["doublet_reversal_s"] = E8_REVERSAL_PER_RAMP * ramp if ramp > 0.0 else None
     t0 = time.perf_counter()
     p = LoopParams.from_dict(loop)
     kernel = observer_loop_kernel if experiment == "E5" else observer_loop_kernel_6dof

@@ -554,10 +554,7 @@ def _profile_points(prof) -> tuple[np.ndarray, np.ndarray]:
     them (zeros for a step Doublet)."""
     if not isinstance(prof, RampedDoublet):
         return np.zeros(6), np.zeros(6)
-    a, r = prof.amplitude, prof.ramp
-    pts = ((prof.start, 0.0), (prof.start + r, a), (prof.start + prof.width - r / 2, a),
-           (prof.start + prof.width + r / 2, -a), (prof.start + 2 * prof.width - r, -a),
-           (prof.start + 2 * prof.width, 0.0))
+    pts = prof.corners()
     return np.array([p[0] for p in pts]), np.array([p[1] for p in pts])
 
 
