@@ -12,8 +12,8 @@ from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bfsc import BFSC
 from ghv_ros.control.bounding_function import BoundingFunctionSet
 from ghv_ros.control.reference_model import ReferenceModel
-from ghv_ros.control.smsc import (SMSC, b_sc, ksc_diagonal, modulation, sat, threshold_output,
-                                  threshold_output_of_mode)
+from ghv_ros.control.smsc import (SMSC, b_sc, inward_target, ksc_diagonal, modulation, sat,
+                                  threshold_output, threshold_output_of_mode)
 from ghv_ros.control.tracking_ndi import TrackingNDI
 from ghv_ros.models.integrators import rk4_step
 
@@ -48,7 +48,7 @@ def estimates(known=False):
                              dlambda_bound=0.45)
 
 
-def make(kind, T, known=False, recovery=None, k_tracking=(1.0, 4.0)):
+def make(kind, T, known=False, recovery=None, k_tracking=(1.0, 4.0), beyond_target="threshold"):
     ref = ReferenceModel(-np.eye(2), np.eye(2), T)                 # outer model (2.56)
     est = estimates(known)
     C = np.eye(2)
@@ -56,7 +56,7 @@ def make(kind, T, known=False, recovery=None, k_tracking=(1.0, 4.0)):
         return TrackingNDI(C, np.diag(k_tracking), ref, est, T)
     if kind == "smsc":                                            # E2 gains and widths
         return SMSC(C, np.diag([1.0, 4.0]), np.diag([1.0, 4.0]), ref, est, T, Y_MAX, Y_MIN,
-                    DELTA, np.full(2, 0.05 * D2R), 0.2)
+                    DELTA, np.full(2, 0.05 * D2R), 0.2, beyond_target=beyond_target)
     return BFSC(C, np.diag([1.0, 2.0]), ref, est, T, E3_SET, recovery)   # E3 gains
 
 
@@ -132,6 +132,38 @@ def test_threshold_of_the_mode_follows_the_side_that_sets_the_modulation():
     # y itself outside Y (disturbance case) decides, whatever ym does
     assert threshold_output_of_mode(-1.3, 1.25, ymax, ymin, d) == pytest.approx(1.2)
     assert threshold_output_of_mode(1.3, -1.25, ymax, ymin, d) == pytest.approx(-1.2)
+
+
+def test_inward_target_replaces_the_threshold_only_beyond_y_with_ym_inside():
+    """Option ``beyond_target="inward"``: beyond Y the constraining mode aims at ym where ym
+    lies inside yth; wherever y is inside Y, or ym at or beyond yth, yth is kept."""
+    ymax, ymin, d = 1.0, -1.0, 0.2
+    assert inward_target(1.2, 0.3, 1.25, ymax, ymin, d) == pytest.approx(0.3)    # beyond, ym in
+    assert inward_target(-1.2, -0.3, -1.25, ymax, ymin, d) == pytest.approx(-0.3)
+    assert inward_target(1.2, 1.5, 1.25, ymax, ymin, d) == pytest.approx(1.2)    # ym beyond yth
+    assert inward_target(-1.2, -1.5, -1.25, ymax, ymin, d) == pytest.approx(-1.2)
+    assert inward_target(1.2, 0.3, 1.1, ymax, ymin, d) == pytest.approx(1.2)     # y inside Y
+
+
+def test_smsc_inward_target_pulls_back_a_disturbance_like_tracking_where_printed_holds_the_edge():
+    """E2 α disturbance case in miniature: ym = 2 deg inside, a push of 0.5 rad/s for 1 s takes
+    y beyond ymax + δ = 4.5 deg. As printed the mode M = I then tracks yth = 4.5 deg instead of
+    ym, pulls back less and goes further (measured: peak 7.67 deg, 0.69 s beyond Y; tracking
+    5.48 deg, 0.31 s); with the inward target it aims at ym and does as tracking (K2 = K1)."""
+    T = 0.01
+    push = lambda t: np.array([0.0, 0.5]) if 17.0 <= t < 18.0 else np.zeros(2)    # rad/s
+    r = lambda t: np.array([0.0, 2.0]) * D2R
+
+    def time_beyond(kind, **kw):
+        Y, _ = simulate(make(kind, T, **kw), r, 22.0, T, disturbance=push)
+        return np.sum(Y[:, 1] > OUTER_HI[1]) * T, Y[:, 1].max()
+
+    t_track, pk_track = time_beyond("tracking")
+    t_printed, pk_printed = time_beyond("smsc")
+    t_inward, pk_inward = time_beyond("smsc", beyond_target="inward")
+    assert pk_track > OUTER_HI[1] + 0.5 * D2R                  # the push leaves Y
+    assert t_printed > t_track + 0.2 and pk_printed > pk_track + 1.0 * D2R   # printed: worse
+    assert t_inward <= t_track + 1e-9 and pk_inward <= pk_track + 1e-9
 
 
 # -- reduction to the tracking law ------------------------------------------------------------
@@ -245,6 +277,9 @@ def test_smsc_validation():
     with pytest.raises(ValueError, match="K1"):
         SMSC(np.eye(2), np.ones((2, 2)), np.eye(2), ref, estimates(), T, Y_MAX, Y_MIN, DELTA,
              [1, 1], 0.2)
+    with pytest.raises(ValueError, match="beyond_target"):
+        SMSC(np.eye(2), np.eye(2), np.eye(2), ref, estimates(), T, Y_MAX, Y_MIN, DELTA, [1, 1], 0.2,
+             beyond_target="ym")
 
 
 def _hold_equilibrium(y_ref_deg):

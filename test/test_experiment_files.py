@@ -153,6 +153,54 @@ def test_e2_e3_disturbance_cases(disturbance_cases):
     assert b["tracking"][t_b < 20.0].min() > -5.1
 
 
+def time_beyond_y_s(res):
+    """Time (s) with α outside [−4.5, 13.5] or |β| > 4.5 deg (10 ms samples)."""
+    a, b = angles_deg(res)
+    return float(((a > 13.5) | (a < -4.5) | (np.abs(b) > 4.5)).sum()) * 0.01
+
+
+def test_e2_smsc_inward_target_pulls_the_alpha_disturbance_back_like_tracking(disturbance_cases):
+    """e02_smsc_inward_target.yaml (not the text's (2.8)): beyond Y the constraining mode aims at
+    ym (7.4 deg) instead of the edge 13.5 deg. Printed (asserted here): α 14.00 deg and 1.29 s
+    beyond 13.5 deg (tracking 13.86 deg, 0.16 s); with the option 13.86 deg, 0.16 s, surface
+    total variation 567 instead of 1217 deg. It is still 0.36 deg past Y: the 1-s +10 deg/s α̇
+    pulse takes α there in the tracking mode (m = 0 while ym is inside), before any mode of
+    (2.9) acts. The β disturbance case is sample-identical (ym is beyond yth there)."""
+    printed = disturbance_cases[("smsc", "alpha")]
+    track = disturbance_cases[("tracking", "alpha")]
+    res = sim("e02_smsc_alpha5_disturbance", "e02_smsc_inward_target")
+    a, _ = angles_deg(res)
+    a_track, _ = angles_deg(track)
+    assert time_beyond_y_s(printed) > 1.0                             # printed: held at the edge
+    assert time_beyond_y_s(res) <= time_beyond_y_s(track) + 0.02
+    assert a.max() <= a_track.max() + 0.01 < angles_deg(printed)[0].max()
+    assert surface_activity_deg(res) < 0.6 * surface_activity_deg(printed)
+    beta = sim("e02_smsc_beta5_disturbance", "e02_smsc_inward_target")
+    assert np.array_equal(beta.streams["truth/state"]["x"],
+                          disturbance_cases[("smsc", "beta")].streams["truth/state"]["x"])
+
+
+def test_e2_smsc_with_a_disturbance_margin_holds_beta_inside_the_box(disturbance_cases):
+    """e02_smsc_beta_disturbance_margin.yaml (not the text's (2.52)): the −y pulse (β̇ = −1.72
+    deg/s for 1 s) meets SMSC in its constraining mode with ẏm = 0, where KSC (2.17) is 0 and
+    only K2,β eth = 4 eth pushes back: β settles |d|/K2 = 0.43 deg beyond yth (printed −4.94
+    deg, asserted here). The design box yth = 4.5 − 0.25 (lag) − 0.43 = 3.8 deg (βmax = 3.3,
+    δβ = 0.5) keeps the hard ±4.5 deg: measured −4.24 deg, and −3.85 / 4.00 deg in the
+    6 / 10 deg doublets (which then hold |β| ≈ 3.9 deg, not 4.4-4.6)."""
+    _, b_printed = angles_deg(disturbance_cases[("smsc", "beta")])
+    assert b_printed.min() < -4.9
+    res = sim("e02_smsc_beta5_disturbance", "e02_smsc_beta_disturbance_margin")
+    a, b = angles_deg(res)
+    t = res.streams["truth/state"]["t"]
+    assert -4.5 < b.min() < -4.1                      # inside the hard box, and pushed
+    assert b[t < 20.0].min() > -3.9                   # before the pulse: at the design box
+    assert a.min() > -4.5 and a.max() < 13.5
+    for amp in (6, 10):
+        a, b = angles_deg(sim(f"e02_smsc_beta{amp}", "e02_smsc_beta_disturbance_margin"))
+        assert np.abs(b).max() < 4.1 and b.max() > 3.8 and b.min() < -3.8
+        assert a.min() > -4.5 and a.max() < 13.5
+
+
 def test_unknown_component_parameter_in_an_experiment_file_is_refused(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("position_ndi:\n  ros__parameters:\n    k_diagonal: [1.0, 2.0]\n")

@@ -5,6 +5,7 @@
 # tracking law leaves the set (alpha > 13.5 deg; sim/closed_loop.py E2_ALPHA_DISTURBANCE_LBF).
 # Outer law: the SMSC position-level law (K1 = K2 = diag(1, 4), eps_th = 0.05 deg, eps_m = 0.2). Seed 1.
 # Measured (ghv sim): alpha max 14.00 deg: worse than tracking (mode M = I tracks yth = 13.5 instead of ym = 7.4 deg).
+# Layer e02_smsc_inward_target.yaml (our option) aims that mode at ym: 13.86 deg, as tracking.
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1

@@ -5,6 +5,9 @@
 # unstart value -5.4 deg (sim/closed_loop.py E2_BETA_DISTURBANCE_LBF).
 # Outer law: the SMSC position-level law (K1 = K2 = diag(1, 4), eps_th = 0.05 deg, eps_m = 0.2). Seed 1.
 # Measured (ghv sim): beta min -4.94 deg; total variation of the surface commands 861 deg.
+# Mechanism: K2,beta eth = 4 eth against the pulse's beta-dot of -1.72 deg/s leaves beta 0.43 deg
+# beyond y_th (KSC (2.17) is 0 with a still reference); layer e02_smsc_beta_disturbance_margin.yaml
+# (our box, y_th = 3.8 deg): -4.24 deg.
 /**:
   ros__parameters:
     assumed.uncertainty_seed: 1

@@ -8,8 +8,9 @@
 # doublets). This layer keeps the hard limit +-4.5 deg and sets the design box 0.25 deg inside it:
 # beta_max = 3.75, delta_beta = 0.5, so y_th = +-4.25 deg. The alpha limits are the text's.
 # Measured (ghv sim, seed 1): beta6 -4.28 to 4.37 deg, beta10 -4.29 to 4.45 deg, alpha 2.2 to
-# 3.9 deg; the beta5 disturbance case still reaches -4.69 deg (the pulse pushes beta faster than
-# the 2 deg/s limit lets the law push back).
+# 3.9 deg; the beta5 disturbance case still reaches -4.69 deg (K2,beta eth against the pulse's
+# -1.72 deg/s leaves beta 0.43 deg beyond y_th; the beta-dot limit is not active there; see
+# e02_smsc_beta_disturbance_margin.yaml).
 position_ndi:
   ros__parameters:
     constraints_deg: [13.0, -4.0, 0.5, 3.75, -3.75, 0.5]

@@ -21,6 +21,8 @@ Laws (``config.law``):
 
 * ``"tracking"``: (1.9), (1.14)-(1.15) with K = Kp (E1);
 * ``"smsc"``: (2.10), (2.15)-(2.19) with K1,p, K2,p, the constraint box (2.52), εth, εm (E2);
+  ``smsc_beyond_target = "inward"`` (our option) aims the constraining mode at ym, not at the
+  edge of Y, once y is beyond Y with ym inside (``control/smsc.inward_target``);
 * ``"bfsc"``: (3.16), (3.19)-(3.21) with Kp, the bounding functions of (3.57) (ρα, ρβ) (E3),
   and, if ``recovery`` is enabled, the recovery set (3.58)-(3.59) used while the input flag
   ``inlet_unstarted`` is true (section 3.7.2, E4).
@@ -126,6 +128,9 @@ class PositionNdiConfig:
     output_rate_limit_dps : (2,)
         Limit on the desired [α̇ β̇] of the law, deg/s, 0 = none (our addition, not in the
         dissertation; see the module docstring): (0, 2), i.e. β̇ only.
+    smsc_beyond_target : {"threshold", "inward"}
+        SMSC only: target of the constraining mode once y is beyond Y: the printed yth (2.8)
+        or, with "inward", ym where ym lies further inside (``control/smsc.inward_target``).
     """
 
     law: str = "tracking"
@@ -145,6 +150,7 @@ class PositionNdiConfig:
     throttle_default: float = 0.361
     projection_epsilon: float = 0.1
     output_rate_limit_dps: tuple = (0.0, 2.0)
+    smsc_beyond_target: str = "threshold"
 
     def __post_init__(self):
         if self.law not in LAWS:
@@ -178,6 +184,9 @@ class PositionNdiConfig:
         lim = _check_len("output_rate_limit_dps", self.output_rate_limit_dps, 2)
         if min(lim) < 0.0:
             raise ValueError(f"output_rate_limit_dps = {lim!r} must be >= 0 deg/s (0 = no limit)")
+        if self.smsc_beyond_target not in SMSC.BEYOND_TARGETS:
+            raise ValueError(f"smsc_beyond_target = {self.smsc_beyond_target!r} must be one of "
+                             f"{SMSC.BEYOND_TARGETS}")
 
 
 class PositionNdiOutput(NamedTuple):
@@ -271,7 +280,7 @@ class PositionNdiComponent:
             y_max, y_min, delta = _box(c.constraints_deg)
             eps_th = np.radians(c.eps_th_deg) * np.ones(2)
             return SMSC(C_POSITION, K, np.diag(c.k2_diag), ref, est, dt, y_max, y_min, delta,
-                        eps_th, c.eps_m)
+                        eps_th, c.eps_m, beyond_target=c.smsc_beyond_target)
         rho = np.array([c.rho_alpha, c.rho_beta])
         nominal = BoundingFunctionSet.from_table_deg(c.constraints_deg, rho, rho)   # (3.57)
         recovery = None

@@ -16,6 +16,12 @@ with KSC of (2.17) and bSC of (2.40)-(2.42) and eth = yth − y (2.7), yth taken
 that sets the modulation (``threshold_output_of_mode``: (2.8) except when y lags ym into the
 other half of the box), so that
 ė = −W̃ᵀb − (I−M)K1e − M(K2 eth − KSC sat − bSC) + Cg δΛ̃ u  (2.20).
+
+Option (ours, ``beyond_target="inward"``; default "threshold" = printed): once y is beyond Y,
+the mode M = I of (2.9) aims at ym instead of yth wherever ym lies inside yth
+(:func:`inward_target`). As printed it aims at the edge ymax + δ, which with K2 = K1 pulls a
+disturbed output back less than the tracking law (E2 α disturbance case: α held at
+13.5-13.9 deg for 1.3 s, against 0.16 s beyond Y for the tracking law).
 """
 
 from __future__ import annotations
@@ -52,6 +58,22 @@ def threshold_output_of_mode(ym, y, y_max, y_min, delta) -> np.ndarray:
     by_ym = np.where(ym >= y_max, y_max + delta, np.where(ym < y_min, y_min - delta, printed))
     return np.where(y >= y_max + delta, y_max + delta,
                     np.where(y < y_min - delta, y_min - delta, by_ym))
+
+
+def inward_target(yth, ym, y, y_max, y_min, delta) -> np.ndarray:
+    """yth, replaced by ym where y is beyond Y and ym lies inside yth (our option, not in (2.8)).
+
+    Printed (2.8)-(2.9): once y passes ymax + δ (or ymin − δ) the mode M = I tracks
+    yth = ymax + δ, the edge of Y, even when ym lies well inside, so with K2 = K1 the law
+    pulls y back less than the tracking law would (E2 α disturbance case). With this target
+    the constraining mode aims at whichever of ym and yth is further inside the box there,
+    so it pulls back at least as hard as the tracking mode; elsewhere yth is unchanged.
+    """
+    yth, ym, y, y_max, y_min, delta = (np.asarray(v, dtype=float)
+                                       for v in (yth, ym, y, y_max, y_min, delta))
+    above = (y >= y_max + delta) & (ym < yth)
+    below = (y < y_min - delta) & (ym > yth)
+    return np.where(above | below, ym, yth)
 
 
 def modulation(ym, y, y_max, y_min, delta) -> np.ndarray:
@@ -126,10 +148,16 @@ class SMSC(TrackingNDI):
         Modulation floor εm ∈ (0, 1) of (2.17) (E2: 0.2).
     eta_min : array_like, shape (p,), optional
         Floor of |ηᵢ| in (2.42), output units (> 0); default ``eps_th`` (see :func:`b_sc`).
+    beyond_target : {"threshold", "inward"}
+        Target of the constraining mode once y is beyond Y: the printed yth (2.8)
+        ("threshold", default) or :func:`inward_target` ("inward", our option).
     """
 
+    BEYOND_TARGETS = ("threshold", "inward")
+
     def __init__(self, C, K1, K2, reference: ReferenceModel, estimates: AdaptiveEstimates,
-                 dt: float, y_max, y_min, delta, eps_th, eps_m: float, eta_min=None):
+                 dt: float, y_max, y_min, delta, eps_th, eps_m: float, eta_min=None,
+                 beyond_target: str = "threshold"):
         super().__init__(C, K1, reference, estimates, dt)
         p = self.p
         self.K1 = self.K
@@ -148,6 +176,10 @@ class SMSC(TrackingNDI):
         self.eta_min = self.eps_th.copy() if eta_min is None else as_vector("eta_min", eta_min, p)
         if np.any(self.eta_min <= 0.0):
             raise ValueError("eta_min must be > 0 for every output")
+        if beyond_target not in self.BEYOND_TARGETS:
+            raise ValueError(f"beyond_target = {beyond_target!r} must be one of "
+                             f"{self.BEYOND_TARGETS}")
+        self.beyond_target = beyond_target
 
     def _validate_gain(self, name: str, K) -> np.ndarray:
         return diagonal_positive("K1" if name == "K" else name, K, self.p)
@@ -169,6 +201,8 @@ class SMSC(TrackingNDI):
         e = ym - y                                                        # (2.3)
         yth = threshold_output_of_mode(ym, y, self.y_max, self.y_min,     # (2.8), side of
                                        self.delta)                        # the mode (2.9)
+        if self.beyond_target == "inward":
+            yth = inward_target(yth, ym, y, self.y_max, self.y_min, self.delta)
         eth = yth - y                                                     # (2.7)
         m = modulation(ym, y, self.y_max, self.y_min, self.delta)         # (2.9)
         k1, k2 = np.diag(self.K1), np.diag(self.K2)

@@ -300,7 +300,7 @@ def e1_config(seed: int = 1, t_final_s: float = 24.0) -> ExperimentConfig:
 #: the unconstrained tracking law leaves the set: α above αmax + δ = 13.5 deg (+z raises α by
 #: (1.32), see ``models/ghv/six_dof``), β beyond the HIFiRE unstart value −5.4 deg. Measured
 #: (seed 1): α case tracking 13.86, SMSC 13.99, BFSC 13.46 deg; β case tracking −5.44,
-#: SMSC −4.94, BFSC −4.50 deg.
+#: SMSC −4.94, BFSC −4.54 deg (mechanisms: docs/results.md, section E2 / E3).
 E2_ALPHA_DISTURBANCE_LBF = 6.5e6
 E2_BETA_DISTURBANCE_LBF = -1.1e6
 
