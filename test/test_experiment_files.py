@@ -180,6 +180,21 @@ def test_e2_smsc_inward_target_pulls_the_alpha_disturbance_back_like_tracking(di
                           disturbance_cases[("smsc", "beta")].streams["truth/state"]["x"])
 
 
+def test_e2_smsc_with_a_disturbance_margin_holds_alpha_inside_the_box(disturbance_cases):
+    """e02_smsc_alpha_disturbance_margin.yaml (not the text's box or K2): as printed SMSC is the
+    tracking law until α reaches ymax + δ = 13.5 deg (ym = 7.4 deg inside, m = 0), so it cannot
+    hold the hard limit against the +10 deg/s α̇ pulse (printed 14.00 deg, asserted here, tracking
+    13.86). A design box αmax = 12.0 deg with K2,α = 4 (the β channel's) and the inward target
+    acts before it: measured 13.03 deg. The inward target is needed: K2,α = 4 alone gives 14.49."""
+    a_printed, _ = angles_deg(disturbance_cases[("smsc", "alpha")])
+    a_track, _ = angles_deg(disturbance_cases[("tracking", "alpha")])
+    assert a_printed.max() > 13.9 and a_track.max() > 13.5          # both leave Y
+    res = sim("e02_smsc_alpha5_disturbance", "e02_smsc_alpha_disturbance_margin")
+    a, b = angles_deg(res)
+    assert 12.5 < a.max() < 13.5 and a.min() > -4.5               # pushed past the design box, inside Y
+    assert np.abs(b).max() < 0.01                                  # the α case: β stays at 0
+
+
 def test_e2_smsc_with_a_disturbance_margin_holds_beta_inside_the_box(disturbance_cases):
     """e02_smsc_beta_disturbance_margin.yaml (not the text's (2.52)): the −y pulse (β̇ = −1.72
     deg/s for 1 s) meets SMSC in its constraining mode with ẏm = 0, where KSC (2.17) is 0 and
