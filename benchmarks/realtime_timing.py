@@ -21,10 +21,13 @@ on the host's monotonic clock, which all processes share). Afterwards it prints,
   position NDI → velocity NDI) and minus that of ``sensors/measurement`` stamped t (in the E1-E4
   graph the measurement is recorded but not in the loop: the truth estimator reads truth/state);
   for comparison the recorder's receive times (simulated time, quantised to the 10 ms /clock);
-* missed control ticks: instants of [0, T) with no surface command in the recording, and the
-  plant's ``late_instants`` (instants whose command had not arrived when the plant moved on).
+* missed control ticks: instants of [0, T) with no surface command in the recording, the
+  plant's late instants (advanced at its next tick without the command of the instant) and the
+  NDI stages' (computed at their deadline without their exact inputs; nodes/stage.py);
+* the recorded truth against ``ghv sim`` of the same files, sample for sample, up to the first
+  late instant of any node (the realtime semantics compute each in-time instant as lockstep does).
 
-Then a verdict line: rates within 1 %: yes/no; missed ticks: N (the sum of the two counts
+Then a verdict line: rates within 1 %: yes/no; missed control ticks: N (the sum of the counts
 above). Not a test: on a shared 2-core machine realtime figures depend on the load, so the load
 average (os.getloadavg) is printed before and after.
 """
@@ -47,6 +50,10 @@ REPO = Path(__file__).resolve().parents[1]
 OUTPUTS = {"plant": "truth/state", "sensors": "sensors/measurement", "estimator": "estimate/state",
            "position_ndi": "control/body_rate_command", "velocity_ndi": "control/surface_command",
            "unstart_monitor": "inlet/status", "reference": "reference/command"}
+STAGE_LATE = re.compile(r"\[(\w+)\] \d+ instants computed, (\d+) without their exact inputs"
+                        r"(?:, the first at t = ([\d.]+) s)?")
+#: realtime_warmup_s of the run (nodes/plant.py): those instants run unpaced, outside the rates
+WARMUP_S = 0.2
 TIMER = re.compile(r"\[(\w+)\] timer: wall interval p50 ([\d.]+) ms, jitter p50 ([\d.]+) ms p99 ([\d.]+) ms "
                    r"max ([\d.]+) ms \((\d+) intervals\); missed ticks (\d+)")
 
@@ -104,12 +111,15 @@ def main(argv=None) -> int:
     ap.add_argument("--seconds", type=float, default=60.0, help="simulated (= wall) seconds")
     ap.add_argument("--experiment", default="e03_bfsc_alpha10")
     ap.add_argument("--out", default=None, help="folder for the recording and the launch log")
+    ap.add_argument("--rt-priority", type=int, default=None, metavar="N",
+                    help="pass --rt-priority N to ghv launch (SCHED_RR for the loop's nodes; root)")
     args = ap.parse_args(argv)
     out = Path(args.out or tempfile.mkdtemp(prefix="realtime_timing_"))
     out.mkdir(parents=True, exist_ok=True)
     params = out / "realtime.yaml"
     params.write_text("/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
-                      f"plant:\n  ros__parameters:\n    duration_s: {args.seconds}\n    rate_factor: 1.0\n")
+                      f"plant:\n  ros__parameters:\n    duration_s: {args.seconds}\n    rate_factor: 1.0\n"
+                      f"    realtime_warmup_s: {WARMUP_S}\n")
     os.environ.setdefault("ROS_DOMAIN_ID", str(40 + os.getpid() % 50))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     mcap = out / "run.mcap"
@@ -117,8 +127,11 @@ def main(argv=None) -> int:
            "--params", str(REPO / "config/default.yaml"),
            "--params", str(REPO / "config/experiments" / f"{args.experiment}.yaml"),
            "--params", str(params), "--record", str(mcap)]
+    if args.rt_priority is not None:
+        cmd += ["--rt-priority", str(args.rt_priority)]
     load0 = os.getloadavg()
-    print(f"[timing] {args.experiment}, realtime, rate factor 1.0, {args.seconds:g} s simulated; "
+    print(f"[timing] {args.experiment}, realtime, rate factor 1.0, {args.seconds:g} s simulated"
+          f"{'' if args.rt_priority is None else f', SCHED_RR priority {args.rt_priority}'}; "
           f"ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}; load average {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}; "
           f"log {out}/launch.log", flush=True)
     probe = Probe(list(OUTPUTS.values()))
@@ -143,7 +156,8 @@ def main(argv=None) -> int:
     worst = 0.0
     for node, topic in OUTPUTS.items():
         arr = probe.arrivals[topic]
-        stamps = np.array(sorted(s for s in arr if s > 0), dtype=np.int64)
+        # paced instants only: the warm-up runs unpaced (nodes/plant.py)
+        stamps = np.array(sorted(s for s in arr if s >= WARMUP_S * 1e9), dtype=np.int64)
         if len(stamps) < 3 or not run.has(topic):
             print(f"| {node} | {topic} | — | no data | | | | | |")
             worst = float("inf")
@@ -198,9 +212,32 @@ def main(argv=None) -> int:
     for line in text.splitlines():
         if "rate/latency watch:" in line:
             print("  " + line.strip())
+    stage_late = {m.group(1): (int(m.group(2)), m.group(3)) for m in STAGE_LATE.finditer(text)}
+    first = re.search(r"\[plant\] stopped at .*late instants \d+ \(the first at t = ([\d.]+) s\)", text)
+    firsts = [float(f) for _, f in stage_late.values() if f] + ([float(first.group(1))] if first else [])
+    print("late instants (computed without their exact inputs, at the deadline): plant "
+          f"{late}, " + ", ".join(f"{n} {k}" for n, (k, _) in sorted(stage_late.items())))
+    control_late = max(late, 0) + sum(stage_late.get(n, (0, None))[0] for n in ("position_ndi", "velocity_ndi"))
+    # The realtime semantics compute every in-time instant exactly as lockstep does: compare the
+    # recorded truth with `ghv sim` of the same files up to the first late instant of any node.
+    from ghv_ros.sim.runner import run as sim_run
+
+    duration = out / "duration.yaml"
+    duration.write_text(f"plant:\n  ros__parameters:\n    duration_s: {args.seconds}\n")
+    oracle = sim_run([str(REPO / "config/default.yaml"), str(REPO / "config/experiments" / f"{args.experiment}.yaml"),
+                      str(duration)]).streams["truth/state"]["x"]
+    t_end = min(firsts, default=args.seconds)
+    truth = run["truth/state"]
+    k, idx = np.unique(np.round(np.asarray(truth.t) * 100).astype(int), return_index=True)
+    sel = k <= round(t_end * 100)
+    fields = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r")
+    equal = np.all([np.asarray(truth[f])[idx][sel] == oracle[k[sel], i] for i, f in enumerate(fields)], axis=0)
+    print(f"against ghv sim (lockstep semantics), truth samples stamped up to t = {t_end:g} s (the first late "
+          f"instant, or the end): {int(equal.sum())} of {int(sel.sum())} recorded samples equal bit for bit")
     ok = worst <= 1.0
     print(f"\n[timing] verdict: rates within 1 %: {'yes' if ok else 'no'} (worst {worst:.2f} %); "
-          f"missed ticks: {no_command + max(late, 0)}; load average before/after {load0[0]:.2f} / {load1[0]:.2f}")
+          f"missed control ticks: {no_command + control_late} (instants without a command {no_command}, late at the "
+          f"plant or an NDI stage {control_late}); load average before/after {load0[0]:.2f} / {load1[0]:.2f}")
     return 0
 
 

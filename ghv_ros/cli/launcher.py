@@ -35,6 +35,31 @@ def _die_with_launcher() -> None:  # pragma: no cover - runs in the child betwee
         pass
 
 
+def _child_setup(rt_priority: int | None):
+    """preexec_fn of a node process: die with the launcher and, with ``rt_priority``, run under
+    SCHED_RR at that priority (every thread the node then creates, DDS's included, inherits it)."""
+    def setup() -> None:  # pragma: no cover - runs in the child between fork and exec
+        _die_with_launcher()
+        if rt_priority is not None:
+            os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(rt_priority))
+    return setup
+
+
+def check_rt_priority(priority: int) -> None:
+    """Refuse ``--rt-priority`` values outside 1-99 or that this process may not use (it needs
+    root or CAP_SYS_NICE), with a message naming the option; tried on the launcher itself and
+    undone."""
+    if not 1 <= priority <= 99:
+        raise ValueError(f"--rt-priority {priority}: allowed 1-99 (SCHED_RR priority)")
+    before, param = os.sched_getscheduler(0), os.sched_getparam(0)
+    try:
+        os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(priority))
+    except PermissionError:
+        raise ValueError(f"--rt-priority {priority}: SCHED_RR is not permitted here (needs root or "
+                         "CAP_SYS_NICE, and a nonzero RLIMIT_RTPRIO for other users)") from None
+    os.sched_setscheduler(0, before, param)
+
+
 @dataclass
 class NodeSpec:
     """A node to start: its executable, extra ``--ros-args`` and, optionally, the network
@@ -43,6 +68,8 @@ class NodeSpec:
     executable: str
     args: list[str] = field(default_factory=list)
     netns: str | None = None
+    #: SCHED_RR priority of the node's process (``ghv launch --rt-priority``); None: the default
+    rt_priority: int | None = None
 
 
 def _describe(status: int) -> str:
@@ -73,7 +100,7 @@ class Launcher:
                 # `ip netns exec` enters the namespace and execs the node: same PID, same signals.
                 argv = ["ip", "netns", "exec", spec.netns] + argv
             self.procs[spec.executable] = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL,
-                                                           preexec_fn=_die_with_launcher)
+                                                           preexec_fn=_child_setup(spec.rt_priority))
         print(f"[ghv] started {len(self.procs)} nodes: {', '.join(self.procs)}", flush=True)
 
     def _request_stop(self, signum, _frame) -> None:

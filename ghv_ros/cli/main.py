@@ -107,6 +107,17 @@ def cmd_launch(args: argparse.Namespace) -> int:
     stages = [s.executable for s in specs if s.executable not in ("plant", "recorder")]
     if stages and specs[0].executable == "plant":
         specs[0].args += ["-p", f"start_when_inputs_ready:={','.join(stages)}"]
+    if args.rt_priority is not None:
+        from ghv_ros.cli.launcher import check_rt_priority
+
+        try:
+            check_rt_priority(args.rt_priority)
+        except ValueError as exc:
+            print(f"[ghv] {exc}", file=sys.stderr)
+            return 2
+        for s in specs:  # the loop's nodes; the recorder is not in it and keeps the default
+            if s.executable != "recorder":
+                s.rt_priority = args.rt_priority
     launcher = Launcher(specs, params)
     launcher.start()
     status = launcher.wait(args.duration)
@@ -329,6 +340,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--netns", action="append", metavar="NODE=NAMESPACE",
                    help="start NODE in network namespace NAMESPACE (ip netns; root), e.g. to put the plant "
                         "and the controllers on different hosts of one machine; repeat per node")
+    p.add_argument("--rt-priority", type=int, metavar="N",
+                   help="run every node but the recorder under SCHED_RR at priority N (1-99; root or "
+                        "CAP_SYS_NICE), so that other work on the machine cannot delay the realtime loop")
     p.set_defaults(func=cmd_launch)
 
     p = sub.add_parser("replay", help="publish a recorded run back onto its topics, with /clock")
