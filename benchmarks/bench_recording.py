@@ -60,9 +60,10 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-#: The graph's own recorder load: 12 topics at 100 Hz of simulated time; lockstep flies at ~2x real
-#: time (README: 1.8x), realtime at its rate_factor (1 by default).
-GRAPH_MSGS_PER_SIM_S = 1200.0
+#: The graph's own recorder load: 11 topics at 100 Hz of simulated time (/clock and the ten data
+#: topics of the E1-E4 graph, the --mix graph set); lockstep flies at ~2x real time (README:
+#: 1.9-2.0x), realtime at its rate_factor (1 by default).
+GRAPH_MSGS_PER_SIM_S = 1100.0
 GRAPH_REALTIME_FACTOR = {"lockstep": 2.0, "realtime": 1.0}
 #: Stamps of rate step i start at i * STEP_WINDOW_S (s), so the MCAP tells the steps apart.
 STEP_WINDOW_S = 100_000
@@ -92,6 +93,20 @@ def _wait4(proc: subprocess.Popen, timeout: float) -> tuple[int, float]:
 
 
 # ----------------------------------------------------------------------------------- publisher
+
+
+def _wait_for_recorder(publishers, what) -> bool:
+    """Wait (60 s at most) until every publisher has matched the recorder's subscription, then
+    1 s more for the reliable handshake; print the JSON line the parent waits for (or an error)."""
+    deadline = time.monotonic() + 60.0
+    while any(p.get_subscription_count() < 1 for p in publishers):
+        if time.monotonic() > deadline:
+            print(json.dumps({"error": f"no recorder subscription matched {what} in 60 s"}), flush=True)
+            return False
+        time.sleep(0.05)
+    time.sleep(1.0)  # reliable: let the reader's handshake settle
+    print(json.dumps({"matched": True}), flush=True)
+    return True
 
 
 def _run_steps(rates: list[str], step_s: float, drain_s: float, fast_cap: int, publish, key: str) -> None:
@@ -146,14 +161,8 @@ def publisher_main(mode: str, rates: list[str], step_s: float, drain_s: float) -
         vehicle="ghv6dof", airspeed=5971.0, alpha=0.0314, beta=0.0, theta=0.0314, altitude=80000.0,
         mach=6.0, dynamic_pressure=1500.0, engine_power=float("nan"), throttle=0.2)))
     assert template[1] == 1, "expected little-endian CDR"
-    deadline = time.monotonic() + 60.0
-    while pub.get_subscription_count() < 1:
-        if time.monotonic() > deadline:
-            print(json.dumps({"error": "no recorder subscription matched in 60 s"}), flush=True)
-            return 1
-        time.sleep(0.05)
-    time.sleep(1.0)  # reliable: let the reader's handshake settle
-    print(json.dumps({"matched": True}), flush=True)
+    if not _wait_for_recorder([pub], "truth/state"):
+        return 1
     _run_steps(rates, step_s, drain_s, 60_000, lambda ns: pub.publish(_pack_stamp(template, ns)), "published")
     sys.stdin.read()
     node.destroy_node()
@@ -216,6 +225,17 @@ def throughput(mode: str, rates: list[str], step_s: float, drain_s: float, workd
     return {"mode": mode, "steps": steps, "rss": rss, "total_recorded": total}
 
 
+def highest_lossless(steps: list[dict]) -> dict | None:
+    """The fastest step (by achieved rate) below which no step lost a message; None if the
+    slowest step lost messages already."""
+    best = None
+    for s in sorted(steps, key=lambda s: s["achieved_hz"]):
+        if s["lost"]:
+            break
+        best = s
+    return best
+
+
 def print_throughput(res: dict) -> None:
     factor = GRAPH_REALTIME_FACTOR[res["mode"]]
     graph_rate = GRAPH_MSGS_PER_SIM_S * factor
@@ -225,18 +245,13 @@ def print_throughput(res: dict) -> None:
     for s in res["steps"]:
         print(f"  {s['step']:>4} {str(s['rate']):>12} {s['published']:>10} {s['achieved_hz']:>11.0f} "
               f"{s['received']:>10} {s['lost']:>6} {s['rss_mb']:>16.1f}")
-    clean = []  # the steps before the first one that lost messages
-    for s in sorted(res["steps"], key=lambda s: s["achieved_hz"]):
-        if s["lost"]:
-            break
-        clean.append(s)
-    best = clean[-1] if clean else None
+    best = highest_lossless(res["steps"])
     if best is None:
         print("  every step lost messages")
     else:
         print(f"  highest rate without loss (every slower step lossless too): {best['achieved_hz']:.0f} msg/s (step {best['rate']}, "
               f"{best['published']} messages); headroom over the graph's ~{graph_rate:.0f} msg/s "
-              f"(12 topics x 100 Hz at {factor:g}x real time): {best['achieved_hz'] / graph_rate:.1f}x")
+              f"(11 topics x 100 Hz at {factor:g}x real time): {best['achieved_hz'] / graph_rate:.1f}x")
     print("  recorder RSS: " + ", ".join(f"{label} {mb:.1f} MB" for label, mb in res["rss"])
           + f"; recorded {res['total_recorded']} messages in all")
 
@@ -304,14 +319,8 @@ def mix_publisher_main(mode: str, topics: list[str], templates: Path, rates: lis
         buf = bytearray(data)
         assert buf[1] == 1, "expected little-endian CDR"
         pubs.append((node.create_publisher(_msg_class(type_name), name, qos_for(name, mode)), buf))
-    deadline = time.monotonic() + 60.0
-    while any(p.get_subscription_count() < 1 for p, _ in pubs):
-        if time.monotonic() > deadline:
-            print(json.dumps({"error": f"no recorder subscription matched {topics} in 60 s"}), flush=True)
-            return 1
-        time.sleep(0.05)
-    time.sleep(1.0)
-    print(json.dumps({"matched": True}), flush=True)
+    if not _wait_for_recorder([p for p, _ in pubs], topics):
+        return 1
     sys.stdin.readline()  # every publisher starts its steps together
 
     def publish(ns: int) -> None:
@@ -416,15 +425,10 @@ def print_mix_throughput(res: dict) -> None:
         print(f"  {s['step']:>4} {str(s['rate']):>21} {s['published']:>10} {s['achieved_hz']:>15.0f} "
               f"{s['received']:>10} {s['lost']:>6} {s.get('rss_mb', float('nan')):>16.1f}  "
               f"{','.join(s['lost_topics']) or '-'}")
-    clean = []
-    for s in sorted(res["steps"], key=lambda s: s["achieved_hz"]):
-        if s["lost"]:
-            break
-        clean.append(s)
-    if not clean:
+    best = highest_lossless(res["steps"])
+    if best is None:
         print("  every step lost messages")
     else:
-        best = clean[-1]
         print(f"  highest rate without loss (every slower step lossless too): {best['achieved_hz']:.0f} msg/s "
               f"(step {best['rate']}, {best['published']} messages); the graph needs ~{graph_rate:.0f} msg/s "
               f"at {factor:g}x real time: headroom {best['achieved_hz'] / graph_rate:.1f}x")

@@ -13,7 +13,11 @@ or 3.16 ft/s, 0.1 deg/s (E9), one draw per controller sample; attitude and altit
 
 from __future__ import annotations
 
+import json
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 
@@ -50,3 +54,22 @@ def run_six_dof(comp, tf, sigma, record, seed=0, log=None):
     if res.diverged:
         raise ValueError(res.divergence)
     return np.array(rows)
+
+
+def plain_python_episode(episode: str, params: dict, keys: tuple[str, ...]):
+    """Run ``ghv_ros.sim.montecarlo_episodes.<episode>`` with ``fast=True`` and ``fast=False`` in a
+    fresh interpreter with ``GHV_ROS_NO_NUMBA=1`` (the kernels as plain Python); return both
+    metric lists of ``keys`` (the kernel tests compare them)."""
+    script = (
+        "import json\n"
+        "from ghv_ros.models import _jit\n"
+        f"from ghv_ros.sim.montecarlo_episodes import {episode}\n"
+        "assert not _jit.NUMBA_AVAILABLE\n"
+        f"p, keys = {params!r}, {keys!r}\n"
+        f"a, b = {episode}(dict(p), fast=True), {episode}(dict(p), fast=False)\n"
+        "print(json.dumps([[a[k] for k in keys], [b[k] for k in keys]]))\n")
+    res = subprocess.run([sys.executable, "-c", script], env=dict(os.environ, GHV_ROS_NO_NUMBA="1"),
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    fast, ref = json.loads(res.stdout.splitlines()[-1])
+    return fast, ref

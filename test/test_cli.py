@@ -32,6 +32,12 @@ def test_launch_refuses_a_missing_parameter_file(tmp_path):
     assert r.returncode == 2 and "nope.yaml" in r.stderr
 
 
+def test_launch_refuses_an_rt_priority_outside_its_range_before_starting_any_node(tmp_path):
+    r = ghv("launch", "--no-record", "--rt-priority", "150")
+    assert r.returncode == 2 and "--rt-priority 150" in r.stderr and "1-99" in r.stderr
+    assert "started" not in r.stdout
+
+
 def test_a_typo_in_a_section_name_or_in_the_global_section_is_refused(tmp_path):
     """Every node ignores /** keys it does not declare, so the launcher checks them against the
     graph's global parameters, and the section names against the graph's nodes (exit 2, the

@@ -320,3 +320,40 @@ def test_ghv_sim_refuses_chapter_7_parameters_it_cannot_honour(tmp_path):
     delay.write_text("plant:\n  ros__parameters:\n    delay_s: 0.01\n")
     with pytest.raises(ValueError, match="plant parameter 'delay_s' = 0.0"):
         run([BASE, e11, str(delay)])
+
+
+#: Files that are layers on another experiment file (their header says which), not experiments.
+LAYERS = {"e02_smsc_beta_lag_margin", "e02_smsc_inward_target", "e02_smsc_beta_disturbance_margin",
+          "e02_smsc_alpha_disturbance_margin", "e03_bfsc_beta_wide_band"}
+EXPERIMENT_FILES = sorted(p.stem for p in (REPO / "config/experiments").glob("e*.yaml") if p.stem not in LAYERS)
+
+
+def test_every_experiment_of_the_seed_guide_has_its_variants_as_files():
+    """Issue 9: one file per experiment variant (command size, law, estimator, noise, sample time)."""
+    want = {"e01_tracking"}
+    want |= {f"e02_{law}_{axis}{amp}" for law in ("tracking", "smsc") for axis in ("alpha", "beta")
+             for amp in (6, 10)}
+    want |= {f"e02_{law}_{axis}5_disturbance" for law in ("tracking", "smsc") for axis in ("alpha", "beta")}
+    want |= {f"e03_bfsc_{c}" for c in ("alpha6", "alpha10", "beta6", "beta10", "alpha5_disturbance",
+                                       "beta5_disturbance")}
+    want |= {"e04_bfsc_unstart_prevention", "e04_bfsc_unstart_recovery"}
+    want |= {f"e05_{e}_{c}_{n}" for e in ("observer", "enkf") for c in ("ramp", "sinusoid") for n in ("low", "high")}
+    want |= {f"e07_{e}_{c}_{n}" for e in ("observer", "enkf") for c in ("case1", "case2") for n in ("low", "high")}
+    want |= {f"e09_{e}_{c}" for e in ("observer", "enkf") for c in ("alpha3", "beta3", "alpha6", "beta6")}
+    want |= {f"e10_f16_{law}_T0p{t}" for law in ("sampled_data", "continuous_zoh") for t in (1, 4)}
+    want |= {f"e11_ghv_sampled_data_T0p{t}" for t in ("01", "05", "1", "15")} | {
+        "e11_ghv_continuous_zoh_T0p01", "e11_ghv_continuous_zoh_T0p1"}
+    missing = sorted(want - set(EXPERIMENT_FILES))
+    assert not missing, missing
+
+
+@pytest.mark.parametrize("name", EXPERIMENT_FILES)
+def test_every_experiment_file_runs_in_process(name, tmp_path):
+    """Each file is valid for `ghv sim` (every node's section, every parameter) and flies its
+    first 1.0 s (E10 at T = 0.4 s: two samples): finite truth, surface commands."""
+    short = tmp_path / "short.yaml"
+    short.write_text("plant:\n  ros__parameters:\n    duration_s: 1.0\n")
+    res = run([BASE, str(REPO / "config/experiments" / f"{name}.yaml"), str(short)])
+    x = res.streams["truth/state"]["x"]
+    assert x.shape[0] >= 50 and np.all(np.isfinite(x)), name
+    assert len(res.streams["control/surface_command"]["t"]) >= 2

@@ -5,11 +5,7 @@ Short episodes (the doublet starts at 0.5 s) of different axes, cells and loop o
 40 s episodes (three axes and cells, and two diverging episodes of the E8 campaign, cell
 ΔL1 = ΔY1 = −0.25) were compared the same way while writing the kernel: equal, bit for bit."""
 
-import json
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -18,6 +14,8 @@ from ghv_ros.estimation.observer_gains import d2_gains
 from ghv_ros.sim import observer_loop_kernel_6dof as kernel
 from ghv_ros.sim.montecarlo_episodes import E8_METRICS, run_e8_episode
 from ghv_ros.sim.observer_loops import LoopParams, run_loop
+
+from observer_based_loops import plain_python_episode
 
 SHORT = {"doublet_start_s": 0.5, "doublet_width_s": 2.0, "tf_s": 5.0}
 KEYS = E8_METRICS + ("alpha_rms", "diverged", "diverged_at_s")
@@ -93,19 +91,6 @@ def test_what_the_kernel_does_not_fly_runs_the_reference():
 
 def test_plain_python_kernel_gives_the_same_numbers():
     """GHV_ROS_NO_NUMBA=1: the kernel runs as Python, still equal to the component loop."""
-    script = (
-        "import json\n"
-        "from ghv_ros.models import _jit\n"
-        "from ghv_ros.sim.montecarlo_episodes import run_e8_episode\n"
-        "assert not _jit.NUMBA_AVAILABLE\n"
-        "p = {'seed': 5, 'axis': 'phi', 'delta_L1': 0.25, 'tf_s': 0.4,"
-        " 'doublet_start_s': 0.05, 'doublet_width_s': 0.2, 'doublet_ramp_s': 0.1}\n"
-        "keys = ('ise_alpha', 'ise_beta', 'ise_phi', 'ise_p', 'ise_p_meas', 'alpha_rms')\n"
-        "a, b = run_e8_episode(dict(p), fast=True), run_e8_episode(dict(p), fast=False)\n"
-        "print(json.dumps([[a[k] for k in keys], [b[k] for k in keys]]))\n")
-    env = dict(os.environ, GHV_ROS_NO_NUMBA="1")
-    res = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
-                         text=True, timeout=300)
-    assert res.returncode == 0, res.stderr[-2000:]
-    fast, ref = json.loads(res.stdout.splitlines()[-1])
+    fast, ref = plain_python_episode("run_e8_episode", {'seed': 5, 'axis': 'phi', 'delta_L1': 0.25, 'tf_s': 0.4, 'doublet_start_s': 0.05, 'doublet_width_s': 0.2, 'doublet_ramp_s': 0.1},
+                                     ('ise_alpha', 'ise_beta', 'ise_phi', 'ise_p', 'ise_p_meas', 'alpha_rms'))
     assert fast == ref and ref[0] > 0.0
