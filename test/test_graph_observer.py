@@ -128,9 +128,18 @@ def test_observer_based_experiment_on_the_graph_equals_the_in_process_loop(ros_e
                           np.array(list(run["control/surface_command"]["deflection"][:n]), float))
 
 
-@pytest.mark.parametrize("name,loop,tf", RUNS + [("e05_observer_ramp_high",
-                                                  dict(experiment="E5", estimator="observer", noise="high"), 3.0)],
-                         ids=[r[0] for r in RUNS] + ["e05_observer_ramp_high"])
+#: More variant files, checked in process only (their loops differ from RUNS only in parameters)
+VARIANTS = [("e05_observer_ramp_high", dict(experiment="E5", estimator="observer", noise="high"), 3.0),
+            ("e05_enkf_sinusoid_high", dict(experiment="E5", estimator="enkf", noise="high", case="sinusoid"), 3.0),
+            ("e07_observer_case2_high", dict(experiment="E7", estimator="observer", noise="high", case="case2"), 3.0),
+            ("e07_enkf_case2_high", dict(experiment="E7", estimator="enkf", noise="high", case="case2"), 3.0),
+            ("e09_enkf_beta3", dict(experiment="E9", estimator="enkf", noise="e9", case="beta"), 3.0),
+            ("e09_observer_beta6", dict(experiment="E9", estimator="observer", noise="e9", case="beta",
+                                        amplitude_deg=6.0, e9_doublet_width_s=8.0, beta_rate_limit_dps=2.0,
+                                        roll_hold_gain=1.0), 3.0)]
+
+
+@pytest.mark.parametrize("name,loop,tf", RUNS + VARIANTS, ids=[r[0] for r in RUNS + VARIANTS])
 def test_ghv_sim_of_the_observer_based_files_equals_the_in_process_loop(tmp_path, name, loop, tf):
     """`ghv sim FILE` (no ROS) runs the same components in the graph's order: equal to the
     in-process loop of observer_loops, sample for sample (first 2 s)."""
@@ -150,3 +159,20 @@ def test_the_launchers_global_keys_cover_the_observer_based_settings():
 
     assert set(observer_loops.OBSERVER_BASED_PARAMETERS) <= GLOBAL_PARAMETERS
     assert set(observer_loops.OBSERVER_BASED_PARAMETERS) == set(observer_loops.GRAPH_PARAMETERS)
+
+
+def test_e9_beta6_options_on_the_graph_equal_ghv_sim(ros_env, tmp_path):
+    """The E9 6 deg β file's position-level options (β̇ limit, roll hold, 8 s halves) reach the
+    graph's velocity node through the observer_based.* globals: 6 s on the lockstep graph equal
+    `ghv sim` of the same files bit for bit, and the β̇ limit acts (β moves at most 2 deg/s)."""
+    run = _experiment(ros_env, tmp_path, "e09_observer_beta6", 6.0)
+    sim = ghv_sim([str(REPO / "config/default.yaml")] + [str(f) for f in _files(tmp_path, "e09_observer_beta6", 6.0)])
+    truth = run["truth/state"]
+    n = sim.streams["truth/state"]["t"].size
+    assert truth.t.size >= n
+    x = np.column_stack([truth[f][:n] for f in ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r")])
+    assert np.array_equal(sim.streams["truth/state"]["x"][:n, :9], x)
+    assert np.array_equal(sim.streams["control/surface_command"]["deflection"][:n],
+                          np.array(list(run["control/surface_command"]["deflection"][:n]), float))
+    beta = np.asarray(truth["beta"][:n]) / DEG
+    assert beta.max() > 3.0 and np.abs(np.diff(beta)).max() / 0.01 < 2.5
