@@ -206,3 +206,70 @@ def test_gain_changed_mid_run_takes_effect_at_the_logged_instant(ros_env, tmp_pa
     assert np.array_equal(rates, both.streams["control/body_rate_command"]["rates"])
     truth = graph["truth/state"]
     assert np.array_equal(truth["alpha"], both.streams["truth/state"]["x"][:, 5])
+
+
+def test_gain_changed_mid_run_in_realtime_takes_effect_at_the_logged_instant(ros_env, tmp_path):
+    """The same in realtime at rate factor 1: Kv set after 1 s of simulated time is installed at
+    the instant the node logs, and the run equals `ghv sim` with that change at that instant, bit
+    for bit, up to the first late instant any node reports (realtime computes every in-time
+    instant as lockstep does; nodes/stage.py)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    layer = tmp_path / "realtime.yaml"
+    layer.write_text("/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
+                     "plant:\n  ros__parameters:\n    duration_s: 3.0\n    rate_factor: 1.0\n    start_delay_s: 1.0\n")
+    files = [REPO / "config/default.yaml", REPO / "config/experiments/e01_tracking.yaml", layer]
+    mcap, log_path = tmp_path / "tuned_rt.mcap", tmp_path / "launch.log"
+    kv_new = [9.0, 9.0, 9.0]
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        with ClockProbe() as clock, open(log_path, "w") as log:
+            proc = subprocess.Popen(launch_argv(files[1:], mcap), env=ros_env, stdout=log,
+                                    stderr=subprocess.STDOUT, text=True)
+            try:
+                node = rclpy.create_node("tuner", context=ctx)
+                ex = SingleThreadedExecutor(context=ctx)
+                ex.add_node(node)
+                vel = AsyncParameterClient(node, "velocity_ndi")
+                assert vel.wait_for_services(timeout_sec=300.0)
+                r = _set(ex, vel, [Parameter("kv_diag", value=[0.0, 7.5, 7.5])])
+                assert not r.successful and "must be 3 finite numbers > 0" in r.reason
+                clock.wait_until(1.0, timeout=400.0, proc=proc)
+                r = _set(ex, vel, [Parameter("kv_diag", value=kv_new)])
+                assert r.successful, r.reason
+                assert proc.wait(timeout=400) == 0, log_path.read_text()[-4000:]
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+                    proc.wait()
+    finally:
+        rclpy.shutdown(context=ctx)
+    out = log_path.read_text()
+    t_v = _effective_t(out, "velocity_ndi", "kv_diag")
+    assert 1.0 <= t_v < 3.0, t_v
+    firsts = [float(v) for v in re.findall(r"the first at t = ([0-9.]+) s", out)]
+    t_end = min(firsts, default=3.0)
+    print(f"realtime tuning: Kv effective from t = {t_v:.2f} s; compared up to t = {t_end:.2f} s")
+    assert t_end > t_v + 0.2, "a late instant before the change was seen: the machine is too loaded"
+    files = [str(f) for f in files[:2]] + [str(_duration(tmp_path, 3.0))]
+    tuned = sim_run(files, tuning=[(t_v, "velocity_ndi", {"kv_diag": kv_new})])
+    base = sim_run(files)
+    cmd = load_run(str(mcap))["control/surface_command"]
+    k = np.round(np.asarray(cmd.t) * 100).astype(int)
+    sel = k < round(t_end * 100)
+    assert np.array_equal(k[sel], np.arange(sel.sum()))      # reliable: every command recorded
+    u = np.asarray(cmd["deflection"])[sel]
+    assert np.array_equal(u, tuned.streams["control/surface_command"]["deflection"][: sel.sum()])
+    k_v = round(t_v * 100)
+    u_base = base.streams["control/surface_command"]["deflection"][: sel.sum()]
+    assert np.flatnonzero(np.any(u != u_base, axis=1))[0] == k_v      # the change acts at t_v
+
+
+def _duration(tmp_path, seconds: float):
+    path = tmp_path / "duration.yaml"
+    path.write_text(f"plant:\n  ros__parameters:\n    duration_s: {seconds}\n")
+    return path
