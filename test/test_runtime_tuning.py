@@ -9,6 +9,7 @@ node logs, and the whole run equals ``ghv sim`` with the same change at that ins
 
 from __future__ import annotations
 
+import contextlib
 import re
 import subprocess
 
@@ -101,6 +102,38 @@ def test_position_gains_per_law(model):
 
 
 # -- the graph -------------------------------------------------------------------------------------
+@contextlib.contextmanager
+def _tuned_graph(ros_env, files, mcap, log_path, nodes):
+    """Launch the graph of ``files`` (recorded to ``mcap``, output to ``log_path``) and yield
+    (executor, {node: AsyncParameterClient}, ClockProbe, launcher process) of a test-side rclpy
+    node whose parameter clients have found their services; on leaving, the launcher must have
+    exited 0 (it is killed if it still runs)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter_client import AsyncParameterClient
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        with ClockProbe() as clock, open(log_path, "w") as log:
+            proc = subprocess.Popen(launch_argv(files[1:], mcap), env=ros_env, stdout=log,
+                                    stderr=subprocess.STDOUT, text=True)
+            try:
+                node = rclpy.create_node("tuner", context=ctx)
+                ex = SingleThreadedExecutor(context=ctx)
+                ex.add_node(node)
+                clients = {n: AsyncParameterClient(node, n) for n in nodes}
+                assert all(c.wait_for_services(timeout_sec=300.0) for c in clients.values())
+                yield ex, clients, clock, proc
+                assert proc.wait(timeout=400) == 0, log_path.read_text()[-4000:]
+            finally:
+                if proc.poll() is None:
+                    proc.kill()
+                    proc.wait()
+    finally:
+        rclpy.shutdown(context=ctx)
+
+
 def _set(executor, client, params, timeout=60.0):
     future = client.set_parameters(params)
     executor.spin_until_future_complete(future, timeout_sec=timeout)
@@ -115,61 +148,40 @@ def _effective_t(log: str, node: str, name: str) -> float:
 
 
 def test_gain_changed_mid_run_takes_effect_at_the_logged_instant(ros_env, tmp_path):
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
-    from rclpy.parameter_client import AsyncParameterClient
 
     short = tmp_path / "short.yaml"
     short.write_text("plant:\n  ros__parameters:\n    duration_s: 4.0\n")
     files = [REPO / "config/default.yaml", REPO / "config/experiments/e01_tracking.yaml", short]
     mcap, log_path = tmp_path / "tuned.mcap", tmp_path / "launch.log"
     kv_new, kp_new = [9.0, 9.0, 9.0], [1.5, 4.0]
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    try:
-        with ClockProbe() as clock, open(log_path, "w") as log:
-            proc = subprocess.Popen(launch_argv(files[1:], mcap), env=ros_env, stdout=log,
-                                    stderr=subprocess.STDOUT, text=True)
-            try:
-                node = rclpy.create_node("tuner", context=ctx)
-                ex = SingleThreadedExecutor(context=ctx)
-                ex.add_node(node)
-                vel = AsyncParameterClient(node, "velocity_ndi")
-                pos = AsyncParameterClient(node, "position_ndi")
-                assert vel.wait_for_services(timeout_sec=300.0) and pos.wait_for_services(timeout_sec=300.0)
-                clock.wait_until(0.5, timeout=400.0, proc=proc)
-                # refused, each with its reason (and, below, without any effect on the run)
-                r = _set(ex, vel, [Parameter("kv_diag", value=[-1.0, 7.5, 7.5])])
-                assert not r.successful
-                assert "'kv_diag' of node 'velocity_ndi'" in r.reason and "must be 3 finite numbers > 0" in r.reason
-                r = _set(ex, vel, [Parameter("lambda0", value=1.0)])
-                assert not r.successful and "'lambda0' of node 'velocity_ndi' is " + NOT_TUNABLE in r.reason
-                assert "kv_diag, ref_pole, gamma_lambda, gamma_w_blocks" in r.reason
-                r = _set(ex, vel, [Parameter("ref_pole", value="fast")])
-                assert not r.successful and "Wrong parameter type" in r.reason
-                r = _set(ex, pos, [Parameter("gamma_w", value=0.0)])
-                assert not r.successful and "'gamma_w' of node 'position_ndi'" in r.reason
-                assert "must be finite and > 0" in r.reason
-                r = _set(ex, pos, [Parameter("law", value="bfsc")])
-                assert not r.successful and NOT_TUNABLE in r.reason
-                # accepted: Kv at t >= 1 s, Kp at t >= 2 s
-                clock.wait_until(1.0, timeout=400.0, proc=proc)
-                r = _set(ex, vel, [Parameter("kv_diag", value=kv_new)])
-                assert r.successful, r.reason
-                clock.wait_until(2.0, timeout=400.0, proc=proc)
-                r = _set(ex, pos, [Parameter("k_diag", value=kp_new)])
-                assert r.successful, r.reason
-                future = vel.get_parameters(["kv_diag"])
-                ex.spin_until_future_complete(future, timeout_sec=60.0)
-                assert list(future.result().values[0].double_array_value) == kv_new
-                assert proc.wait(timeout=400) == 0, log_path.read_text()[-4000:]
-            finally:
-                if proc.poll() is None:
-                    proc.kill()
-                    proc.wait()
-    finally:
-        rclpy.shutdown(context=ctx)
+    with _tuned_graph(ros_env, files, mcap, log_path, ("velocity_ndi", "position_ndi")) as (ex, clients, clock, proc):
+        vel, pos = clients["velocity_ndi"], clients["position_ndi"]
+        clock.wait_until(0.5, timeout=400.0, proc=proc)
+        # refused, each with its reason (and, below, without any effect on the run)
+        r = _set(ex, vel, [Parameter("kv_diag", value=[-1.0, 7.5, 7.5])])
+        assert not r.successful
+        assert "'kv_diag' of node 'velocity_ndi'" in r.reason and "must be 3 finite numbers > 0" in r.reason
+        r = _set(ex, vel, [Parameter("lambda0", value=1.0)])
+        assert not r.successful and "'lambda0' of node 'velocity_ndi' is " + NOT_TUNABLE in r.reason
+        assert "kv_diag, ref_pole, gamma_lambda, gamma_w_blocks" in r.reason
+        r = _set(ex, vel, [Parameter("ref_pole", value="fast")])
+        assert not r.successful and "Wrong parameter type" in r.reason
+        r = _set(ex, pos, [Parameter("gamma_w", value=0.0)])
+        assert not r.successful and "'gamma_w' of node 'position_ndi'" in r.reason
+        assert "must be finite and > 0" in r.reason
+        r = _set(ex, pos, [Parameter("law", value="bfsc")])
+        assert not r.successful and NOT_TUNABLE in r.reason
+        # accepted: Kv at t >= 1 s, Kp at t >= 2 s
+        clock.wait_until(1.0, timeout=400.0, proc=proc)
+        r = _set(ex, vel, [Parameter("kv_diag", value=kv_new)])
+        assert r.successful, r.reason
+        clock.wait_until(2.0, timeout=400.0, proc=proc)
+        r = _set(ex, pos, [Parameter("k_diag", value=kp_new)])
+        assert r.successful, r.reason
+        future = vel.get_parameters(["kv_diag"])
+        ex.spin_until_future_complete(future, timeout_sec=60.0)
+        assert list(future.result().values[0].double_array_value) == kv_new
     out = log_path.read_text()
     t_v = _effective_t(out, "velocity_ndi", "kv_diag")
     t_p = _effective_t(out, "position_ndi", "k_diag")
@@ -213,10 +225,7 @@ def test_gain_changed_mid_run_in_realtime_takes_effect_at_the_logged_instant(ros
     the instant the node logs, and the run equals `ghv sim` with that change at that instant, bit
     for bit, up to the first late instant any node reports (realtime computes every in-time
     instant as lockstep does; nodes/stage.py)."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
-    from rclpy.parameter_client import AsyncParameterClient
 
     layer = tmp_path / "realtime.yaml"
     layer.write_text("/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
@@ -224,30 +233,13 @@ def test_gain_changed_mid_run_in_realtime_takes_effect_at_the_logged_instant(ros
     files = [REPO / "config/default.yaml", REPO / "config/experiments/e01_tracking.yaml", layer]
     mcap, log_path = tmp_path / "tuned_rt.mcap", tmp_path / "launch.log"
     kv_new = [9.0, 9.0, 9.0]
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    try:
-        with ClockProbe() as clock, open(log_path, "w") as log:
-            proc = subprocess.Popen(launch_argv(files[1:], mcap), env=ros_env, stdout=log,
-                                    stderr=subprocess.STDOUT, text=True)
-            try:
-                node = rclpy.create_node("tuner", context=ctx)
-                ex = SingleThreadedExecutor(context=ctx)
-                ex.add_node(node)
-                vel = AsyncParameterClient(node, "velocity_ndi")
-                assert vel.wait_for_services(timeout_sec=300.0)
-                r = _set(ex, vel, [Parameter("kv_diag", value=[0.0, 7.5, 7.5])])
-                assert not r.successful and "must be 3 finite numbers > 0" in r.reason
-                clock.wait_until(1.0, timeout=400.0, proc=proc)
-                r = _set(ex, vel, [Parameter("kv_diag", value=kv_new)])
-                assert r.successful, r.reason
-                assert proc.wait(timeout=400) == 0, log_path.read_text()[-4000:]
-            finally:
-                if proc.poll() is None:
-                    proc.kill()
-                    proc.wait()
-    finally:
-        rclpy.shutdown(context=ctx)
+    with _tuned_graph(ros_env, files, mcap, log_path, ("velocity_ndi",)) as (ex, clients, clock, proc):
+        vel = clients["velocity_ndi"]
+        r = _set(ex, vel, [Parameter("kv_diag", value=[0.0, 7.5, 7.5])])
+        assert not r.successful and "must be 3 finite numbers > 0" in r.reason
+        clock.wait_until(1.0, timeout=400.0, proc=proc)
+        r = _set(ex, vel, [Parameter("kv_diag", value=kv_new)])
+        assert r.successful, r.reason
     out = log_path.read_text()
     t_v = _effective_t(out, "velocity_ndi", "kv_diag")
     assert 1.0 <= t_v < 3.0, t_v
