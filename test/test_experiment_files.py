@@ -153,6 +153,18 @@ def test_e2_e3_disturbance_cases(disturbance_cases):
     assert b["tracking"][t_b < 20.0].min() > -5.1
 
 
+def test_e3_bfsc_with_the_wide_band_holds_beta_inside_the_box_in_the_disturbance_case(disturbance_cases):
+    """e03_bfsc_beta_wide_band.yaml (not the text's (3.57); adopted for the doublets' limit cycle)
+    also keeps the β disturbance case inside ±4.5 deg, where the printed band goes 0.11 deg past
+    (asserted here); the α limits are unchanged, so the α case is the printed one."""
+    _, b_printed = angles_deg(disturbance_cases[("bfsc", "beta")])
+    assert b_printed.min() < -4.5
+    a, b = angles_deg(sim("e03_bfsc_beta5_disturbance", "e03_bfsc_beta_wide_band"))
+    print(f"BFSC wide band, beta pulse: beta {b.min():.2f} / {b.max():.2f} deg")
+    assert -4.5 < b.min() < -3.0 and b.max() < 4.5
+    assert a.min() > -4.5 and a.max() < 13.5
+
+
 def time_beyond_y_s(res):
     """Time (s) with α outside [−4.5, 13.5] or |β| > 4.5 deg (10 ms samples)."""
     a, b = angles_deg(res)
