@@ -102,6 +102,13 @@ def wait_for(predicate, timeout: float, interval: float = 0.05, what: str = "con
     raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
+def duration_layer(tmp_path, seconds: float):
+    """A parameter file setting the plant's ``duration_s`` (layered last, it shortens a run)."""
+    path = tmp_path / "duration.yaml"
+    path.write_text(f"plant:\n  ros__parameters:\n    duration_s: {seconds}\n")
+    return path
+
+
 def launch_argv(files, record=None, extra: list[str] | None = None) -> list[str]:
     """`ghv launch` of the parameter files (layered on config/default.yaml), recorded to ``record``."""
     argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch"]

@@ -9,7 +9,7 @@ import sys
 
 import numpy as np
 
-from conftest import REPO
+from conftest import REPO, duration_layer
 from ghv_ros.analysis.load import load_run
 from ghv_ros.sim.runner import run as sim_run
 
@@ -61,7 +61,7 @@ def test_realtime_graph_equals_oracle_until_its_first_late_instant(ros_env, tmp_
     layer.write_text("/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
                      "plant:\n  ros__parameters:\n    duration_s: 4.0\n    rate_factor: 1.0\n    start_delay_s: 1.0\n")
     files = [str(REPO / "config/default.yaml"), str(REPO / "config/experiments/e03_bfsc_alpha10.yaml")]
-    oracle = sim_run(files + [str(_duration(tmp_path, 4.0))])
+    oracle = sim_run(files + [str(duration_layer(tmp_path, 4.0))])
     mcap = tmp_path / "rt.mcap"
     argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--record", str(mcap)]
     for f in files + [str(layer)]:
@@ -91,9 +91,3 @@ def test_realtime_graph_equals_oracle_until_its_first_late_instant(ros_env, tmp_
     assert np.array_equal(kc[selc], np.arange(n_in_time - 1))  # reliable: every command recorded
     assert np.array_equal(np.asarray(cmd["deflection"])[selc],
                           oracle.streams["control/surface_command"]["deflection"][: n_in_time - 1])
-
-
-def _duration(tmp_path, seconds: float):
-    path = tmp_path / "duration.yaml"
-    path.write_text(f"plant:\n  ros__parameters:\n    duration_s: {seconds}\n")
-    return path

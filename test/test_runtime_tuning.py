@@ -16,7 +16,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import REPO, ClockProbe, launch_argv
+from conftest import REPO, ClockProbe, duration_layer, launch_argv
 from ghv_ros.analysis.load import load_run
 from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
@@ -247,7 +247,7 @@ def test_gain_changed_mid_run_in_realtime_takes_effect_at_the_logged_instant(ros
     t_end = min(firsts, default=3.0)
     print(f"realtime tuning: Kv effective from t = {t_v:.2f} s; compared up to t = {t_end:.2f} s")
     assert t_end > t_v + 0.2, "a late instant before the change was seen: the machine is too loaded"
-    files = [str(f) for f in files[:2]] + [str(_duration(tmp_path, 3.0))]
+    files = [str(f) for f in files[:2]] + [str(duration_layer(tmp_path, 3.0))]
     tuned = sim_run(files, tuning=[(t_v, "velocity_ndi", {"kv_diag": kv_new})])
     base = sim_run(files)
     cmd = load_run(str(mcap))["control/surface_command"]
@@ -259,9 +259,3 @@ def test_gain_changed_mid_run_in_realtime_takes_effect_at_the_logged_instant(ros
     k_v = round(t_v * 100)
     u_base = base.streams["control/surface_command"]["deflection"][: sel.sum()]
     assert np.flatnonzero(np.any(u != u_base, axis=1))[0] == k_v      # the change acts at t_v
-
-
-def _duration(tmp_path, seconds: float):
-    path = tmp_path / "duration.yaml"
-    path.write_text(f"plant:\n  ros__parameters:\n    duration_s: {seconds}\n")
-    return path

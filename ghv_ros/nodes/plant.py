@@ -296,8 +296,9 @@ class PlantNode(StageNode):
         why = []
         if not self._recorder_ready:
             why.append(f"the recorder's announcement on {RECORDER_READY}")
-        if self._stages_not_ready():
-            why.append(f"the inputs of {', '.join(self._stages_not_ready())} to match ({INPUTS_READY})")
+        stages = self._stages_not_ready()
+        if stages:
+            why.append(f"the inputs of {', '.join(stages)} to match ({INPUTS_READY})")
         n = self.state_pub.get_subscription_count()
         if n < self.start_subscribers:
             why.append(f"truth/state subscribers ({n} of {self.start_subscribers} matched)")

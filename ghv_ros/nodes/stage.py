@@ -62,8 +62,10 @@ from __future__ import annotations
 import math
 import time
 
+from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
 
 from ghv_ros.components.input_guard import ACCEPT, REJECT, InputGate, StaleMonitor, checker_for
 from ghv_ros.components.rate_watch import IntervalStats, RateWatch, WatchConfig
@@ -158,12 +160,10 @@ class StageNode(GhvNode):
     def _announce_when_inputs_matched(self) -> None:
         """Realtime: publish the node's name on INPUTS_READY once every required input's
         subscription has matched a publisher (checked every 20 ms of wall time)."""
-        from rclpy.clock import Clock as RclClock, ClockType
-        from std_msgs.msg import String
-
         pub = self.create_publisher(String, INPUTS_READY, qos_for(PUBLISH_COUNTS))
-        subs = {sub.topic_name.lstrip("/"): sub for sub in self.subscriptions
-                if sub.topic_name.lstrip("/") in self.inputs.inputs and self.inputs.inputs[sub.topic_name.lstrip("/")].required}
+        required = {t for t, spec in self.inputs.inputs.items() if spec.required}
+        subs = {sub.topic_name.lstrip("/"): sub for sub in self.subscriptions}
+        subs = {t: sub for t, sub in subs.items() if t in required}
         started = time.monotonic()
 
         def check() -> None:
