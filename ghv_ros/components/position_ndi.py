@@ -62,6 +62,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ghv_ros.components.config_io import tuned_config
+from ghv_ros.components.deferred import DeferredDiagnostics, settle
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import POSITION_BASIS_SIZE, position_level_basis
 from ghv_ros.control.bfsc import BFSC
@@ -222,6 +223,7 @@ class PositionNdiComponent:
         self.period_s = float(config.period_s)
         self.law = None  # built on the first sample (the reference starts at the measured y)
         self._t_last = None
+        self._pending: DeferredDiagnostics | None = None
 
     # -- run-time tuning -----------------------------------------------------------------------
     #: Fields of ``PositionNdiConfig`` that may change between two samples (``set_gains``), per
@@ -250,6 +252,7 @@ class PositionNdiComponent:
         from the sample after it (ν of the next sample). Ŵp and ym keep their states.
         Validated as at start-up (``check_gains``); on error nothing changes."""
         new = self.check_gains(**gains)
+        settle(self._pending)  # the last sample's diagnostics, with the gains of that sample
         if self.law is not None:  # before the first sample the law is built from the config
             if "k_diag" in gains:
                 self.law.set_gain(np.diag(new.k_diag))
@@ -315,6 +318,7 @@ class PositionNdiComponent:
         """
         if self._t_last is not None and not t > self._t_last:
             raise ValueError(f"t = {t!r} must increase (last {self._t_last!r})")
+        settle(self._pending)  # the last sample's diagnostics, before any state changes
         self._t_last = float(t)
         x = np.asarray(x_hat, dtype=float).reshape(12)
         r = np.asarray(reference, dtype=float).reshape(2)
@@ -334,7 +338,9 @@ class PositionNdiComponent:
             u = self.law.step(r, xp, fp, gp, b, unstarted=unstarted)
         else:
             u = self.law.step(r, xp, fp, gp, b)
-        return PositionNdiOutput(u.copy(), self._diagnostics(b, unstarted))
+        # computed when first read (after the node has published the command): deferred.py
+        self._pending = DeferredDiagnostics(lambda: self._diagnostics(b, unstarted))
+        return PositionNdiOutput(u.copy(), self._pending)
 
     def _diagnostics(self, b: np.ndarray, recovery_active: bool) -> dict:
         last = self.law.last
@@ -355,5 +361,6 @@ class PositionNdiComponent:
         if "f_prime" in last:  # BFSC
             bset = self.law.active_set(recovery_active)
             d.update(f_prime=last["f_prime"], f_prime_star=last["f_prime_star"],
-                     bounding_value=bset.values(last["y"]), loop_gain=last["loop_gain"])
+                     bounding_value=bset.values(last["y"]),
+                     loop_gain=self.law.loop_gain(last["y"], last["ym"], last["ymdot"], recovery_active))
         return d

@@ -73,6 +73,7 @@ import numpy as np
 from scipy.linalg import block_diag
 
 from ghv_ros.components.config_io import tuned_config
+from ghv_ros.components.deferred import DeferredDiagnostics, settle
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import VELOCITY_BASIS_SIZE, velocity_level_basis
 from ghv_ros.control.reference_model import ReferenceModel
@@ -264,6 +265,7 @@ class VelocityNdiComponent:
         self.law = None  # built at the first sample (reference starts at the measured rates)
         self._limit = np.radians(c.surface_limit_deg)
         self._t_last = None
+        self._pending: DeferredDiagnostics | None = None
 
     def _build(self, y0: np.ndarray) -> TrackingNDI:
         c = self.config
@@ -305,6 +307,7 @@ class VelocityNdiComponent:
         sample). Ŵv, δΛ̂v, ym and the VT PID keep their states. Validated as at start-up
         (``check_gains``); on error nothing changes."""
         new = self.check_gains(**gains)
+        settle(self._pending)  # the last sample's diagnostics, with the gains of that sample
         g1, g2 = new.gamma_w_blocks
         gamma_w = block_diag(g1 * np.eye(7), g2 * np.eye(VELOCITY_BASIS_SIZE - 7))  # (2.55)
         if self.law is not None:  # before the first sample the law is built from the config
@@ -344,6 +347,7 @@ class VelocityNdiComponent:
         """
         if self._t_last is not None and not t > self._t_last:
             raise ValueError(f"t = {t!r} must increase (last {self._t_last!r})")
+        settle(self._pending)  # the last sample's diagnostics, before any state changes
         self._t_last = float(t)
         x = np.asarray(x_hat, dtype=float).reshape(12)
         r = np.asarray(body_rate_cmd, dtype=float).reshape(3)
@@ -361,7 +365,9 @@ class VelocityNdiComponent:
         surfaces = u.copy()
         self._vt_error = float(self.config.vt_cmd_fps - x[_VT])
         self.throttle = float(self.vt_pid.step(self.config.vt_cmd_fps, x[_VT]))
-        return VelocityNdiOutput(surfaces, self.throttle, self._diagnostics(b))
+        # computed when first read (after the node has published the command): deferred.py
+        self._pending = DeferredDiagnostics(lambda: self._diagnostics(b))
+        return VelocityNdiOutput(surfaces, self.throttle, self._pending)
 
     def _diagnostics(self, b) -> dict:
         last = self.law.last

@@ -14,7 +14,7 @@ feedback gain it presents, linearised at fixed ym, ẏm, is
 
     gᵢ = −∂ẏd,ᵢ/∂yᵢ = Kᵢᵢ + (ẏm,ᵢ + Kᵢᵢ ym,ᵢ) ∂F′*ᵢ/∂yᵢ,   ∂F′*ᵢ/∂yᵢ = 2yᵢ f″b,ᵢ/(1 + f′b,ᵢ)²   (1/s)
 
-(:meth:`BFSC.loop_gain`, recorded as ``last["loop_gain"]``). Outside the bands it is K; inside,
+(:meth:`BFSC.loop_gain`; the position-level component reports it in its diagnostics). Outside the bands it is K; inside,
 F′* climbs from 0 to about ρ/(1 + ρ) across δ, so the second term is about
 K ym ρ/((1 + ρ)δ) times a shape factor. With the E3 values (Kβ = 2, ρβ = 3, δβ = 0.5 deg) and
 a reference held at 6 or 10 deg it is 39 / 35 1/s at the hold equilibrium (β = 4.13 / 4.24 deg)
@@ -91,7 +91,6 @@ class BFSC(TrackingNDI):
         fp = bset.f_prime(y)                                              # (3.21)
         fps = fp / (1.0 + fp)                                             # (3.17)
         k = np.diag(self.K)
-        gain = self.loop_gain(y, ym, ymdot, unstarted)                    # −∂(3.16)/∂y
         nu = self.estimates.nu(b)
         v = ymdot - self.C @ f_hat + k * e + nu - fps * (ymdot + k * ym)
         u = self._invert(g, self._limit_rate(v, f_hat))                   # (3.16)
@@ -99,7 +98,7 @@ class BFSC(TrackingNDI):
                                np.outer(g.T @ (self.C.T @ (-e + fp * y)), u),  # (3.20)
                                self.dt)
         self.last = {"y": y, "ym": ym, "ymdot": ymdot, "e": e, "f_prime": fp,
-                     "f_prime_star": fps, "loop_gain": gain, "nu": nu, "u": u,
+                     "f_prime_star": fps, "nu": nu, "u": u,
                      "unstarted": bool(unstarted)}
         return u
 

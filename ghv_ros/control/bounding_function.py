@@ -116,6 +116,14 @@ class BoundingFunction:
         raise ValueError(f"deriv must be 0, 1 or 2; got {deriv!r}")
 
     def _piecewise(self, a, deriv: int):
+        if isinstance(a, float):
+            # One sample of a control law: the branch alone, in plain floats (the same IEEE
+            # operations as the array path, so the same values, at a fraction of the cost).
+            if a <= self.a_j:
+                return 0.0
+            if a <= self.a_th:
+                return float(self.transition(a, deriv))
+            return float(self.exponential(a, deriv))
         a = np.asarray(a, dtype=float)
         out = np.where(a <= self.a_j, 0.0,
                        np.where(a <= self.a_th, self.transition(a, deriv), self.exponential(a, deriv)))
@@ -157,6 +165,9 @@ class OutputBoundingFunction:
         self.min_side = BoundingFunction(y_min, y_min - self.delta, rho_min)
 
     def _eval(self, y, method: str):
+        if isinstance(y, float):  # np.float64 too: one sample (see BoundingFunction._piecewise)
+            side = self.max_side if y >= 0.0 else self.min_side
+            return getattr(side, method)(float(y * y))
         y = np.asarray(y, dtype=float)
         a = y**2
         upper = getattr(self.max_side, method)(a)

@@ -368,6 +368,15 @@ def _gravity(h_ft: float) -> float:
     return G0_FPS2 * (EARTH_RADIUS_FT / (EARTH_RADIUS_FT + h_ft)) ** 2
 
 
+def cross3(a, b) -> np.ndarray:
+    """a × b of two 3-vectors: ``np.cross``'s own products and differences in plain floats (the
+    same values, signed zeros included) at a tenth of its cost, which on 3-vectors is mostly
+    argument handling (it was a quarter of a velocity-level control step)."""
+    a0, a1, a2 = np.asarray(a, dtype=float).tolist()
+    b0, b1, b2 = np.asarray(b, dtype=float).tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 @dataclass
 class _Known:
     """Quantities the controller knows exactly (shared by both assumed models)."""
@@ -381,9 +390,8 @@ class _Known:
 
     def thrust(self, throttle: float, qbar: float) -> tuple[np.ndarray, np.ndarray]:
         """(F_T (3,) lbf, M_T (3,) lbf·ft), body axes: thrust along x, M_T = r_T × F_T."""
-        t = self.vehicle.thrust_lbf(throttle, qbar)
-        f = np.array([t, 0.0, 0.0])
-        return f, np.cross(self.vehicle.thrust_point_ft, f)
+        f = np.array([float(self.vehicle.thrust_lbf(throttle, qbar)), 0.0, 0.0])
+        return f, cross3(self.vehicle.thrust_point_ft, f)
 
 
 class AssumedModel6Dof:
@@ -511,7 +519,7 @@ class AssumedModel6Dof:
         _, mt = self.known.thrust(throttle, qbar)
         omega = x[6:9]
         i_hat = self.coeffs.inertia_matrix
-        gyro = np.cross(omega, i_hat @ omega)  # the bracket of (1.33) = Î_M frr of (5.38)
+        gyro = cross3(omega, i_hat @ omega)  # the bracket of (1.33) = Î_M frr of (5.38)
         return self._i_inv @ (-gyro + mt
                               + qbar * self.known.vehicle.S_ft2 * self.moment_vector(x))
 
