@@ -8,12 +8,15 @@ with the graph's real topology (the nodes, topics, message types and lockstep Qo
 truth-estimator graph, `ghv_ros.topics` / `nodes/*.py`), each on rclpy's `EventsExecutor` as
 the real nodes are, but with every computation removed:
 
-* "plant": publishes /clock, truth/state and truth/actuators for instant t, waits for
-  control/surface_command stamped t, then goes on with t + 10 ms;
-* every stage computes instant t as the real stages do in lockstep (once /clock has reached t
-  and each input's sample stamped t has arrived) and publishes its outputs stamped t, with
-  nothing computed in between (default-valued messages, smaller than the real ones);
-* "recorder": subscribes to /clock and every data topic and drops what it receives.
+* "plant": publishes truth/state, /clock and truth/actuators for instant t (the lockstep
+  order), waits for control/surface_command stamped t, then goes on with t + 10 ms;
+* every stage computes instant t as the real stages do in lockstep (once time has reached t,
+  shown by /clock or by an input stamped t, and each input's sample stamped t has arrived) and
+  publishes its outputs stamped t, with nothing computed in between (default-valued messages,
+  smaller than the real ones); as in the real graph only the stage without inputs (the
+  reference) subscribes to /clock;
+* "recorder": takes /clock and every data topic in batches every 5 ms and drops them; it and
+  the sensors run at niceness 10, as ``ghv launch`` starts E3's background nodes.
 
 The plant prints the wall time of the instants and every process its CPU time. The real graph
 cannot be faster than this floor: it sends the same messages and also computes. Beside the floor
@@ -37,7 +40,7 @@ PERIOD_NS = 10_000_000  # every stage of E3 runs at 100 Hz
 
 #: role -> (inputs, outputs): the E3 graph with the truth estimator (nodes/*.py add_input / publisher)
 ROLES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    "plant": (("control/surface_command",), ("/clock", "truth/state", "truth/actuators")),
+    "plant": (("control/surface_command",), ("truth/state", "/clock", "truth/actuators")),
     "sensors": (("truth/state",), ("sensors/measurement",)),
     "estimator": (("truth/state",), ("estimate/state",)),
     "reference": ((), ("reference/command",)),
@@ -60,6 +63,8 @@ def _node(role: str, seconds: float, expected: int) -> int:
     from ghv_ros.nodes.runtime import message_class, qos_for
     from ghv_ros.topics import BY_NAME
 
+    if role in ("recorder", "sensors"):
+        os.nice(10)  # the launcher's background nodes of E3 (graph.background_nodes)
     rclpy.init()
     node = rclpy.create_node(f"floor_{role}")
     cls = {t: message_class(BY_NAME[t].msg_type) for t in RECORDED}
@@ -77,8 +82,19 @@ def _node(role: str, seconds: float, expected: int) -> int:
                 if topic == "control/surface_command" and counts[topic] >= n_instants + 1:
                     done[0] = True
             return sink
-        for t in RECORDED:
-            node.create_subscription(cls[t], t, make_sink(t), qos[t])
+        # batched take, as nodes/recorder.py: subscriptions on a node no executor spins
+        data_node = rclpy.create_node(f"floor_{role}_streams")
+        subs = {t: data_node.create_subscription(cls[t], t, make_sink(t), qos[t], raw=True) for t in RECORDED}
+        def drain():
+            for t, sub in subs.items():
+                while True:
+                    with sub.handle:
+                        got = sub.handle.take_message(sub.msg_type, sub.raw)
+                    if got is None:
+                        break
+                    sub.callback(got[0])
+        from rclpy.clock import Clock as RC, ClockType
+        node.create_timer(0.005, drain, clock=RC(clock_type=ClockType.STEADY_TIME))
     else:
         inputs, outputs = ROLES[role]
         pubs = {t: node.create_publisher(cls[t], t, qos[t]) for t in outputs}
@@ -132,10 +148,13 @@ def _node(role: str, seconds: float, expected: int) -> int:
 
             def make_input(topic):
                 def on_input(msg) -> None:
-                    arrived[topic].add(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
+                    st = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+                    arrived[topic].add(st)
+                    state["clock"] = max(state["clock"], st)  # a stamp is evidence of time
                     advance()
                 return on_input
-            node.create_subscription(cls["/clock"], "/clock", on_clock, qos["/clock"])
+            if not inputs:  # the others take their time from their inputs' stamps
+                node.create_subscription(cls["/clock"], "/clock", on_clock, qos["/clock"])
             for t in inputs:
                 node.create_subscription(cls[t], t, make_input(t), qos[t])
 
@@ -152,7 +171,9 @@ def _node(role: str, seconds: float, expected: int) -> int:
 def fly_floor(seconds: float, recorder: bool) -> tuple[float, dict[str, float]]:
     roles = list(ROLES) + (["recorder"] if recorder else [])
     # subscribers of /clock, truth/state, truth/actuators the plant waits for before t = 0
-    expected = (len(roles) - 1) + 3 + (2 if recorder else 0)
+    # /clock: the reference (and the recorder); truth/state: sensors, estimator, unstart monitor
+    # (and the recorder); truth/actuators: the recorder
+    expected = (2 if recorder else 1) + 3 + (2 if recorder else 0)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE=os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST"))
     procs = [subprocess.Popen([sys.executable, __file__, "--role", r, "--seconds", str(seconds),
                                "--expected", str(expected)], stdout=subprocess.PIPE, text=True, env=env)

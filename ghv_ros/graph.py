@@ -55,3 +55,25 @@ GLOBAL_PARAMETERS = frozenset(
 
 #: topic -> stage that produces it
 PRODUCER: dict[str, str] = {t.name: t.publisher for t in TOPICS}
+
+
+#: Readers of sensors/measurement among the stages: the estimator unless it passes the truth
+#: through, and the velocity level with the observer-based law (``nodes/estimator.py``,
+#: ``nodes/velocity_ndi.py`` add_input).
+def measurement_read_by_a_stage(params: dict[str, dict]) -> bool:
+    """Whether a stage of the graph with these resolved parameters (node -> {name: value}) reads
+    sensors/measurement, or the plant waits for it (``lockstep_wait_for``)."""
+    return (params.get("estimator", {}).get("estimator", "truth") != "truth"
+            or params.get("velocity_ndi", {}).get("law", "tracking") == "observer_based"
+            or "sensors/measurement" in params.get("plant", {}).get("lockstep_wait_for", ()))
+
+
+def background_nodes(params: dict[str, dict], launched: list[str]) -> list[str]:
+    """Launched nodes that no stage waits for in lockstep: the recorder, and the sensors when no
+    stage reads their measurements (E1-E4, E10, E11: full state feedback). ``ghv launch`` runs
+    them at a lower priority (``--background-nice``) so that the loop's chain gets the cores
+    first; the plant's ``recorder_lag_max_s`` keeps them from falling behind."""
+    out = [n for n in ("sensors", "recorder") if n in launched]
+    if "sensors" in out and measurement_read_by_a_stage(params):
+        out.remove("sensors")
+    return out

@@ -25,6 +25,13 @@ RECORDER_READY = "/ghv/recorder_ready"
 #: before every launched stage has announced (``start_when_inputs_ready``): realtime streams
 #: are volatile, and each producer sends its sample of instant 0 once. Not recorded.
 INPUTS_READY = "/ghv/inputs_ready"
+#: The recorder's progress (``std_msgs/msg/Header``: stamp t such that every sample stamped
+#: before t of every stream of the launched nodes is written, frame_id the slowest stream; sent
+#: every ``recorder.PROGRESS_STEP_S`` of it). In lockstep the plant keeps simulated time within
+#: ``recorder_lag_max_s`` of it, so that no node nobody waits for (the recorder; the sensors
+#: when no stage reads them), run at a lower priority by ``ghv launch``, falls out of its
+#: publishers' lockstep history and loses samples. Not recorded.
+RECORDER_PROGRESS = "/ghv/recorder_progress"
 
 
 class Topic(NamedTuple):

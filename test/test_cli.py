@@ -38,6 +38,13 @@ def test_launch_refuses_an_rt_priority_outside_its_range_before_starting_any_nod
     assert "started" not in r.stdout
 
 
+def test_launch_refuses_a_background_nice_outside_its_range_before_starting_any_node():
+    for bad in ("20", "-1", "low"):
+        r = ghv("launch", "--no-record", "--background-nice", bad)
+        assert r.returncode == 2 and "--background-nice" in r.stderr and "0-19" in r.stderr, r.stderr
+        assert "started" not in r.stdout
+
+
 def test_a_typo_in_a_section_name_or_in_the_global_section_is_refused(tmp_path):
     """Every node ignores /** keys it does not declare, so the launcher checks them against the
     graph's global parameters, and the section names against the graph's nodes (exit 2, the

@@ -369,3 +369,22 @@ def test_every_experiment_file_runs_in_process(name, tmp_path):
     x = res.streams["truth/state"]["x"]
     assert x.shape[0] >= 50 and np.all(np.isfinite(x)), name
     assert len(res.streams["control/surface_command"]["t"]) >= 2
+
+
+def test_background_nodes_of_each_experiment_are_the_nodes_no_stage_reads():
+    """``ghv launch`` lowers the priority of the nodes no stage waits for (``graph.background_nodes``):
+    the recorder always; the sensors in the full-state-feedback experiments (E1-E4, E10, E11),
+    not in the observer-based ones (E5, E7, E9), whose estimator or law reads the measurements."""
+    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.graph import NODES, background_nodes
+
+    seen = set()
+    for path in sorted((REPO / "config/experiments").glob("e*.yaml")):
+        files = [BASE, str(path)]
+        params = {n: node_parameters(files, n) for n in NODES}
+        launched = node_parameters(files, "launcher", wildcard=False).get("nodes", list(NODES))
+        bg = background_nodes(params, list(launched) + ["recorder"])
+        observer_based = path.name[:3] in ("e05", "e07", "e09")
+        assert bg == (["recorder"] if observer_based else ["sensors", "recorder"]), (path.name, bg)
+        seen.add(path.name[:3])
+    assert seen == {f"e{k:02d}" for k in (1, 2, 3, 4, 5, 7, 9, 10, 11)}

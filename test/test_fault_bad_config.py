@@ -38,6 +38,8 @@ CASES = [
      ["parameter 'graph.reference_rate_hz'", "10000.0"], True),
     ("component_range", "position_ndi:\n  ros__parameters:\n    k_diag: [1.0, -4.0]\n",
      ["k_diag", "must be > 0", "position_ndi"], True),
+    ("recorder_lag_beyond_history", "plant:\n  ros__parameters:\n    recorder_lag_max_s: 2.0\n",
+     ["parameter 'recorder_lag_max_s' of node 'plant'", "must be in [0, 0.9] s", "lockstep history of 100"], True),
     ("unknown_fault_topic", "/**:\n  ros__parameters:\n    fault.drop_topics: [sensors/measurment]\n",
      ["fault.drop_topics", "sensors/measurment", "sensors/measurement"], True),
 ]

@@ -35,13 +35,16 @@ def _die_with_launcher() -> None:  # pragma: no cover - runs in the child betwee
         pass
 
 
-def _child_setup(rt_priority: int | None):
+def _child_setup(rt_priority: int | None, nice: int = 0):
     """preexec_fn of a node process: die with the launcher and, with ``rt_priority``, run under
-    SCHED_RR at that priority (every thread the node then creates, DDS's included, inherits it)."""
+    SCHED_RR at that priority, with ``nice`` > 0 at that lower priority (every thread the node then
+    creates, DDS's included, inherits either)."""
     def setup() -> None:  # pragma: no cover - runs in the child between fork and exec
         _die_with_launcher()
         if rt_priority is not None:
             os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(rt_priority))
+        if nice > 0:
+            os.nice(nice)
     return setup
 
 
@@ -70,6 +73,8 @@ class NodeSpec:
     netns: str | None = None
     #: SCHED_RR priority of the node's process (``ghv launch --rt-priority``); None: the default
     rt_priority: int | None = None
+    #: niceness added to the node's process (``ghv launch --recorder-nice``); 0: the default
+    nice: int = 0
 
 
 def _describe(status: int) -> str:
@@ -100,7 +105,7 @@ class Launcher:
                 # `ip netns exec` enters the namespace and execs the node: same PID, same signals.
                 argv = ["ip", "netns", "exec", spec.netns] + argv
             self.procs[spec.executable] = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL,
-                                                           preexec_fn=_child_setup(spec.rt_priority))
+                                                           preexec_fn=_child_setup(spec.rt_priority, spec.nice))
         print(f"[ghv] started {len(self.procs)} nodes: {', '.join(self.procs)}", flush=True)
 
     def _request_stop(self, signum, _frame) -> None:

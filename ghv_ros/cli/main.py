@@ -35,6 +35,35 @@ def _yaml_sections(path: str) -> list[str]:
     return list(doc) if isinstance(doc, dict) else []
 
 
+#: ``ghv launch --background-nice`` default in lockstep: nodes nobody waits for (``graph.background_nodes``:
+#: the recorder, with its ~1,100 wake-ups per simulated second, and the sensors when no stage reads
+#: them) compete with the loop's chain on two cores; at a lower priority they run in the chain's idle
+#: time. The plant keeps simulated time within recorder_lag_max_s of what the recorder has written of
+#: every stream, so they lose nothing by running behind.
+BACKGROUND_NICE_LOCKSTEP = 10
+
+
+def _niceness(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 19:
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed 0-19 (niceness; higher runs later)")
+    return value
+
+
+def _background_nice(args: argparse.Namespace, params: list[str]) -> int:
+    """The background nodes' niceness: --background-nice, else BACKGROUND_NICE_LOCKSTEP in lockstep
+    and 0 in realtime (paced: a node behind could only lose samples, nothing waits for it)."""
+    if args.background_nice is not None:
+        return args.background_nice
+    from ghv_ros.components.config_io import node_parameters
+
+    mode = node_parameters(params, "plant").get("graph.clock_mode", "lockstep")
+    return BACKGROUND_NICE_LOCKSTEP if mode == "lockstep" else 0
+
+
 def cmd_launch(args: argparse.Namespace) -> int:
     from ghv_ros.cli.launcher import Launcher, NodeSpec
 
@@ -95,6 +124,17 @@ def cmd_launch(args: argparse.Namespace) -> int:
         specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}",
                                            "-p", f"expected_publishers:={expected}"],
                               netns=netns.get("recorder")))
+    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.graph import background_nodes
+
+    background = background_nodes({n: node_parameters(params, n) for n in NODES},
+                                  [s.executable for s in specs])
+    nice = _background_nice(args, params)
+    for s in specs:
+        if s.executable in background:
+            s.nice = nice
+    if nice and background:
+        print(f"[ghv] background nodes (no stage waits for them) at nice {nice}: {', '.join(background)}", flush=True)
     # Lockstep or realtime, t = 0 waits until every launched truth subscriber (the recorder
     # included) has matched, so that no node misses the start of the run.
     n_truth = sum(1 for s in specs if s.executable in TRUTH_SUBSCRIBERS)
@@ -343,6 +383,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rt-priority", type=int, metavar="N",
                    help="run every node but the recorder under SCHED_RR at priority N (1-99; root or "
                         "CAP_SYS_NICE), so that other work on the machine cannot delay the realtime loop")
+    p.add_argument("--background-nice", type=_niceness, metavar="N",
+                   help="run the nodes no stage waits for (the recorder; the sensors when no stage reads them) at "
+                        f"niceness N (0-19; default {BACKGROUND_NICE_LOCKSTEP} in lockstep, where the plant keeps within "
+                        "recorder_lag_max_s of what the recorder has written, 0 in realtime)")
     p.set_defaults(func=cmd_launch)
 
     p = sub.add_parser("replay", help="publish a recorded run back onto its topics, with /clock")

@@ -159,6 +159,11 @@ class F16PlantComponent:
     def set_command(self, surfaces_rad, throttle: float | None = None) -> None:
         self._plant.set_command(surfaces_rad, throttle)
 
+    def advance(self, n_steps: int) -> None:
+        """``n_steps`` of :meth:`step` (the plant node's call per output instant)."""
+        for _ in range(n_steps):
+            self.step()
+
     def step(self) -> None:
         before = self._plant.surfaces
         self._plant.advance()

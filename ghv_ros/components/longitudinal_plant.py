@@ -51,6 +51,11 @@ class LongitudinalPlantComponent(PlantComponent):
         # The base class sets the trim state once; keep the longitudinal part of it.
         self.x5 = GhvLongitudinal.from_six_dof_state(value)
 
+    def advance(self, n_steps: int) -> None:
+        """``n_steps`` of :meth:`step` (the plant node's call per output instant)."""
+        for _ in range(n_steps):
+            self.step()
+
     def step(self) -> None:
         """Advance one fixed step dt with the held command."""
         dt = self.config.dt_s

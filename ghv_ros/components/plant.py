@@ -16,6 +16,7 @@ Units: s, rad, ft, lbf. State layout: ``Ghv6Dof.state_names``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -137,6 +138,44 @@ class PlantComponent:
 
     def _input(self) -> np.ndarray:
         return np.concatenate([self.actuators.position, [self.throttle]])
+
+    def advance(self, n_steps: int) -> None:
+        """``n_steps`` of :meth:`step`, the same numbers bit for bit; without an inlet model (and
+        with the generated aerodynamics) in one compiled call (``plant_loop.held_command_steps``):
+        about 2 µs a step instead of 12 (the plant node calls it once per output instant)."""
+        m = self.model
+        if self.inlet is not None or m.unstart_model is not None or not m.aero.use_generated or n_steps < 1:
+            for _ in range(n_steps):
+                self.step()
+            return
+        from ghv_ros.models.ghv.plant_loop import held_command_steps
+
+        dt = self.config.dt_s
+        rows = np.empty((n_steps, 6))
+        pulses = m.disturbance is not None and m.disturbance.pulses
+        for k in range(n_steps):
+            if not pulses:
+                rows[k] = m._exo + 0.0  # as rk4_steps: zeros (no pulse) + the constant part
+                continue
+            df, dm = m.disturbance((self.step_count + k) * dt + 0.5 * dt * 1)  # rk4_steps' mid-step
+            rows[k, 0:3] = df
+            rows[k, 3:6] = dm
+            rows[k] += m._exo
+        a = self.actuators
+        n_sub = max(1, math.ceil(dt / 5e-4 - 1e-9))  # as SecondOrderActuators.step
+        h = dt / n_sub
+        phi, gam = a._matrices(h)
+        delayed = np.empty(4)
+        x = np.array(self.x, dtype=float)
+        held_command_steps(m._prm, x, np.asarray(self.command, dtype=float), float(self.throttle),
+                           1.0 if m.inlet_unstarted else 0.0, rows, self.delay.ring, self.delay.head,
+                           a.position, a.rate, a.position_limit, n_sub, h, phi, gam,
+                           math.exp(-2.0 * a.zeta * a.wn * h), a.wn / (2.0 * a.zeta), 2.0 * a.zeta * a.wn,
+                           a.rate_limit, dt, delayed)
+        self.x = x
+        self.delayed_command = delayed
+        self.step_count += n_steps
+        self.t = self.step_count * dt
 
     def step(self) -> None:
         """Advance one fixed step dt with the held command."""

@@ -9,8 +9,6 @@ command). Units follow the signal (rad for surface commands).
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 
 
@@ -45,7 +43,10 @@ class InputDelay:
         """Refill the FIFO with ``initial`` (default: the constructor's)."""
         if initial is not None:
             self._initial = np.array(initial, dtype=float).reshape(-1)
-        self._fifo = deque(self._initial.copy() for _ in range(self.n_samples))
+        # A ring of the last n_samples inputs, the oldest at ``head[0]`` (an array, so that the
+        # plant's compiled steps, ``plant_loop.held_command_steps``, advance it in place too).
+        self.ring = np.tile(self._initial, (self.n_samples, 1)).reshape(self.n_samples, self._initial.size)
+        self.head = np.zeros(1, dtype=np.int64)
 
     def push(self, value) -> np.ndarray:
         """Insert this step's input and return the input of ``n_samples`` steps ago."""
@@ -54,5 +55,8 @@ class InputDelay:
             raise ValueError(f"value must have shape {self._initial.shape}, got {v.shape}")
         if self.n_samples == 0:
             return v
-        self._fifo.append(v)
-        return self._fifo.popleft()
+        i = int(self.head[0])
+        out = self.ring[i].copy()
+        self.ring[i] = v
+        self.head[0] = (i + 1) % self.n_samples
+        return out

@@ -11,6 +11,7 @@ publishes the counts once on /ghv/publish_counts for the recorder's loss account
 
 from __future__ import annotations
 
+import inspect
 import math
 import sys
 import time
@@ -33,6 +34,19 @@ def params_files(argv: list[str] | None = None) -> list[str]:
     """The --params-file arguments of this process's command line, in order."""
     argv = sys.argv if argv is None else argv
     return [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "--params-file"]
+
+
+def plain_callback(method):
+    """A timer callback calling ``method()``, with its (empty) signature given up front.
+
+    rclpy's executors inspect a timer callback's signature at every call, to see whether it
+    takes a ``TimerInfo``; for a bound method that costs ~30 µs per tick in every node (measured
+    with GHV_PROFILE_DIR: ``inspect.signature`` under ``spin_once``). A function with a preset
+    ``__signature__`` is answered at once."""
+    def callback() -> None:
+        method()
+    callback.__signature__ = inspect.Signature()
+    return callback
 
 
 class CountingPublisher:

@@ -6,14 +6,18 @@ input, so ``unstart_enabled`` must be false and ``disturbance_pulses`` empty (a 
 error naming the parameter otherwise).
 
 The plant is the only /clock publisher. At every output instant t_k = k·P (``graph.plant_rate_hz``,
-100 Hz by default) it publishes /clock, ``truth/state`` and ``truth/actuators`` stamped t_k; then it
-applies the velocity-level stage's latest command at or before t_k, holds it (zero-order hold)
-and integrates [t_k, t_k + P) with the fixed step ``dt_s`` (1 ms, RK4) — see
+100 Hz by default) it publishes /clock, ``truth/state`` and ``truth/actuators`` stamped t_k (in
+lockstep truth/state first: the stages take a sample's stamp as evidence of time, so the chain
+starts before /clock goes out); then it applies the velocity-level stage's latest command at or
+before t_k, holds it (zero-order hold) and integrates [t_k, t_k + P) with the fixed step ``dt_s``
+(1 ms, RK4; ``PlantComponent.advance``, one compiled call) — see
 ``ghv_ros/components/schedule.py`` for the latency semantics.
 
 Clock modes (``graph.clock_mode``):
 * lockstep: the plant advances past t_k only when every topic of ``lockstep_wait_for`` has its
   sample for t_k (by default the surface command): deterministic, as fast as the machine allows.
+  In a recorded run it also stays within ``recorder_lag_max_s`` of what the recorder has written
+  of every stream (``/ghv/recorder_progress``; README "Background nodes and lockstep flow control").
   While it waits longer than ``stall_warning_s`` of wall time it says what it is waiting for.
 * realtime: simulated time is paced to the wall clock times ``rate_factor``, after
   ``start_delay_s`` of wall time at t = 0 for discovery. Each tick makes one instant t_k due; the
@@ -54,10 +58,11 @@ from ghv_ros.components.plant import ACTUATOR_MODELS, PlantComponent, PlantConfi
 from ghv_ros.components.schedule import InputSpec, TickInputs
 from ghv_ros.graph import NODES, PRODUCER
 from ghv_ros.models.disturbances import parse_pulses
+from ghv_ros.nodes.base import plain_callback
 from ghv_ros.nodes.ndi_common import declare_flight_condition
-from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run, say
+from ghv_ros.nodes.runtime import LOCKSTEP_HISTORY, ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.nodes.stage import StageNode, stamp_ns
-from ghv_ros.topics import BY_NAME, DATA_TOPICS, INPUTS_READY, PUBLISH_COUNTS, RECORDER_READY
+from ghv_ros.topics import BY_NAME, DATA_TOPICS, INPUTS_READY, PUBLISH_COUNTS, RECORDER_PROGRESS, RECORDER_READY
 
 
 class PlantNode(StageNode):
@@ -130,6 +135,20 @@ class PlantNode(StageNode):
                 f"parameter 'start_when_recorder_ready' of node 'plant'{self._where('start_when_recorder_ready')} "
                 f"must be true or false; got {self.wait_for_recorder!r}")
         self._recorder_ready = not self.wait_for_recorder
+        lag_max = self.declare_float(
+            "recorder_lag_max_s", 0.5, "lockstep, with start_when_recorder_ready: simulated time does not run "
+            f"more than this ahead of what the recorder has written of every stream ({RECORDER_PROGRESS}), so "
+            "that no node nobody waits for (the recorder, a sensors node no stage reads) falls out of its "
+            f"publishers' lockstep history ({LOCKSTEP_HISTORY} samples) and loses data; s (0: no limit)", 0.0, 3600.0)
+        limit = 0.9 * LOCKSTEP_HISTORY * self.period_ns * 1e-9
+        if lag_max > limit:
+            raise ConfigurationError(
+                f"parameter 'recorder_lag_max_s' of node 'plant'{self._where('recorder_lag_max_s')} = {lag_max:g} s "
+                f"must be in [0, {limit:g}] s: 90 % of the lockstep history of {LOCKSTEP_HISTORY} samples at the "
+                f"plant's period of {self.period_ns * 1e-9:g} s")
+        self.recorder_lag_max_ns = int(round(lag_max * 1e9))
+        self._recorded_ns = 0  # the recorder's progress: every sample before it is written
+        self._slowest_stream = "?"  # the stream that sets that progress
         awaited = self.declare_parameter(
             "start_when_inputs_ready", "", ParameterDescriptor(
                 description="realtime: comma-separated stage names; instant 0 does not start before each has "
@@ -180,9 +199,11 @@ class PlantNode(StageNode):
             self.create_subscription(message_class(BY_NAME[topic].msg_type), topic,
                                      lambda m, t=topic: self._on_input(t, m), self._qos(topic))
         if self.wait_for_recorder:
-            from std_msgs.msg import String
+            from std_msgs.msg import Header, String
 
             self.create_subscription(String, RECORDER_READY, self._on_recorder_ready, qos_for(PUBLISH_COUNTS))
+            if self.clock_mode == "lockstep" and self.recorder_lag_max_ns:
+                self.create_subscription(Header, RECORDER_PROGRESS, self._on_recorder_progress, 1)
         if self.clock_mode == "realtime" and self._inputs_awaited:
             from std_msgs.msg import String
 
@@ -201,7 +222,7 @@ class PlantNode(StageNode):
             self._start_wall = time.monotonic() + self.start_delay_s
             self._t0_wall_ns = None
             self.pacing_lag_ns = 0
-            self.create_timer(self.period_ns * 1e-9 / self.rate_factor, self._realtime_tick,
+            self.create_timer(self.period_ns * 1e-9 / self.rate_factor, plain_callback(self._realtime_tick),
                               clock=self._wall_clock())
 
     def _qos(self, topic):
@@ -216,6 +237,16 @@ class PlantNode(StageNode):
         if not self._recorder_ready:
             self._recorder_ready = True
             self.get_logger().info("recorder ready: every stream it records has matched its publisher")
+
+    def _on_recorder_progress(self, msg) -> None:
+        self._recorded_ns = max(self._recorded_ns, stamp_ns(msg.stamp))
+        self._slowest_stream = msg.frame_id
+        self._lockstep_advance()
+
+    def _recorder_keeps_up(self) -> bool:
+        """Lockstep with a recorder: t is within recorder_lag_max_s of what it has written."""
+        return (not self.wait_for_recorder or not self.recorder_lag_max_ns
+                or self.t_ns - self._recorded_ns < self.recorder_lag_max_ns)
 
     # -- inputs --------------------------------------------------------------------------
     def _on_input(self, topic: str, msg) -> None:
@@ -260,8 +291,7 @@ class PlantNode(StageNode):
         self._apply_command(self.waits.get("control/surface_command", self.t_ns))
         self.waits.release(self.t_ns)
         try:
-            for _ in range(self.steps_per_output):
-                self.plant.step()
+            self.plant.advance(self.steps_per_output)
         except (FloatingPointError, ValueError) as exc:
             # A closed loop that diverges is a result, not a software fault: end the run here,
             # say so, and leave everything recorded up to now.
@@ -305,7 +335,7 @@ class PlantNode(StageNode):
         return " and ".join(why)
 
     def _lockstep_advance(self) -> None:
-        while self._graph_ready() and self.waits.ready(self.t_ns):
+        while self._graph_ready() and self.waits.ready(self.t_ns) and self._recorder_keeps_up():
             self._advance_one()
         if self._at_end and not self.run_complete and self.waits.ready(self.t_ns):
             self.run_complete = True
@@ -326,7 +356,13 @@ class PlantNode(StageNode):
             self.clock_pub.publish(Clock(clock=Time(nanoseconds=self.t_ns).to_msg()))
         if waited > self.stall_warning_s and not self._warned:
             self._warned = True
-            missing = self.waits.missing(self.t_ns) if self._graph_ready() else self._not_ready_reason()
+            if not self._graph_ready():
+                missing = self._not_ready_reason()
+            elif self.waits.ready(self.t_ns) and not self._recorder_keeps_up():
+                missing = (f"the recorder (every stream written up to t = {self._recorded_ns * 1e-9:.3f} s, the "
+                           f"slowest {self._slowest_stream}; recorder_lag_max_s = {self.recorder_lag_max_ns * 1e-9:g})")
+            else:
+                missing = self.waits.missing(self.t_ns)
             self.get_logger().warning(
                 f"lockstep: waited {waited:.1f} s at t = {self.t_ns * 1e-9:.3f} s for {missing}")
 
@@ -424,7 +460,9 @@ class PlantNode(StageNode):
     def _publish(self) -> None:
         p = self.plant
         stamp = Time(nanoseconds=self.t_ns).to_msg()
-        self.clock_pub.publish(Clock(clock=stamp))
+        lockstep = self.clock_mode == "lockstep"
+        if not lockstep:
+            self.clock_pub.publish(Clock(clock=stamp))
         state = VehicleState()
         state.header.stamp = stamp
         state.header.frame_id = "body"
@@ -432,6 +470,10 @@ class PlantNode(StageNode):
         for name, value in p.truth_fields().items():
             setattr(state, name, float(value))
         self.state_pub.publish(state)
+        if lockstep:
+            # Lockstep: truth(t) first, so the estimator's chain starts before /clock(t) wakes
+            # every node (a stage takes an input's stamp as evidence of time: nodes/stage.py).
+            self.clock_pub.publish(Clock(clock=stamp))
         position, rate, commanded, pos_lim, rate_lim = p.actuator_state()
         act = ActuatorState()
         act.header.stamp = stamp

@@ -3,6 +3,14 @@
 Messages are taken raw (``raw=True``: CDR bytes, never deserialised). Each is logged at its
 sample's stamp (simulated time) with the recorder's receive time as publish time. On SIGINT/SIGTERM the file is finished (summary, footer).
 
+Batched take: the recorded streams' subscriptions belong to a second node (``<name>_streams``)
+that no executor spins; every ``drain_period_ms`` of wall time (default 5) the recorder takes
+whatever each of their reader histories holds (``RECORDER_HISTORY_DEPTH`` samples per topic,
+10 s of a 100 Hz stream). One wake-up per period instead of one per message (about 1,100 per
+simulated second): the recorder's CPU per lockstep instant halved in the middleware floor
+(benchmarks/bench_graph_floor.py), and the recorder is the one node nobody waits for. The
+receive time (publish time in the file) is then the time of the take, within one period.
+
 Loss accounting: every node publishes its per-topic publish counts once at the end of its run on
 /ghv/publish_counts (always recorded, and decoded here). When the recorder is stopped it keeps
 spinning until every node of ``expected_publishers`` has reported and its queue is drained, for
@@ -28,21 +36,24 @@ from __future__ import annotations
 import json
 import time
 
+import rclpy
 import yaml
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock, ClockType
 
 from ghv_ros import __version__
-from ghv_ros.nodes.base import GhvNode
+from ghv_ros.nodes.base import GhvNode, plain_callback
 from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.recording import loss
 from ghv_ros.recording.cdr import cdr_stamp_ns
 from ghv_ros.recording.mcap_writer import RunWriter
-from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_READY, TOPICS
+from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_PROGRESS, RECORDER_READY, TOPICS
 
 
 #: Reader history of the recorder's subscriptions, samples per topic (10 s of a 100 Hz stream).
 RECORDER_HISTORY_DEPTH = 1000
+#: Simulated s of truth/state written between two progress messages (RECORDER_PROGRESS).
+PROGRESS_STEP_S = 0.1
 #: Wall time, s, after which the recorder warns that a launched node's stream has no publisher.
 READY_WARNING_S = 10.0
 
@@ -112,6 +123,15 @@ class RecorderNode(GhvNode):
         self._received = 0
         from std_msgs.msg import String
 
+        drain_ms = self.declare_float("drain_period_ms", 5.0, "wall time between two takes of every recorded "
+                                      "stream's samples, ms", 0.1, 1000.0)
+        # The streams' subscriptions: on a node that no executor spins (batched take, above).
+        # It takes no command-line arguments (the recorder's parameters are the recorder's);
+        # the topics are subscribed by their names as resolved by the recorder itself.
+        self._streams_node = rclpy.create_node(f"{self.get_name()}_streams", namespace=self.get_namespace(),
+                                               context=self.context, use_global_arguments=False,
+                                               start_parameter_services=False)
+        self._streams: list[tuple[str, object]] = []
         self._ack_pub = self.create_publisher(String, PUBLISH_COUNTS_ACK, qos_for(PUBLISH_COUNTS))
         if PUBLISH_COUNTS not in topics:
             # Not recorded (not selected), but the loss accounting still needs the counts.
@@ -126,6 +146,8 @@ class RecorderNode(GhvNode):
         # the publisher of each launched node (_check_ready): a stream matched late loses its
         # first samples past the writer's history (CI lost 94 surface commands that way).
         self._awaiting: dict[str, object] = {}
+        self._tracked: dict[str, int] = {}  # stream -> its producer's period, ns
+        self._newest: dict[str, int] = {}   # stream -> stamp of the newest sample written, ns
         for name in topics:
             topic = BY_NAME[name]
             cls = message_class(topic.msg_type)
@@ -138,12 +160,22 @@ class RecorderNode(GhvNode):
             # absorbs that: measured loss of 114 of 301 surface commands under load before.
             sub_qos = qos_for(name, self.clock_mode)
             sub_qos.depth = max(sub_qos.depth, RECORDER_HISTORY_DEPTH)
-            sub = self.create_subscription(cls, name, lambda data, n=resolved: self._on_message(n, data),
-                                           sub_qos, raw=True)
+            sub = self._streams_node.create_subscription(cls, resolved, lambda _data: None, sub_qos, raw=True)
+            self._streams.append((resolved, sub))
             if topic.publisher in self.expected:
                 self._awaiting[resolved] = sub
+                if name != PUBLISH_COUNTS:
+                    # progress: every sample of this stream before newest + period is written
+                    self._tracked[resolved] = self.stage_periods_ns[topic.publisher]
+                    self._newest[resolved] = -1
         self.get_logger().info(f"recording {len(topics)} topics to {output}")
         self._ready_pub = self.create_publisher(String, RECORDER_READY, qos_for(PUBLISH_COUNTS))
+        from std_msgs.msg import Header
+
+        self._progress_pub = self.create_publisher(Header, RECORDER_PROGRESS, 1)
+        self._progress_sent_ns = -1
+        self._progress_wall = time.monotonic()
+        self.create_timer(drain_ms * 1e-3, plain_callback(self._drain), clock=RclClock(clock_type=ClockType.STEADY_TIME))
         self._ready_since = time.monotonic()
         self._ready_warned = False
         self._ready_timer = self.create_timer(
@@ -165,6 +197,35 @@ class RecorderNode(GhvNode):
                 f"no publisher matched after {waited:.0f} s for {sorted(self._awaiting)}; the plant holds "
                 "t = 0 until they match (is the publishing node running?)")
 
+    def _drain(self) -> None:
+        """Take and write every sample the recorded streams' reader histories hold."""
+        for name, sub in self._streams:
+            while True:
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is None:
+                    break
+                self._on_message(name, taken[0])
+        if not self._tracked:
+            return
+        stream, upto = self.recorded_up_to()
+        advanced = upto - self._progress_sent_ns
+        # every PROGRESS_STEP_S recorded, or 50 ms of wall time after any advance (so that a
+        # plant held at a lag shorter than the step still learns of it)
+        if advanced >= PROGRESS_STEP_S * 1e9 or (advanced > 0 and time.monotonic() - self._progress_wall > 0.05):
+            from rclpy.time import Time
+            from std_msgs.msg import Header
+
+            self._progress_pub.publish(Header(frame_id=stream, stamp=Time(nanoseconds=upto).to_msg()))
+            self._progress_sent_ns = upto
+            self._progress_wall = time.monotonic()
+
+    def recorded_up_to(self) -> tuple[str, int]:
+        """(slowest stream, t_ns): every sample stamped before t_ns of every stream of the launched
+        nodes has been written (a stream not seen yet counts as written up to its first period)."""
+        return min(((name, max(self._newest[name], 0) + period) for name, period in self._tracked.items()),
+                   key=lambda item: item[1])
+
     def _on_message(self, topic: str, data: bytes) -> None:
         # log_time: the sample's own stamp (every graph message starts with a Header or, for
         # /clock, a Time: CDR bytes 4-12), so the file's time axis is the simulated time of the
@@ -172,6 +233,8 @@ class RecorderNode(GhvNode):
         self._received += 1
         received = self.get_clock().now().nanoseconds
         stamp = cdr_stamp_ns(data, received)
+        if stamp > self._newest.get(topic, stamp):
+            self._newest[topic] = stamp
         if self.drop.applies_to(topic):
             if topic in self._seen and self.drop.drops(topic, stamp):
                 self.dropped[topic] = self.dropped.get(topic, 0) + 1
@@ -202,6 +265,7 @@ class RecorderNode(GhvNode):
         while time.monotonic() < deadline:
             before = self._received
             executor.spin_once(timeout_sec=0.05)
+            self._drain()
             idle = self._received == before
             if idle and not (set(self.expected) - set(self.reports)):
                 break
@@ -217,6 +281,8 @@ class RecorderNode(GhvNode):
             say(f"[recorder] dropped by fault injection (fault.drop_*): {self.dropped}", flush=True)
 
     def close(self) -> None:
+        if self.loss_report is None and rclpy.ok(context=self.context):
+            self._drain()  # end_of_run did not run: what the reader histories still hold
         self._account()
         self.writer.finish()
         total = sum(self.writer.counts.values())

@@ -46,6 +46,10 @@ class ConfigurationError(ValueError):
     """A parameter value outside its allowed set; the message names parameter and range."""
 
 
+#: Lockstep history of every graph stream, samples (``qos_for``).
+LOCKSTEP_HISTORY = 100
+
+
 def qos_for(topic: str, clock_mode: str = "realtime") -> QoSProfile:
     """QoS of a graph topic (see README, "Nodes and topics").
 
@@ -59,7 +63,7 @@ def qos_for(topic: str, clock_mode: str = "realtime") -> QoSProfile:
     """
     is_report = topic in BY_NAME and BY_NAME[topic].qos == "report"
     if is_report or clock_mode == "lockstep":
-        return QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
+        return QoSProfile(depth=LOCKSTEP_HISTORY, reliability=QoSReliabilityPolicy.RELIABLE,
                           durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
                           history=QoSHistoryPolicy.KEEP_LAST)
     if BY_NAME[topic].qos == "sensor":

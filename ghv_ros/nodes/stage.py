@@ -3,9 +3,13 @@
 A stage runs at the instants t = k·P of its period P (parameter ``graph.<stage>_rate_hz``), on the
 node clock (``use_sim_time``: simulated time from the plant's /clock).
 
-* lockstep: the stage computes instant t as soon as the node clock has reached t and every
-  required input's latest sample at or before t has arrived (checked on every input and on every
-  tick of its timer); outputs are stamped t. Nothing is skipped, so the run is deterministic.
+* lockstep: the stage computes instant t as soon as simulated time has reached t and every
+  required input's latest sample at or before t has arrived (checked on every input and every
+  /clock sample; a sample stamped t is itself evidence that t has come, so a stage with an
+  input at each of its instants needs no /clock subscription and takes its node clock from its
+  inputs' stamps); outputs are stamped t. Nothing is skipped, so the run is deterministic. On
+  simulated time the stage has no timer in lockstep (it would only repeat that check, at a
+  measured cost); a stage started on its own on wall time keeps it as its instants' clock.
 * realtime: its timer makes each instant due on time; the stage computes instant t as soon as
   every required input's sample for t has arrived, as in lockstep, but at the latest when the
   next instant is due (its next timer tick): then with what it has (the newest older samples),
@@ -71,7 +75,7 @@ from ghv_ros.components.input_guard import ACCEPT, REJECT, InputGate, StaleMonit
 from ghv_ros.components.rate_watch import IntervalStats, RateWatch, WatchConfig
 from ghv_ros.components.schedule import InputSpec, TickInputs, seconds_to_ns
 from ghv_ros.graph import PRODUCER
-from ghv_ros.nodes.base import GhvNode
+from ghv_ros.nodes.base import GhvNode, plain_callback
 from ghv_ros.nodes.runtime import qos_for, say
 from ghv_ros.topics import INPUTS_READY, PUBLISH_COUNTS
 
@@ -140,7 +144,14 @@ class StageNode(GhvNode):
 
     def start_timer(self) -> None:
         """Start the stage's timer (call at the end of the subclass constructor)."""
-        self.create_timer(self.period_ns * 1e-9, self._on_timer)
+        sim_lockstep = self.clock_mode == "lockstep" and self.get_parameter("use_sim_time").value
+        if not sim_lockstep:
+            self.create_timer(self.period_ns * 1e-9, plain_callback(self._on_timer))
+        # Lockstep on simulated time has no timer: each instant is computed when its inputs and the
+        # time have come (every input and /clock sample advances), and a timer on the simulated
+        # clock would only repeat that check. It fires at every jump of the clock and cost 0.1 ms
+        # of CPU per node and instant (the E3 graph: 5.85 against 5.07 ms of CPU per 10 ms instant
+        # without). A node started on its own, on wall time, keeps its timer (its instants' clock).
         if self.clock_mode == "lockstep" and self.get_parameter("use_sim_time").value:
             # Lockstep must not depend on when a sim-time timer notices a clock jump (a timer
             # created before the first /clock may not): every /clock sample also advances. This
@@ -148,7 +159,14 @@ class StageNode(GhvNode):
             # best-effort, depth-1 /clock subscription: one /clock reader per node instead of two
             # (the plant's /clock publish is on the critical path of every lockstep instant).
             self._replace_time_source_subscription()
-            self.create_subscription(Clock, "/clock", self._on_clock, qos_for("/clock", self.clock_mode))
+            if self._feeds_time_source and self._inputs_stamp_every_instant():
+                # Every instant t of this stage has an input sample stamped t, which proves that t
+                # has come (``_time_evidence``): no /clock reader needed. Seven /clock readers
+                # woken on two cores before truth(t) is processed were a measured cost of every
+                # lockstep instant (benchmarks/bench_graph_floor.py).
+                self._time_from_inputs = True
+            else:
+                self.create_subscription(Clock, "/clock", self._on_clock, qos_for("/clock", self.clock_mode))
         if self.clock_mode == "realtime":
             self._announce_when_inputs_matched()
         self._advance()  # instant 0 needs no timer tick
@@ -179,6 +197,15 @@ class StageNode(GhvNode):
 
         timer = self.create_timer(0.02, check, clock=RclClock(clock_type=ClockType.STEADY_TIME))
 
+    def _inputs_stamp_every_instant(self) -> bool:
+        """True when some required, unlagged input's producer has a sample at every instant of
+        this stage (its period divides the stage's)."""
+        return any(spec.required and spec.lag_samples == 0 and self.period_ns % spec.producer_period_ns == 0
+                   for spec in self.inputs.inputs.values())
+
+    #: Lockstep: the node clock follows the stamps of the inputs (no /clock subscription).
+    _time_from_inputs = False
+
     def _replace_time_source_subscription(self) -> None:
         """Lockstep: drop the time source's own /clock subscription; ``_on_clock`` passes every
         sample to ``TimeSource.clock_callback`` instead. Reaches into rclpy's ``TimeSource``
@@ -205,7 +232,23 @@ class StageNode(GhvNode):
             self.inputs.add_lost(topic, stamp)  # held: the last valid sample stands in for it
             if verdict == REJECT:
                 self._report_rejection(topic, stamp, why)
+        if self.clock_mode == "lockstep":
+            now = self._time_evidence(topic, stamp, now, msg)
         self._advance(now)
+
+    def _time_evidence(self, topic: str, stamp: int, now: int, msg) -> int:
+        """Lockstep: the simulated time an input sample proves. A sample stamped s exists only
+        once the plant has reached s, so it shows that time has come at least that far, as
+        /clock(s) would; the plant publishes truth(t) before /clock(t), so the chain of instant t
+        starts at once. A stamp off its producer's grid or too far ahead (the gate rejects those)
+        proves nothing. A stage that takes its time from its inputs (``_time_from_inputs``)
+        moves its node clock to that time too."""
+        if stamp <= now or stamp % self.inputs.inputs[topic].producer_period_ns or (
+                self.gate.max_ahead_ns and stamp > now + self.gate.max_ahead_ns):
+            return now
+        if self._time_from_inputs:
+            self._time_source.clock_callback(Clock(clock=msg.header.stamp))
+        return stamp
 
     def _report_rejection(self, topic: str, stamp: int, why: str) -> None:
         n = self.gate.health[topic].rejected
@@ -220,7 +263,7 @@ class StageNode(GhvNode):
 
     def _on_timer(self) -> None:
         if self.clock_mode != "realtime":
-            self._advance()
+            self._advance()  # lockstep on wall time (a node started on its own)
             return
         self.timer_stats.tick(time.monotonic_ns())
         before = self._next_ns

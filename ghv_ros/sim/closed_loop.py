@@ -241,8 +241,7 @@ def run(config: ExperimentConfig) -> ClosedLoopResult:
                 diag.setdefault(f"{prefix}/{key}", []).append(val)
         if k < n - 1:
             try:
-                for _ in range(n_sub):
-                    plant.step()
+                plant.advance(n_sub)
             except ValueError as err:  # e.g. altitude outside US76: the loop has diverged
                 raise DivergedError(t, plant.x) from err
             if not np.all(np.isfinite(plant.x)):

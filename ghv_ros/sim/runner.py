@@ -201,8 +201,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
         if is_due(t_ns, periods["plant"]):
             if "command" in last and latest_sample(t_ns, periods["velocity_ndi"]) <= t_ns:
                 plant.set_command(*last["command"])
-            for _ in range(steps):
-                plant.step()
+            plant.advance(steps)  # as the plant node
             if not np.all(np.isfinite(plant.x)):
                 raise FloatingPointError(f"the closed loop diverged at t = {t:.3f} s")
         t_ns += min(periods.values()) if len(set(periods.values())) == 1 else _gcd_step(periods)
@@ -323,8 +322,7 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
         if t_ns >= duration_ns:
             break
         plant.set_command(lo.surfaces_rad, lo.throttle)
-        for _ in range(steps):
-            plant.step()
+        plant.advance(steps)  # as the plant node
         if not np.all(np.isfinite(plant.x)):
             raise FloatingPointError(f"the closed loop diverged at t = {t:.3f} s")
         t_ns += P

@@ -35,7 +35,7 @@ from ghv_ros.models.actuators import SecondOrderActuators, _actuator_kernel
 from ghv_ros.models.atmosphere import us76, us76_kernel
 from ghv_ros.models.delay import InputDelay
 from ghv_ros.models.disturbances import DisturbanceSchedule, pulses_at
-from ghv_ros.models.ghv.six_dof import N_BUF, N_DIAG, Ghv6Dof, rk4_step_into
+from ghv_ros.models.ghv.six_dof import N_BUF, N_DIAG, Ghv6Dof, ghv_rk4_generated, rk4_step_into
 from ghv_ros.models.ghv.unstart import InletUnstartModel, ellipse_value_kernel
 
 # Layout of the float parameter vector of the loop kernel.
@@ -108,6 +108,40 @@ def plant_loop_kernel(coef, slot, p_alpha, p_mach, p_clbv, bounds, prm, lp, phi,
                          lp[_L_DECAY], lp[_L_K_RATE], lp[_L_A_RATE], lp[_L_PMAX],
                          lp[_L_RMAX])
         ints[1] += 1
+
+
+@njit
+def held_command_steps(prm, x, cmd, throttle, unstarted, exo_rows, ring, head, act_pos, act_rate,
+                       p_max, n_sub, h, phi, gam, decay, k_rate, a_rate, r_max, dt, delayed):
+    """``exo_rows.shape[0]`` steps of ``PlantComponent.step`` without an inlet model, in place, with
+    the very operations of its Python composition (the same numbers, bit for bit; ``test_plant_
+    component.py``): the delay ring (``InputDelay.ring``, oldest at ``head[0]``), RK4 of the
+    generated aerodynamics (``ghv_rk4_generated``, one step, exogenous row k = [force, moment]),
+    the actuators with the delayed command clipped to ±p_max (``SecondOrderActuators.step``).
+    ``delayed`` (4,) receives the delayed command of the last step."""
+    u = np.empty(5)
+    x_out = np.empty(12)
+    clipped = np.empty(4)
+    n_delay = ring.shape[0]
+    for k in range(exo_rows.shape[0]):
+        if n_delay == 0:
+            for j in range(4):
+                delayed[j] = cmd[j]
+        else:
+            i = head[0]
+            for j in range(4):
+                delayed[j] = ring[i, j]
+                ring[i, j] = cmd[j]
+            head[0] = (i + 1) % n_delay
+        for j in range(4):
+            u[j] = act_pos[j]
+        u[4] = throttle
+        ghv_rk4_generated(prm, x, u, exo_rows[k], unstarted, dt, 1, x_out)
+        for j in range(12):
+            x[j] = x_out[j]
+        for j in range(4):
+            clipped[j] = min(max(delayed[j], -p_max), p_max)
+        _actuator_kernel(act_pos, act_rate, clipped, n_sub, h, phi, gam, decay, k_rate, a_rate, p_max, r_max)
 
 
 class FusedGhvPlant:
