@@ -48,6 +48,27 @@ DEFAULT_UNSTART = object()
 
 
 @njit
+def _delay_and_hold(cmd, ring, index, delayed, act_pos, throttle, u):
+    """The first two parts of a plant step: the held command enters the delay ring (its next
+    slot at ``index[0]``) and the command of ``ring.shape[0]`` steps ago comes out into
+    ``delayed`` (no ring: the command itself); ``u`` = [actuator positions, throttle], held
+    over the step."""
+    n_delay = ring.shape[0]
+    if n_delay == 0:
+        for j in range(4):
+            delayed[j] = cmd[j]
+    else:
+        i = index[0]
+        for j in range(4):
+            delayed[j] = ring[i, j]
+            ring[i, j] = cmd[j]
+        index[0] = (i + 1) % n_delay
+    for j in range(4):
+        u[j] = act_pos[j]
+    u[4] = throttle
+
+
+@njit
 def plant_loop_kernel(coef, slot, p_alpha, p_mach, p_clbv, bounds, prm, lp, phi, gam,
                       n_sub, x, cmd, throttle, exo_const, pulses, act_pos, act_rate, fifo,
                       ints, flags, n_steps):
@@ -68,22 +89,9 @@ def plant_loop_kernel(coef, slot, p_alpha, p_mach, p_clbv, bounds, prm, lp, phi,
     u = np.empty(5)
     delayed = np.empty(4)
     exo = np.empty(6)
-    n_delay = fifo.shape[0]
     for _ in range(n_steps):
-        # 1. input delay
-        if n_delay == 0:
-            for j in range(4):
-                delayed[j] = cmd[j]
-        else:
-            i = ints[0]
-            for j in range(4):
-                delayed[j] = fifo[i, j]
-                fifo[i, j] = cmd[j]
-            ints[0] = (i + 1) % n_delay
-        # 2. held inputs: actuator positions at the start of the step
-        for j in range(4):
-            u[j] = act_pos[j]
-        u[4] = throttle
+        # 1. input delay; 2. held inputs: actuator positions at the start of the step
+        _delay_and_hold(cmd, fifo, ints, delayed, act_pos, throttle, u)
         # 3. unstart hysteresis from the state at the start of the step
         if lp[_L_US_ON] > 0.5:
             _, _, _, a_snd = us76_kernel(x[11])
@@ -122,20 +130,8 @@ def held_command_steps(prm, x, cmd, throttle, unstarted, exo_rows, ring, head, a
     u = np.empty(5)
     x_out = np.empty(12)
     clipped = np.empty(4)
-    n_delay = ring.shape[0]
     for k in range(exo_rows.shape[0]):
-        if n_delay == 0:
-            for j in range(4):
-                delayed[j] = cmd[j]
-        else:
-            i = head[0]
-            for j in range(4):
-                delayed[j] = ring[i, j]
-                ring[i, j] = cmd[j]
-            head[0] = (i + 1) % n_delay
-        for j in range(4):
-            u[j] = act_pos[j]
-        u[4] = throttle
+        _delay_and_hold(cmd, ring, head, delayed, act_pos, throttle, u)
         ghv_rk4_generated(prm, x, u, exo_rows[k], unstarted, dt, 1, x_out)
         for j in range(12):
             x[j] = x_out[j]
