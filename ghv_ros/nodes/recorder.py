@@ -52,7 +52,7 @@ from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER
 
 #: Reader history of the recorder's subscriptions, samples per topic (10 s of a 100 Hz stream).
 RECORDER_HISTORY_DEPTH = 1000
-#: Simulated s of truth/state written between two progress messages (RECORDER_PROGRESS).
+#: Simulated s of recorded progress (``recorded_up_to``) between two RECORDER_PROGRESS messages.
 PROGRESS_STEP_S = 0.1
 #: Wall time, s, after which the recorder warns that a launched node's stream has no publisher.
 READY_WARNING_S = 10.0

@@ -147,17 +147,14 @@ class StageNode(GhvNode):
         sim_lockstep = self.clock_mode == "lockstep" and self.get_parameter("use_sim_time").value
         if not sim_lockstep:
             self.create_timer(self.period_ns * 1e-9, plain_callback(self._on_timer))
-        # Lockstep on simulated time has no timer: each instant is computed when its inputs and the
-        # time have come (every input and /clock sample advances), and a timer on the simulated
-        # clock would only repeat that check. It fires at every jump of the clock and cost 0.1 ms
-        # of CPU per node and instant (the E3 graph: 5.85 against 5.07 ms of CPU per 10 ms instant
-        # without). A node started on its own, on wall time, keeps its timer (its instants' clock).
-        if self.clock_mode == "lockstep" and self.get_parameter("use_sim_time").value:
-            # Lockstep must not depend on when a sim-time timer notices a clock jump (a timer
-            # created before the first /clock may not): every /clock sample also advances. This
-            # reliable subscription also feeds the node's time source, in place of rclpy's own
-            # best-effort, depth-1 /clock subscription: one /clock reader per node instead of two
-            # (the plant's /clock publish is on the critical path of every lockstep instant).
+        else:
+            # Lockstep on simulated time has no timer: each instant is computed when its inputs
+            # and the time have come (every input and /clock sample advances), and a timer on the
+            # simulated clock would only repeat that check. It fires at every jump of the clock and
+            # cost 0.1 ms of CPU per node and instant (the E3 graph: 5.85 against 5.07 ms of CPU per
+            # 10 ms instant without). A node started on its own on wall time keeps its timer.
+            # The /clock subscription below (if any) is reliable and feeds the node's time source
+            # in place of rclpy's own best-effort, depth-1 one: one /clock reader per node.
             self._replace_time_source_subscription()
             if self._feeds_time_source and self._inputs_stamp_every_instant():
                 # Every instant t of this stage has an input sample stamped t, which proves that t
