@@ -6,7 +6,9 @@ Starts the same executables as `ghv launch` (plant, sensors, estimator, position
 velocity_ndi, unstart_monitor, reference, recorder), each with `config/default.yaml` and then the
 experiment's file from `config/experiments/` (later files win, as in `ghv launch`); only the nodes
 the experiment lists under `launcher: nodes` (all by default). No `launch` package exists on
-PyPI, so this file is not exercised on the venv; `ghv launch` does the same there.
+PyPI, so this file is not exercised on the venv; `ghv launch` does the same there. As there, in
+lockstep the nodes no stage waits for (`ghv_ros.graph.background_nodes`) run at niceness 10
+(`prefix`), and the plant keeps within `recorder_lag_max_s` of what the recorder has written.
 """
 
 import os
@@ -39,11 +41,21 @@ def _nodes(context):
     # stage's inputs have matched their publishers, as `ghv launch` does.
     stages = [n for n in chosen if n != "plant"]
     extra = {"plant": [{"start_when_recorder_ready": True, "start_when_inputs_ready": ",".join(stages)}]}
+    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.graph import NODES as ALL_NODES, background_nodes
+
+    params = {n: node_parameters(files, n) for n in ALL_NODES}
+    lockstep = params["plant"].get("graph.clock_mode", "lockstep") == "lockstep"
+    background = background_nodes(params, list(chosen) + ["recorder"]) if lockstep else []
+
+    def prefix(n):
+        return "nice -n 10" if n in background else None  # as ghv launch --background-nice
+
     return [Node(package="ghv_ros", executable=n, name=n, output="screen",
-                 parameters=files + extra.get(n, []))
+                 parameters=files + extra.get(n, []), prefix=prefix(n))
             for n in chosen] + [
         Node(package="ghv_ros", executable="recorder", name="recorder", output="screen",
-             parameters=files + [recorder])]
+             parameters=files + [recorder], prefix=prefix("recorder"))]
 
 
 def generate_launch_description():
