@@ -57,12 +57,11 @@ GLOBAL_PARAMETERS = frozenset(
 PRODUCER: dict[str, str] = {t.name: t.publisher for t in TOPICS}
 
 
-#: Readers of sensors/measurement among the stages: the estimator unless it passes the truth
-#: through, and the velocity level with the observer-based law (``nodes/estimator.py``,
-#: ``nodes/velocity_ndi.py`` add_input).
 def measurement_read_by_a_stage(params: dict[str, dict]) -> bool:
     """Whether a stage of the graph with these resolved parameters (node -> {name: value}) reads
-    sensors/measurement, or the plant waits for it (``lockstep_wait_for``)."""
+    sensors/measurement (the estimator unless it passes the truth through, the velocity level
+    with the observer-based law: their ``add_input`` calls), or the plant waits for it
+    (``lockstep_wait_for``)."""
     return (params.get("estimator", {}).get("estimator", "truth") != "truth"
             or params.get("velocity_ndi", {}).get("law", "tracking") == "observer_based"
             or "sensors/measurement" in params.get("plant", {}).get("lockstep_wait_for", ()))

@@ -53,14 +53,12 @@ def _niceness(text: str) -> int:
     return value
 
 
-def _background_nice(args: argparse.Namespace, params: list[str]) -> int:
+def _background_nice(args: argparse.Namespace, plant_params: dict) -> int:
     """The background nodes' niceness: --background-nice, else BACKGROUND_NICE_LOCKSTEP in lockstep
     and 0 in realtime (paced: a node behind could only lose samples, nothing waits for it)."""
     if args.background_nice is not None:
         return args.background_nice
-    from ghv_ros.components.config_io import node_parameters
-
-    mode = node_parameters(params, "plant").get("graph.clock_mode", "lockstep")
+    mode = plant_params.get("graph.clock_mode", "lockstep")
     return BACKGROUND_NICE_LOCKSTEP if mode == "lockstep" else 0
 
 
@@ -127,9 +125,9 @@ def cmd_launch(args: argparse.Namespace) -> int:
     from ghv_ros.components.config_io import node_parameters
     from ghv_ros.graph import background_nodes
 
-    background = background_nodes({n: node_parameters(params, n) for n in NODES},
-                                  [s.executable for s in specs])
-    nice = _background_nice(args, params)
+    resolved = {n: node_parameters(params, n) for n in NODES}
+    background = background_nodes(resolved, [s.executable for s in specs])
+    nice = _background_nice(args, resolved["plant"])
     for s in specs:
         if s.executable in background:
             s.nice = nice

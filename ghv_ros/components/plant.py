@@ -16,7 +16,6 @@ Units: s, rad, ft, lbf. State layout: ``Ghv6Dof.state_names``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -162,16 +161,11 @@ class PlantComponent:
             rows[k, 3:6] = dm
             rows[k] += m._exo
         a = self.actuators
-        n_sub = max(1, math.ceil(dt / 5e-4 - 1e-9))  # as SecondOrderActuators.step
-        h = dt / n_sub
-        phi, gam = a._matrices(h)
         delayed = np.empty(4)
         x = np.array(self.x, dtype=float)
         held_command_steps(m._prm, x, np.asarray(self.command, dtype=float), float(self.throttle),
                            1.0 if m.inlet_unstarted else 0.0, rows, self.delay.ring, self.delay.head,
-                           a.position, a.rate, a.position_limit, n_sub, h, phi, gam,
-                           math.exp(-2.0 * a.zeta * a.wn * h), a.wn / (2.0 * a.zeta), 2.0 * a.zeta * a.wn,
-                           a.rate_limit, dt, delayed)
+                           a.position, a.rate, *a.substeps(dt), a.position_limit, a.rate_limit, dt, delayed)
         self.x = x
         self.delayed_command = delayed
         self.step_count += n_steps

@@ -114,15 +114,22 @@ class SecondOrderActuators:
             raise ValueError(f"dt = {dt!r} must be > 0 s")
         cmd = np.clip(np.asarray(command_rad, dtype=float).reshape(self.n),
                       -self.position_limit, self.position_limit)
+        _actuator_kernel(self.position, self.rate, cmd, *self.substeps(dt, n_sub),
+                         self.position_limit, self.rate_limit)
+        return self.position.copy()
+
+    def substeps(self, dt: float, n_sub: int | None = None) -> tuple:
+        """(n_sub, h, Φ, Γ, decay, k_rate, a_rate): how a step of ``dt`` s is advanced, the
+        arguments of ``_actuator_kernel`` between the command and the limits. ``n_sub`` sub-steps
+        (default ``ceil(dt / 0.5 ms)``) of h s; Φ, Γ the exact ZOH transition of the linear
+        actuator over h; decay = exp(−2ζωn h), k_rate = ωn/(2ζ) (1/s), a_rate = 2ζωn (1/s)
+        of the rate-limited branch (module docstring). The compiled plant loops use the same."""
         if n_sub is None:
             n_sub = max(1, math.ceil(dt / 5e-4 - 1e-9))
         h = dt / n_sub
         phi, gam = self._matrices(h)
-        decay = math.exp(-2.0 * self.zeta * self.wn * h)
-        _actuator_kernel(self.position, self.rate, cmd, n_sub, h, phi, gam, decay,
-                         self.wn / (2.0 * self.zeta), 2.0 * self.zeta * self.wn,
-                         self.position_limit, self.rate_limit)
-        return self.position.copy()
+        return (n_sub, h, phi, gam, math.exp(-2.0 * self.zeta * self.wn * h),
+                self.wn / (2.0 * self.zeta), 2.0 * self.zeta * self.wn)
 
 
 @njit

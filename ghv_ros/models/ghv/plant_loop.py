@@ -26,8 +26,6 @@ Units: s, rad, ft, lbf.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ghv_ros.models._jit import njit
@@ -120,10 +118,10 @@ def plant_loop_kernel(coef, slot, p_alpha, p_mach, p_clbv, bounds, prm, lp, phi,
 
 @njit
 def held_command_steps(prm, x, cmd, throttle, unstarted, exo_rows, ring, head, act_pos, act_rate,
-                       p_max, n_sub, h, phi, gam, decay, k_rate, a_rate, r_max, dt, delayed):
+                       n_sub, h, phi, gam, decay, k_rate, a_rate, p_max, r_max, dt, delayed):
     """``exo_rows.shape[0]`` steps of ``PlantComponent.step`` without an inlet model, in place, with
-    the very operations of its Python composition (the same numbers, bit for bit; ``test_plant_
-    component.py``): the delay ring (``InputDelay.ring``, oldest at ``head[0]``), RK4 of the
+    the very operations of its Python composition (the same numbers, bit for bit;
+    ``test/test_plant_component.py``): the delay ring (``InputDelay.ring``, oldest at ``head[0]``), RK4 of the
     generated aerodynamics (``ghv_rk4_generated``, one step, exogenous row k = [force, moment]),
     the actuators with the delayed command clipped to ±p_max (``SecondOrderActuators.step``).
     ``delayed`` (4,) receives the delayed command of the last step."""
@@ -195,16 +193,14 @@ class FusedGhvPlant:
             self._flags[0] = 1.0
         self._pulses = np.ascontiguousarray(self.disturbance.as_array())
         act = self.actuators
-        self._n_sub = max(1, math.ceil(dt / 5e-4 - 1e-9))  # as SecondOrderActuators.step
-        h = dt / self._n_sub
-        self._phi, self._gam = act._matrices(h)
+        self._n_sub, h, self._phi, self._gam, decay, k_rate, a_rate = act.substeps(dt)
         lp = np.zeros(_N_LOOP)
         lp[_L_DT] = dt
-        lp[_L_K_RATE] = act.wn / (2.0 * act.zeta)
-        lp[_L_A_RATE] = 2.0 * act.zeta * act.wn
+        lp[_L_K_RATE] = k_rate
+        lp[_L_A_RATE] = a_rate
         lp[_L_PMAX] = act.position_limit
         lp[_L_RMAX] = act.rate_limit
-        lp[_L_DECAY] = math.exp(-2.0 * act.zeta * act.wn * h)
+        lp[_L_DECAY] = decay
         lp[_L_H] = h
         if self.unstart is not None:
             lp[_L_US_ON] = 1.0
