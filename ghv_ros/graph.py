@@ -76,3 +76,55 @@ def background_nodes(params: dict[str, dict], launched: list[str]) -> list[str]:
     if "sensors" in out and measurement_read_by_a_stage(params):
         out.remove("sensors")
     return out
+
+
+def _expected_producers(topic: str, launched: list[str]) -> list[str]:
+    """Launched nodes that publish ``topic`` (relative or fully qualified) in a complete graph."""
+    from ghv_ros.topics import INPUTS_READY, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_PROGRESS, RECORDER_READY
+
+    name = "/" + topic.lstrip("/")
+    if name == PUBLISH_COUNTS:
+        return [n for n in launched if n != "recorder"]
+    if name in (PUBLISH_COUNTS_ACK, RECORDER_READY, RECORDER_PROGRESS):
+        return [n for n in launched if n == "recorder"]
+    if name == INPUTS_READY:
+        return [n for n in launched if n not in ("plant", "recorder")]
+    producer = PRODUCER.get(topic.lstrip("/"), PRODUCER.get(name))
+    return [producer] if producer in launched else []
+
+
+def unmatched_endpoints(reports: dict[str, dict], launched: list[str]) -> list[str]:
+    """What keeps the graph from being brought up, one line per endpoint (empty: every endpoint
+    matched).
+
+    ``reports``: node -> its bring-up report (``{"pub": {topic: matched}, "sub": {topic:
+    matched}}``, as ``nodes/base.GhvNode.bringup_report``). Complete when every launched node has
+    reported; every publisher has matched at least as many subscriptions as the reports hold on
+    its topic; every subscription has matched at least as many publishers as the reports hold,
+    and at least one where a launched node produces the topic."""
+    lines = [f"node {n}: no bring-up report (not started, or not discovered)"
+             for n in launched if n not in reports]
+    pubs: dict[str, dict[str, int]] = {}
+    subs: dict[str, dict[str, int]] = {}
+    for node, rep in reports.items():
+        for topic, matched in rep.get("pub", {}).items():
+            pubs.setdefault(topic, {})[node] = int(matched)
+        for topic, matched in rep.get("sub", {}).items():
+            subs.setdefault(topic, {})[node] = int(matched)
+    for topic in sorted(set(pubs) | set(subs)):
+        writers, readers = pubs.get(topic, {}), subs.get(topic, {})
+        for node, matched in sorted(writers.items()):
+            if matched < len(readers):
+                lines.append(f"{topic}: the publisher of node {node} has matched {matched} of its "
+                             f"{len(readers)} subscribers ({', '.join(sorted(readers))})")
+        absent = [p for p in _expected_producers(topic, launched) if p not in writers and p in reports]
+        for node, matched in sorted(readers.items()):
+            if absent and not writers:
+                continue  # said once below
+            if matched < len(writers):
+                lines.append(f"{topic}: the subscription of node {node} has matched {matched} of its "
+                             f"{len(writers)} publishers ({', '.join(sorted(writers))})")
+        if absent and readers:
+            lines.append(f"{topic}: node {', '.join(absent)} has not created its publisher "
+                         f"(subscribers waiting: {', '.join(sorted(readers))})")
+    return lines

@@ -32,6 +32,18 @@ INPUTS_READY = "/ghv/inputs_ready"
 #: when no stage reads them), run at a lower priority by ``ghv launch``, falls out of its
 #: publishers' lockstep history and loses samples. Not recorded.
 RECORDER_PROGRESS = "/ghv/recorder_progress"
+#: Each node's bring-up report (``std_msgs/msg/String``, JSON; transient-local): its endpoints
+#: and the number of peers each has matched, sent while the node is not yet active
+#: (``nodes/base.GhvNode.bringup_report``); ``ghv launch`` activates the graph once every
+#: endpoint has matched (``cli/bringup.py``). Not recorded.
+BRINGUP = "/ghv/bringup"
+#: Topics whose endpoints a node's bring-up report leaves out: ROS's own, and the report itself.
+_NOT_BRINGUP = ("/rosout", "/parameter_events", BRINGUP)
+
+
+def bringup_endpoint(topic: str) -> bool:
+    """Whether an endpoint on ``topic`` (fully qualified) is one the bring-up waits for."""
+    return topic not in _NOT_BRINGUP and not topic.endswith("/transition_event")
 
 
 class Topic(NamedTuple):

@@ -13,6 +13,7 @@ import textwrap
 import numpy as np
 
 from conftest import REPO, launch_argv
+from ghv_ros.recording import verdict
 from ghv_ros.analysis.load import load_run
 from ghv_ros.sim.runner import run as sim_run
 
@@ -120,7 +121,10 @@ def test_injected_nan_inf_and_out_of_range_values_are_rejected_counted_and_never
         injector.wait()
         log.close()
     out = r.stdout + r.stderr
-    assert r.returncode == 0, out[-4000:]
+    # The injector is a publisher outside the run: its samples are in the recording, so the run's
+    # verdict is incomplete (the recording is not of this run alone), and says why.
+    assert r.returncode == verdict.EXIT_INCOMPLETE, out[-4000:]
+    assert "message(s) that no node of this run published" in out, out[-4000:]
     assert "injecting" in (tmp_path / "injector.log").read_text()
 
     # Counted per node and input, in the end-of-run lines.

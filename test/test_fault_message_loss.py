@@ -46,7 +46,7 @@ def test_e1_with_10_percent_of_measurements_and_estimates_dropped_runs_to_the_en
     mcap = tmp_path / "e1_drop10.mcap"
     r = subprocess.run(launch_argv([e1, fault], mcap), env=ros_env, capture_output=True, text=True, timeout=400)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
-    assert "run complete" in r.stdout
+    assert "[ghv] verdict: COMPLETE" in r.stdout
     run = load_run(str(mcap))
     assert run["truth/state"].t[-1] == 24.0 and len(run["truth/state"]) == 2401   # flown to the end
 

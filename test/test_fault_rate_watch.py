@@ -28,7 +28,8 @@ def _run(tmp_path, extra: str, name: str, watch: str = WATCH):
     params = tmp_path / f"{name}.yaml"
     params.write_text("/**:\n  ros__parameters:\n" + watch + PLANT + extra)
     mcap = tmp_path / f"{name}.mcap"
-    proc = subprocess.run(launch_argv([REPO / "config/default.yaml", params], mcap), env=_run.env,
+    # a slowed input makes late instants: the run is degraded on purpose
+    proc = subprocess.run(launch_argv([REPO / "config/default.yaml", params], mcap, ["--allow-degraded"]), env=_run.env,
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-4000:]
     return proc.stdout, load_run(str(mcap))

@@ -13,6 +13,7 @@ import numpy as np
 
 from conftest import REPO, ClockProbe, child_pids, launch_argv
 from ghv_ros.analysis.load import load_run
+from ghv_ros.recording import verdict
 
 TIMEOUT_S = 0.3
 
@@ -39,8 +40,12 @@ def test_frozen_estimator_makes_the_controllers_hold_their_commands_and_freeze_a
             if proc.poll() is None:
                 proc.kill()
                 proc.wait()
-    assert proc.returncode == 0, out[-4000:]
+    # Stale instants make the run degraded (exit status 4), and the verdict counts them.
+    assert proc.returncode == verdict.EXIT_DEGRADED, out[-4000:]
+    assert "[ghv] verdict: DEGRADED" in out and "stale_instants" in out, out[-4000:]
     run = load_run(str(mcap))
+    v = verdict.from_metadata(run.metadata[verdict.METADATA_NAME])
+    assert v.status == verdict.DEGRADED and v.counts["stale_instants"] > 0, v
 
     # The gap in the estimates' arrival (recorder receive times; on resuming, the estimator
     # publishes the instants it missed, late, so the stamps alone do not show it).

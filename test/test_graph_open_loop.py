@@ -28,7 +28,7 @@ def launch(ros_env, tmp_path, name, overrides: str):
     extra = tmp_path / f"{name}.yaml"
     extra.write_text(overrides)
     result = subprocess.run(
-        [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--duration", "180",
+        [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--wall-limit", "180",
          "--params", str(REPO / "config" / "default.yaml"), "--params", str(extra), "--record", str(run)],
         env=ros_env, capture_output=True, text=True, timeout=240)
     assert result.returncode == 0, result.stdout + result.stderr
@@ -42,7 +42,7 @@ def stamps(msgs):
 def test_lockstep_run_is_complete_consistent_and_deterministic(ros_env, tmp_path):
     overrides = "plant:\n  ros__parameters:\n    duration_s: 3.0\n"
     topics, result = launch(ros_env, tmp_path, "a", overrides)
-    assert "run complete" in result.stdout
+    assert "[ghv] verdict: COMPLETE" in result.stdout
     # Lockstep: every stage computed every instant, nothing lost on the way to the recorder.
     for t in ("/truth/state", "/truth/actuators", "/sensors/measurement", "/estimate/state",
               "/inlet/status", "/reference/command", "/control/body_rate_command", "/control/surface_command"):

@@ -63,7 +63,8 @@ def test_realtime_graph_equals_oracle_until_its_first_late_instant(ros_env, tmp_
     files = [str(REPO / "config/default.yaml"), str(REPO / "config/experiments/e03_bfsc_alpha10.yaml")]
     oracle = sim_run(files + [str(duration_layer(tmp_path, 4.0))])
     mcap = tmp_path / "rt.mcap"
-    argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--record", str(mcap)]
+    # late instants on a loaded machine make the run degraded; the comparison below bounds them
+    argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--record", str(mcap), "--allow-degraded"]
     for f in files + [str(layer)]:
         argv += ["--params", f]
     r = subprocess.run(argv, env=ros_env, capture_output=True, text=True, timeout=300)

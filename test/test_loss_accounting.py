@@ -13,7 +13,7 @@ from mcap.reader import make_reader
 from conftest import REPO, ClockProbe, launch_argv
 from ghv_ros.analysis.load import load_run
 from ghv_ros.analysis.report import analyze
-from ghv_ros.recording import loss
+from ghv_ros.recording import loss, verdict
 
 GRAPH_NODES = {"plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor", "reference"}
 
@@ -104,7 +104,9 @@ def test_lockstep_e1_stopped_by_sigint_mid_run_records_zero_loss(ros_env, tmp_pa
             if proc.poll() is None:
                 proc.kill()
                 proc.wait()
-    assert proc.returncode == 0, out[-3000:]
+    # stopped before its duration: the run is incomplete (exit status 3), and says where it stopped
+    assert proc.returncode == verdict.EXIT_INCOMPLETE, out[-3000:]
+    assert "the plant stopped at t = " in out and "before its duration_s" in out, out[-3000:]
     rep = _assert_zero_loss_and_counts_equal_recorded(mcap, out)
     n = rep.topics["/truth/state"].published
     assert 150 < n < 2401, n  # stopped mid-run (t >= 1.5 s, before the end at 24 s)

@@ -60,7 +60,7 @@ def _launch(env, tmp_path, name, extra_args):
     mcap = tmp_path / f"{name}.mcap"
     r = subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", "launch",
                         "--params", str(REPO / "config/experiments/e01_tracking.yaml"),
-                        "--params", str(short), "--record", str(mcap), "--duration", "200",
+                        "--params", str(short), "--record", str(mcap), "--wall-limit", "200",
                         *extra_args], env=env, capture_output=True, text=True, timeout=260)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     return load_run(str(mcap)), r

@@ -116,7 +116,7 @@ def _tuned_graph(ros_env, files, mcap, log_path, nodes):
     rclpy.init(context=ctx)
     try:
         with ClockProbe() as clock, open(log_path, "w") as log:
-            proc = subprocess.Popen(launch_argv(files[1:], mcap), env=ros_env, stdout=log,
+            proc = subprocess.Popen(launch_argv(files[1:], mcap, ["--allow-degraded"]), env=ros_env, stdout=log,
                                     stderr=subprocess.STDOUT, text=True)
             try:
                 node = rclpy.create_node("tuner", context=ctx)

@@ -68,6 +68,24 @@ def loss_section(run) -> list[str]:
     return lines
 
 
+def verdict_section(run) -> list[str]:
+    """Markdown of the run's verdict (metadata record ``ghv_verdict``): the report's first words."""
+    from ghv_ros.recording import verdict
+
+    record = run.metadata.get(verdict.METADATA_NAME)
+    if record is None:
+        return ["**Verdict: unknown.** This file has no verdict: its recorder did not finish the run "
+                "(killed; the file recovered with `ghv recover`), or it was recorded before verdicts existed. "
+                "Treat its results as those of an incomplete run."]
+    v = verdict.from_metadata(record)
+    counts = ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in sorted(v.counts.items()) if n) or "no degradation counted"
+    lines = [f"**Verdict: {v.status.upper()}** ({counts})."]
+    if v.faults:
+        lines[0] += f" Faults requested: {', '.join(v.faults)}."
+    lines += [f"- {r}" for r in v.reasons] + [f"- note: {n}" for n in v.notes]
+    return lines
+
+
 #: What the report's tracking ISE is measured against (the figures of the text use other references
 #: in places: the chapter-7 loops, ``sim.sampled_data_loop``, report the error to the reference-model
 #: output ym, which lags a step command, so their ISE is smaller than this one of the same run).
@@ -95,7 +113,7 @@ def analyze(path, out_dir: str) -> Path:
         figs.append(fig)
     m = run.metrics
     (out / "metrics.json").write_text(json.dumps(m, indent=2, sort_keys=True))
-    lines = [f"# Run report: `{name}`", ""]
+    lines = [f"# Run report: `{name}`", "", *verdict_section(run), ""]
     info = run.metadata.get("ghv_ros", {})
     if info:
         lines += [f"Software: ghv_ros {info.get('version', '?')}; seed {info.get('seed', '?')}.", ""]

@@ -1,14 +1,15 @@
 """The project's own launcher: node executables as separate processes, like `ros2 launch`.
 
 Each node runs as its own process with ``--ros-args --params-file FILE`` (ROS-format YAML,
-``node_name: ros__parameters:``). The launcher watches them: the plant ending with status 0 (its ``duration_s`` reached) ends the
-run normally; when any other node dies (or the plant fails), it reports which
-one and how (exit status or signal), stops the others with SIGINT (then SIGTERM, then SIGKILL)
-and returns non-zero. On SIGINT/SIGTERM to the launcher, every node is stopped the same way and
-the recorder is stopped last, so that it records until the end and finishes its file.
+``node_name: ros__parameters:``). The launcher watches them: the plant ending (its ``duration_s``
+reached, or the run stopped by the plant itself) ends the run; when any other node dies, it
+reports which one and how (exit status or signal). Either way, and on SIGINT/SIGTERM to the
+launcher, every node is stopped with SIGINT (then SIGABRT, SIGTERM, SIGKILL), the recorder last,
+so that it records until the end and finishes its file. The run's verdict and the exit status of
+``ghv launch`` come from the nodes' end-of-run reports (``cli/bringup.py``,
+``recording/verdict.py``).
 
-A node that ends with exit status 2 (a configuration error) makes the launcher return 2. If the
-launcher itself is killed (even by SIGKILL), the kernel sends every node SIGTERM
+If the launcher itself is killed (even by SIGKILL), the kernel sends every node SIGTERM
 (``PR_SET_PDEATHSIG``, Linux): they stop as on SIGTERM (the recorder finishes its file) instead
 of running on as orphans.
 """
@@ -35,16 +36,13 @@ def _die_with_launcher() -> None:  # pragma: no cover - runs in the child betwee
         pass
 
 
-def _child_setup(rt_priority: int | None, nice: int = 0):
+def _child_setup(rt_priority: int | None):
     """preexec_fn of a node process: die with the launcher and, with ``rt_priority``, run under
-    SCHED_RR at that priority, with ``nice`` > 0 at that lower priority (every thread the node then
-    creates, DDS's included, inherits either)."""
+    SCHED_RR at that priority (every thread the node then creates, DDS's included, inherits it)."""
     def setup() -> None:  # pragma: no cover - runs in the child between fork and exec
         _die_with_launcher()
         if rt_priority is not None:
             os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(rt_priority))
-        if nice > 0:
-            os.nice(nice)
     return setup
 
 
@@ -84,6 +82,8 @@ def _describe(status: int) -> str:
 
 
 class Launcher:
+    """The node processes of one run: start, watch, stop."""
+
     def __init__(self, nodes: list[NodeSpec], params_files: list[str], env: dict | None = None,
                  log_dir: Path | None = None) -> None:
         self.nodes = nodes
@@ -92,8 +92,11 @@ class Launcher:
         self.log_dir = log_dir
         self.procs: dict[str, subprocess.Popen] = {}
         self._stop = False
+        self._old_handlers: dict = {}
 
     def start(self) -> None:
+        """Start every node; from now on SIGINT/SIGTERM to the launcher stop the run."""
+        self._old_handlers = {s: signal.signal(s, self._request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
         for spec in self.nodes:
             argv = [spec.executable]
             ros_args = list(spec.args)
@@ -104,53 +107,79 @@ class Launcher:
             if spec.netns:
                 # `ip netns exec` enters the namespace and execs the node: same PID, same signals.
                 argv = ["ip", "netns", "exec", spec.netns] + argv
+            # Niceness comes after the bring-up (``lower_background_priority``): a node started at a
+            # low priority on busy cores can take longer to start than the bring-up may take.
             self.procs[spec.executable] = subprocess.Popen(argv, env=self.env, stdin=subprocess.DEVNULL,
-                                                           preexec_fn=_child_setup(spec.rt_priority, spec.nice))
+                                                           preexec_fn=_child_setup(spec.rt_priority))
         print(f"[ghv] started {len(self.procs)} nodes: {', '.join(self.procs)}", flush=True)
+
+    def lower_background_priority(self) -> None:
+        """Give every node with a ``nice`` its niceness, in every thread it has (Linux niceness is
+        per thread; the DDS threads exist once the node is up)."""
+        for spec in self.nodes:
+            proc = self.procs.get(spec.executable)
+            if not spec.nice or proc is None or proc.poll() is not None:
+                continue
+            try:
+                tids = [int(t) for t in os.listdir(f"/proc/{proc.pid}/task")]
+            except OSError:
+                continue
+            for tid in tids:
+                try:
+                    os.setpriority(os.PRIO_PROCESS, tid, os.getpriority(os.PRIO_PROCESS, tid) + spec.nice)
+                except OSError:
+                    pass  # a thread that has just ended
 
     def _request_stop(self, signum, _frame) -> None:
         self._stop = True
 
-    def wait(self, duration: float | None) -> int:
-        """Run until ``duration`` s have passed, a node dies or a signal arrives; then stop all."""
-        old = {s: signal.signal(s, self._request_stop) for s in (signal.SIGINT, signal.SIGTERM)}
-        status = 0
-        t_end = None if duration is None else time.monotonic() + duration
-        try:
-            while not self._stop and (t_end is None or time.monotonic() < t_end):
-                for name, proc in self.procs.items():
-                    rc = proc.poll()
-                    if rc == 0 and name.endswith("plant"):
-                        print("[ghv] the plant reached its duration: run complete", flush=True)
-                        self._stop = True
-                        break
-                    if rc is not None:
-                        print(f"[ghv] node '{name}' died: {_describe(rc)}; stopping the others",
-                              file=sys.stderr, flush=True)
-                        status = 1
-                        self._stop = True
-                        break
-                time.sleep(0.05)
-        finally:
-            clean = self.stop()
-            for s, h in old.items():
-                signal.signal(s, h)
-        if any(p.returncode == 2 for p in self.procs.values()):
-            bad = [n for n, p in self.procs.items() if p.returncode == 2]
-            print(f"[ghv] configuration error in node(s) {', '.join(bad)} (see the message above); "
-                  "every node stopped", file=sys.stderr, flush=True)
-            return 2
-        return status if clean else (status or 1)
+    @property
+    def stop_requested(self) -> bool:
+        return self._stop
 
-    def stop(self, timeout: float = 10.0) -> bool:
-        """Stop every node; True when each ended with exit status 0."""
+    def exited(self) -> dict[str, int]:
+        """Node -> exit status of every node process that has ended."""
+        return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
+
+    def wait(self, wall_limit_s: float | None = None) -> str:
+        """Run until the plant ends the run, another node dies, a signal arrives or
+        ``wall_limit_s`` of wall time pass; then stop every node. Returns what ended the run."""
+        t_end = None if wall_limit_s is None else time.monotonic() + wall_limit_s
+        outcome = ""
+        try:
+            while not outcome:
+                if self._stop:
+                    outcome = "stopped by a signal to the launcher"
+                elif t_end is not None and time.monotonic() >= t_end:
+                    outcome = f"the wall-clock limit of {wall_limit_s:g} s was reached"
+                for name, rc in self.exited().items():
+                    if outcome:
+                        break
+                    if name.endswith("plant") and rc in (0, 3):
+                        outcome = ("the plant ended the run" if rc == 0 else
+                                   "the plant stopped the run (exit status 3: see its reason above)")
+                    else:
+                        outcome = f"node '{name}' died: {_describe(rc)}"
+                time.sleep(0.05)
+            print(f"[ghv] {outcome}; stopping the others", file=sys.stderr if "died" in outcome else sys.stdout,
+                  flush=True)
+        finally:
+            self.stop()
+        return outcome
+
+    def stop(self, timeout: float = 10.0, quiet: bool = False) -> bool:
+        """Stop every node, the recorder last; True when each ended with exit status 0. Restores
+        the launcher's signal handlers. ``quiet`` (a bring-up that did not complete): SIGTERM, which
+        ends a node still importing its modules at once and without a traceback (a started node
+        handles it as SIGINT), and no line per node."""
+        stop_signal = signal.SIGTERM if quiet else signal.SIGINT
         # Recorder last: it must still be recording while the others finish.
         order = sorted(self.procs, key=lambda n: n.endswith("recorder"))
         for group in ([n for n in order if not n.endswith("recorder")],
                       [n for n in order if n.endswith("recorder")]):
             for n in group:
                 if self.procs[n].poll() is None:
-                    self.procs[n].send_signal(signal.SIGINT)
+                    self.procs[n].send_signal(stop_signal)
             deadline = time.monotonic() + timeout
             for n in group:
                 p = self.procs[n]
@@ -173,7 +202,10 @@ class Launcher:
                         print(f"[ghv] node '{n}' ignored SIGTERM; SIGKILL", file=sys.stderr)
                         p.kill()
                         p.wait()
+        for s, h in self._old_handlers.items():
+            signal.signal(s, h)
+        self._old_handlers = {}
         bad = {n: p.returncode for n, p in self.procs.items() if p.returncode not in (0, None)}
-        for n, rc in bad.items():
+        for n, rc in ({} if quiet else bad).items():
             print(f"[ghv] node '{n}' ended with {_describe(rc)}", file=sys.stderr, flush=True)
         return not bad

@@ -53,6 +53,42 @@ def _niceness(text: str) -> int:
     return value
 
 
+def _positive_seconds(text: str) -> float:
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed a finite number of seconds > 0")
+    return value
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed a fraction in [0, 1]")
+    return value
+
+
+def _duration_layer(seconds: float, params: list[str]) -> str:
+    """A parameter file (in a temporary folder) setting the plant's duration_s, layered last."""
+    import tempfile
+
+    import atexit
+    import shutil
+
+    folder = Path(tempfile.mkdtemp(prefix="ghv_launch_"))
+    atexit.register(shutil.rmtree, folder, True)  # the recorder stores the file's text in the run
+    path = folder / "duration.yaml"
+    path.write_text(f"# ghv launch --duration {seconds:g}\nplant:\n  ros__parameters:\n    duration_s: {float(seconds)!r}\n")
+    return str(path)
+
+
 def _background_nice(args: argparse.Namespace, plant_params: dict) -> int:
     """The background nodes' niceness: --background-nice, else BACKGROUND_NICE_LOCKSTEP in lockstep
     and 0 in realtime (paced: a node behind could only lose samples, nothing waits for it)."""
@@ -71,6 +107,8 @@ def cmd_launch(args: argparse.Namespace) -> int:
         if not Path(f).is_file():
             print(f"ghv launch: parameter file {f} does not exist", file=sys.stderr)
             return 2
+    if args.duration is not None:
+        params.append(_duration_layer(args.duration, params))
     from ghv_ros.components.config_io import check_parameter_files, node_parameters
 
     try:
@@ -120,7 +158,8 @@ def cmd_launch(args: argparse.Namespace) -> int:
         # The recorder waits (bounded) for the end-of-run publish counts of every launched node.
         expected = "[" + ",".join(s.executable for s in specs) + "]"
         specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}",
-                                           "-p", f"expected_publishers:={expected}"],
+                                           "-p", f"expected_publishers:={expected}",
+                                           "-p", f"max_late_fraction:={args.max_late_fraction!r}"],
                               netns=netns.get("recorder")))
     from ghv_ros.components.config_io import node_parameters
     from ghv_ros.graph import background_nodes
@@ -156,9 +195,101 @@ def cmd_launch(args: argparse.Namespace) -> int:
         for s in specs:  # the loop's nodes; the recorder is not in it and keeps the default
             if s.executable != "recorder":
                 s.rt_priority = args.rt_priority
+    return _fly(args, specs, params, record, resolved)
+
+
+def _domain_for_run() -> str | None:
+    """ROS_DOMAIN_ID of the run: the environment's, else the first free one from 0 (set in the
+    environment for the nodes); None (and a message) when none is free."""
+    from ghv_ros.cli.bringup import BringupError, free_domain
+
+    if os.environ.get("ROS_DOMAIN_ID", "") != "":
+        return os.environ["ROS_DOMAIN_ID"]
+    try:
+        domain = free_domain(0)
+    except BringupError as exc:
+        print(f"ghv launch: {exc}", file=sys.stderr)
+        return None
+    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    print(f"[ghv] ROS_DOMAIN_ID is unset: the run uses the free domain {domain}; to watch it from another "
+          f"shell: export ROS_DOMAIN_ID={domain}", flush=True)
+    return str(domain)
+
+
+def _recorded_loss(record: Path | None):
+    """The loss report stored in a finished recording (None when there is none)."""
+    if record is None or not record.is_file():
+        return None
+    from mcap.reader import make_reader
+
+    from ghv_ros.recording import loss
+
+    try:
+        with open(record, "rb") as f:
+            for meta in make_reader(f).iter_metadata():
+                if meta.name == loss.METADATA_NAME:
+                    return loss.from_metadata(dict(meta.metadata))
+    except Exception:  # noqa: BLE001 - an unreadable file: the verdict says the recorder's part is missing
+        return None
+    return None
+
+
+def _fly(args: argparse.Namespace, specs: list, params: list[str], record: Path | None, resolved: dict) -> int:
+    """Bring the graph up (bounded), fly it, stop it, give the verdict; returns the exit status."""
+    from ghv_ros.cli.bringup import BringupError, ForeignGraphError, Manager, new_run_id
+    from ghv_ros.cli.launcher import Launcher
+    from ghv_ros.recording import verdict
+
+    domain = _domain_for_run()
+    if domain is None:
+        return verdict.EXIT_INCOMPLETE
+    run_id = new_run_id()
+    for s in specs:
+        s.args += ["-p", "autostart:=false", "-p", f"run_id:={run_id}"]
+    names = [s.executable for s in specs]
+    manager = Manager(run_id, names, domain)
     launcher = Launcher(specs, params)
-    launcher.start()
-    status = launcher.wait(args.duration)
+    try:
+        launcher.start()
+
+        def alive() -> None:
+            if launcher.stop_requested:
+                raise BringupError("stopped by a signal to the launcher during the bring-up")
+            gone = launcher.exited()
+            if gone:
+                raise BringupError("; ".join(f"node {n} exited during the bring-up ({_exit_words(rc)})"
+                                             for n, rc in gone.items()))
+        try:
+            took = manager.bring_up(args.bringup_timeout, alive)
+        except BringupError as exc:
+            kind = "refused" if isinstance(exc, ForeignGraphError) else \
+                f"did not complete within {args.bringup_timeout:g} s" if "not matched" in str(exc) or \
+                "did not complete" in str(exc) else "failed"
+            print(f"[ghv] bring-up {kind}: {exc}", file=sys.stderr, flush=True)
+            launcher.stop(quiet=True)
+            if any(rc == verdict.EXIT_BAD_INPUT for rc in launcher.exited().values()):
+                bad = [n for n, rc in launcher.exited().items() if rc == verdict.EXIT_BAD_INPUT]
+                print(f"[ghv] configuration error in node(s) {', '.join(bad)} (see the message above); "
+                      "every node stopped", file=sys.stderr, flush=True)
+                return verdict.EXIT_BAD_INPUT
+            print("[ghv] every node stopped; verdict: INCOMPLETE (the graph was not brought up)",
+                  file=sys.stderr, flush=True)
+            return verdict.EXIT_INCOMPLETE
+        print(f"[ghv] bring-up complete in {took:.2f} s: every endpoint matched, {len(names)} nodes active",
+              flush=True)
+        launcher.lower_background_priority()
+        launcher.wait(args.wall_limit)
+    finally:
+        if launcher.procs and not all(p.poll() is not None for p in launcher.procs.values()):
+            launcher.stop()
+        exits = launcher.exited()
+        manager.close()
+    if any(rc == verdict.EXIT_BAD_INPUT for rc in exits.values()):
+        return verdict.EXIT_BAD_INPUT
+    loss = _recorded_loss(record)
+    reporting = [n for n in names if n != "recorder"]
+    v = verdict.decide(manager.reports, reporting, loss, exits, args.max_late_fraction,
+                       verdict.faults_requested(resolved), manager.foreign_reports)
     if record is not None and record.is_file():
         from ghv_ros.recording.summary import summarize
 
@@ -168,7 +299,22 @@ def cmd_launch(args: argparse.Namespace) -> int:
 
             report = analyze(str(record), str(record.with_suffix("")) + "_report")
             print(f"[ghv] analysis report: {report}")
+    elif record is not None:
+        v.reasons.append(f"the recording {record} was not finished (the recorder was stopped early); "
+                         f"`ghv recover {record}` takes what it wrote")
+        v.status = verdict.INCOMPLETE
+    status = v.exit_status(args.allow_degraded)
+    why = ""
+    if v.status == verdict.DEGRADED and status == 0:
+        why = " (faults were requested)" if v.faults else " (--allow-degraded)"
+    print(f"[ghv] {v.format()}\n[ghv] exit status {status}{why}", flush=True)
     return status
+
+
+def _exit_words(rc: int) -> str:
+    from ghv_ros.cli.launcher import _describe
+
+    return _describe(rc) + (" (configuration error)" if rc == 2 else "")
 
 
 def _netns_map(items: list[str], nodes: list[str]) -> dict[str, str]:
@@ -368,8 +514,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--params", action="append",
                    help="ROS-format parameter YAML layered on config/default.yaml; repeat to layer "
                         "more files, later ones win (e.g. config/experiments/e01_tracking.yaml)")
-    p.add_argument("--duration", type=float, default=None,
-                   help="wall-clock limit, s (default: until the plant reaches its duration_s)")
+    p.add_argument("--duration", type=_positive_seconds, metavar="S",
+                   help="simulated duration of the run, s (the plant's duration_s; default: the files')")
+    p.add_argument("--wall-limit", type=_positive_seconds, metavar="S",
+                   help="stop the run after S s of wall time (the run is then incomplete)")
+    p.add_argument("--bringup-timeout", type=_positive_seconds, default=30.0, metavar="S",
+                   help="longest bring-up (every node configured, every endpoint matched, activated), wall s; "
+                        "past it every node stops and the unmatched endpoints are named (default 30)")
+    p.add_argument("--allow-degraded", action="store_true",
+                   help="exit status 0 for a degraded run (stale instants, rejected commands, late instants)")
+    p.add_argument("--max-late-fraction", type=_fraction, default=0.001, metavar="F",
+                   help="late instants (realtime) a node may have, as a fraction of its instants, before the "
+                        "run is degraded (default 0.001)")
     p.add_argument("--record", help="MCAP file to write (default runs/run_<time>.mcap)")
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
     p.add_argument("--analyze", action="store_true", help="write the analysis report of the recorded run")

@@ -6,25 +6,36 @@ stops the node with a message naming the parameter and the allowed values.
 
 Every node also counts the messages it publishes per topic (publishers made with
 ``counted_publisher``) and, at the end of its run (``end_of_run``, called by ``runtime.run``),
-publishes the counts once on /ghv/publish_counts for the recorder's loss accounting.
+publishes the counts and its health counters once on /ghv/publish_counts, for the recorder's
+loss accounting and the run's verdict (``ghv_ros/recording/verdict.py``).
+
+Managed bring-up: every node is a lifecycle node (``rclpy.lifecycle``). Constructing it declares
+and checks its parameters and creates its endpoints (so that a bad value refuses at once and
+discovery runs while the manager connects); *configure* starts the node's bring-up reports on
+/ghv/bringup (its endpoints and how many peers each has matched, ``bringup_report``);
+*activate* starts its run (``on_run_start``): before it, no node publishes graph data. ``ghv
+launch`` (``ghv_ros/cli/bringup.py``) configures every node, waits until every endpoint of the
+graph has matched, then activates them, the plant last. With ``autostart`` (the default for a
+node started on its own) the node configures and activates itself at start.
 """
 
 from __future__ import annotations
 
 import inspect
+import json
 import math
 import sys
 import time
 
 import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.duration import Duration
-from rclpy.node import Node
+from rclpy.clock import Clock as RclClock, ClockType
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
 from ghv_ros.components.schedule import period_ns
 from ghv_ros.graph import CLOCK_MODES, DEFAULT_RATES_HZ
 from ghv_ros.nodes.runtime import ConfigurationError, qos_for, say
-from ghv_ros.topics import PUBLISH_COUNTS, PUBLISH_COUNTS_ACK
+from ghv_ros.topics import BRINGUP, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, bringup_endpoint
 
 # Parameters rclpy itself may receive for any node.
 _ROS_OWN = {"use_sim_time", "start_type_description_service", "qos_overrides"}
@@ -64,17 +75,53 @@ class CountingPublisher:
         return getattr(self._publisher, name)
 
 
-class GhvNode(Node):
-    """Every ghv_ros node: declared parameters, the graph's clock mode and stage rates, and the
-    end-of-run publish counts."""
+class _DroppingPublisher:
+    """Stands in for a publisher that a fault parameter (``fault.no_publisher_topics``) says the
+    node never creates: it has a topic name and publishes nothing."""
 
-    #: Wall time, s, a node waits at the end of its run for the recorder to acknowledge its counts.
+    def __init__(self, topic_name: str) -> None:
+        self.topic_name = topic_name
+
+    def publish(self, _msg) -> None:
+        pass
+
+    def get_subscription_count(self) -> int:
+        return 0
+
+
+class GhvNode(LifecycleNode):
+    """Every ghv_ros node: declared parameters, the graph's clock mode and stage rates, the
+    managed bring-up, and the end-of-run report (publish counts and health counters)."""
+
     #: Wall time, s, a node waits at the end of its run for its counts publisher to match one.
     COUNTS_MATCH_TIMEOUT_S = 1.5
-    COUNTS_ACK_TIMEOUT_S = 5.0   # a loaded recorder, 12 streams behind, can take seconds to ack
+    #: Wall time, s, a node waits at the end of its run for every subscriber of its report (the
+    #: recorder, the launcher) to acknowledge it; a loaded recorder can take seconds.
+    COUNTS_ACK_TIMEOUT_S = 5.0
+    #: Wall time, s, between two checks of the node's endpoints while it is not active.
+    BRINGUP_CHECK_S = 0.1
+
+    #: The node computes and publishes graph data (set by the lifecycle's activate transition).
+    active = False
+    #: Why the node ended its own run, when not simply at its end (the plant: "diverged: ...",
+    #: "stalled: ...", "another graph: ..."); reported in the end-of-run report.
+    end_reason = ""
+    #: Process exit status of a run the node ended itself (runtime.run): 0, or 3 (incomplete).
+    exit_status = 0
 
     def __init__(self, name: str, report_counts: bool = True) -> None:
         super().__init__(name)
+        self.autostart = self.declare_bool(
+            "autostart", True, "configure and activate at start; false: wait for a lifecycle manager "
+            "(ghv launch sets false and brings the graph up itself)")
+        self.run_id = str(self.declare_parameter(
+            "run_id", "", ParameterDescriptor(description="the run's id, set by ghv launch; carried by the "
+                                              "bring-up and end-of-run reports, so that two runs never mix")).value)
+        self._no_publisher = {t.lstrip("/") for t in self.declare_list(
+            "fault.no_publisher_topics", [""], "fault injection: topics whose publisher this node never "
+            "creates (its bring-up then cannot complete)") if t}
+        self._bringup_pub = None
+        self._bringup_last = ""
         self.clock_mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode", CLOCK_MODES)
         self.stage_periods_ns: dict[str, int] = {}
         for stage, rate in DEFAULT_RATES_HZ.items():
@@ -82,7 +129,7 @@ class GhvNode(Node):
             self.stage_periods_ns[stage] = period_ns(rate_hz=hz)
         self._counted: list[CountingPublisher] = []
         self._counts_pub = None
-        self._acked = False
+        self._acks = 0
         if report_counts:
             from ghv_msgs.msg import PublishCounts
             from std_msgs.msg import String
@@ -92,12 +139,77 @@ class GhvNode(Node):
             self._ack_sub = self.create_subscription(String, PUBLISH_COUNTS_ACK, self._on_ack,
                                                      qos_for(PUBLISH_COUNTS))
 
+    # -- lifecycle --------------------------------------------------------------------------------
+    def on_configure(self, state) -> TransitionCallbackReturn:
+        """Start the bring-up reports (the endpoints exist since construction)."""
+        from std_msgs.msg import String
+
+        if self._bringup_pub is None:
+            self._bringup_pub = self.create_publisher(String, BRINGUP, qos_for(PUBLISH_COUNTS))
+            self._bringup_timer = self.create_timer(
+                self.BRINGUP_CHECK_S, plain_callback(self._report_bringup),
+                clock=RclClock(clock_type=ClockType.STEADY_TIME))
+            self._report_bringup()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state) -> TransitionCallbackReturn:
+        """Start the run."""
+        if not self.active:
+            self.active = True
+            if self._bringup_pub is not None:
+                self._bringup_timer.cancel()
+            self.on_run_start()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state) -> TransitionCallbackReturn:
+        self.get_logger().error("a run cannot be paused: deactivate refused (stop the node to end its run)")
+        return TransitionCallbackReturn.FAILURE
+
+    def on_run_start(self) -> None:
+        """What the node does first when activated (subclasses: the plant's t = 0, a stage's first
+        instant)."""
+
+    def bringup_report(self) -> dict:
+        """This node's endpoints on the graph's topics and the number of peers each has matched:
+        {"node", "run_id", "pub": {topic: matched subscriptions}, "sub": {topic: matched
+        publishers}} (topics fully qualified; several endpoints on one topic: the smallest)."""
+        pub: dict[str, int] = {}
+        sub: dict[str, int] = {}
+        for p in self.publishers:
+            if bringup_endpoint(p.topic_name):
+                pub[p.topic_name] = min(pub.get(p.topic_name, 1 << 30), p.get_subscription_count())
+        for s in self.bringup_subscriptions():
+            if bringup_endpoint(s.topic_name):
+                sub[s.topic_name] = min(sub.get(s.topic_name, 1 << 30), s.get_publisher_count())
+        return {"node": self.get_name(), "run_id": self.run_id, "pub": pub, "sub": sub}
+
+    def bringup_subscriptions(self):
+        """The subscriptions whose matching the bring-up waits for (the recorder adds its streams')."""
+        return list(self.subscriptions)
+
+    def _report_bringup(self) -> None:
+        from std_msgs.msg import String
+
+        text = json.dumps(self.bringup_report(), sort_keys=True)
+        if text != self._bringup_last:
+            self._bringup_last = text
+            self._bringup_pub.publish(String(data=text))
+
     # -- publish counts -------------------------------------------------------------------------
     def counted_publisher(self, msg_cls, topic: str, qos) -> CountingPublisher:
-        """A publisher whose messages are counted for the end-of-run report."""
-        pub = CountingPublisher(self.create_publisher(msg_cls, topic, qos))
+        """A publisher whose messages are counted for the end-of-run report (none at all for a
+        topic of ``fault.no_publisher_topics``)."""
+        if topic.lstrip("/") in self._no_publisher:
+            self.get_logger().warning(f"fault injection: no publisher for {topic} (fault.no_publisher_topics)")
+            pub = CountingPublisher(_DroppingPublisher(self.resolve_topic_name(topic)))
+        else:
+            pub = CountingPublisher(self.create_publisher(msg_cls, topic, qos))
         self._counted.append(pub)
         return pub
+
+    def health_counts(self) -> dict[str, int]:
+        """Health counters of the node's run for its end-of-run report (subclasses add theirs)."""
+        return {}
 
     def publish_counts(self) -> dict[str, int]:
         """topic (fully qualified) -> messages published so far by this node."""
@@ -112,15 +224,16 @@ class GhvNode(Node):
 
     def _on_ack(self, msg) -> None:
         if msg.data == self.get_name():
-            self._acked = True
+            self._acks += 1
 
     def end_of_run(self, executor, reason: str) -> bool:
-        """Publish this node's counts once, then wait (at most ``COUNTS_ACK_TIMEOUT_S`` of wall
-        time) for the recorder's acknowledgement. Only the acknowledgement subscription is
+        """Publish this node's report once, then wait (at most ``COUNTS_ACK_TIMEOUT_S`` of wall
+        time) for the acknowledgement of every subscriber it matched (the recorder, the
+        launcher: each sends the node's name once). Only the acknowledgement subscription is
         waited on (its own wait set): no other callback runs, so the counts stay exact.
-        Returns whether the recorder acknowledged."""
-        if self._counts_pub is None:
-            return False
+        Returns whether every subscriber acknowledged."""
+        if self._counts_pub is None or not self.active:
+            return False  # no recorder to report to, or no run: the graph was never brought up
         from ghv_msgs.msg import PublishCounts
         from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
         from rclpy.time import Time
@@ -129,21 +242,26 @@ class GhvNode(Node):
         msg = PublishCounts()
         msg.header.stamp = Time(nanoseconds=self.run_time_ns()).to_msg()
         msg.node = self.get_name()
-        msg.reason = reason
+        msg.run_id = self.run_id
+        msg.reason = self.end_reason or reason
         msg.topics = list(counts)
         msg.counts = [int(v) for v in counts.values()]
+        health = self.health_counts()
+        msg.health = list(health)
+        msg.health_counts = [max(0, int(v)) for v in health.values()]
         # A node stopped early in a run may not have matched the recorder's counts subscription
         # yet (discovery): give it a moment, then publish; no match at all means no recorder.
         match_deadline = time.monotonic() + self.COUNTS_MATCH_TIMEOUT_S
         while self._counts_pub.get_subscription_count() == 0 and time.monotonic() < match_deadline:
             time.sleep(0.05)
         self._counts_pub.publish(msg)
-        if self._counts_pub.get_subscription_count() == 0:
-            return False  # no recorder: nobody to wait for
+        readers = self._counts_pub.get_subscription_count()
+        if readers == 0:
+            return False  # no recorder, no launcher: nobody to wait for
         deadline = time.monotonic() + self.COUNTS_ACK_TIMEOUT_S
         wait_set = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, self.context.handle)
         sub = self._ack_sub
-        while not self._acked and time.monotonic() < deadline:
+        while self._acks < readers and time.monotonic() < deadline:
             wait_set.clear_entities()
             wait_set.add_subscription(sub.handle)
             wait_set.wait(100_000_000)  # ns
@@ -151,10 +269,10 @@ class GhvNode(Node):
                 taken = sub.handle.take_message(sub.msg_type, sub.raw)
                 if taken is not None:
                     self._on_ack(taken[0])
-        if not self._acked:
-            say(f"[{self.get_name()}] the recorder did not acknowledge the publish counts within "
-                  f"{self.COUNTS_ACK_TIMEOUT_S} s (no recorder, or it is gone)", flush=True)
-        return self._acked
+        if self._acks < readers:
+            say(f"[{self.get_name()}] {self._acks} of {readers} subscribers acknowledged the end-of-run report "
+                f"within {self.COUNTS_ACK_TIMEOUT_S} s (the recorder or the launcher is gone)", flush=True)
+        return self._acks >= readers
 
     def declare_fault_injection(self):
         """``fault.drop_topics``, ``fault.drop_fraction``, ``fault.drop_seed``: the seeded loss
@@ -263,6 +381,18 @@ class GhvNode(Node):
                 f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc} "
                 f"(allowed: integer in [{low}, {high}])"
             ) from None
+
+    def declare_bool(self, name: str, default: bool, description: str) -> bool:
+        try:
+            value = self.declare_parameter(name, bool(default), ParameterDescriptor(description=description)).value
+        except Exception as exc:
+            raise ConfigurationError(
+                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc} (allowed: true, false)"
+            ) from None
+        if not isinstance(value, bool):
+            raise ConfigurationError(
+                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)} = {value!r}; allowed: true, false")
+        return value
 
     def declare_choice(self, name: str, default: str, description: str, choices: tuple[str, ...]) -> str:
         desc = ParameterDescriptor(description=f"{description} (one of {', '.join(choices)})")

@@ -162,6 +162,9 @@ class PlantNode(StageNode):
                 f"names unknown nodes {unknown}; allowed: {list(NODES)}")
         self._inputs_ready: set[str] = set()
         self.stall_warning_s = self.declare_float("stall_warning_s", 5.0, "lockstep: warn after waiting, s", 0.1, 3600.0)
+        self.stall_timeout_s = self.declare_float(
+            "stall_timeout_s", 30.0, "lockstep: the run stops, incomplete, when an instant's inputs have not "
+            "come for this long, wall s (0: wait for ever)", 0.0, 86400.0)
         wait_for = self.declare_parameter(
             "lockstep_wait_for", ["control/surface_command"],
             ParameterDescriptor(description="lockstep: topics whose sample for t_k the plant waits for")).value
@@ -215,8 +218,9 @@ class PlantNode(StageNode):
         self._waiting_since = time.monotonic()
         self._last_reannounce = 0.0
         self._warned = False
+        self._foreign_checks = 0
+        self.create_timer(1.0, plain_callback(self._check_single_graph), clock=self._wall_clock())
         if self.clock_mode == "lockstep":
-            self._publish()  # t = 0 (transient local: a reader that matches later still gets it)
             self.create_timer(0.05, self._watchdog, clock=self._wall_clock())
         else:
             self._start_wall = time.monotonic() + self.start_delay_s
@@ -224,6 +228,51 @@ class PlantNode(StageNode):
             self.pacing_lag_ns = 0
             self.create_timer(self.period_ns * 1e-9 / self.rate_factor, plain_callback(self._realtime_tick),
                               clock=self._wall_clock())
+
+    def on_run_start(self) -> None:
+        self._waiting_since = time.monotonic()
+        if self.clock_mode == "lockstep":
+            self._publish()  # t = 0 (transient local: a reader that matches later still gets it)
+            self._lockstep_advance()
+        else:
+            self._start_wall = time.monotonic() + self.start_delay_s
+
+    def health_counts(self) -> dict[str, int]:
+        return {**super().health_counts(), "rejected_commands": self.rejected_commands,
+                "reached_duration": int(self._reached_duration),
+                "computed_instants": self.t_ns // self.period_ns}
+
+    #: One-second checks in a row that see a second publisher of /clock before the run stops (a
+    #: graph that refuses to start here may take some seconds to stop its nodes).
+    FOREIGN_CHECKS = 10
+
+    def _check_single_graph(self) -> None:
+        """The plant is the one publisher of /clock on its domain: a second one is another graph (or
+        a replay) whose samples would mix with this run's. (truth/state is not checked: a fault
+        test injects samples into it on purpose, and the stages reject them.) Seen in
+        ``FOREIGN_CHECKS`` checks in a row (a graph that refuses to start on this domain leaves
+        within them), it stops the run, incomplete, naming the domain and the other nodes."""
+        if self.run_complete:
+            return
+        others = [f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+                  for i in self.get_publishers_info_by_topic("/clock")
+                  if not (i.node_name == self.get_name() and i.node_namespace == self.get_namespace())]
+        self._foreign_checks = self._foreign_checks + 1 if others else 0
+        if self._foreign_checks >= self.FOREIGN_CHECKS:
+            import os
+
+            domain = os.environ.get("ROS_DOMAIN_ID", "0") or "0"
+            self.end_reason = (f"another graph: ROS_DOMAIN_ID={domain} has a second publisher of /clock "
+                               f"({', '.join(sorted(set(others)))}); pick another domain "
+                               "(export ROS_DOMAIN_ID=N) or unset ROS_DOMAIN_ID and let ghv launch pick a free one")
+            self._end_incomplete()
+
+    def _end_incomplete(self) -> None:
+        self.get_logger().error(f"the run stops at t = {self.t_ns * 1e-9:.3f} s: {self.end_reason}")
+        self.exit_status = 3
+        self._at_end = self.run_complete = True
+
+    _reached_duration = False
 
     def _qos(self, topic):
         return qos_for(topic, self.clock_mode)
@@ -296,6 +345,7 @@ class PlantNode(StageNode):
             # A closed loop that diverges is a result, not a software fault: end the run here,
             # say so, and leave everything recorded up to now.
             say(f"[plant] DIVERGED at t = {self.t_ns * 1e-9:.3f} s: {exc}; the run ends", flush=True)
+            self.end_reason = f"diverged: the closed loop diverged at t = {self.t_ns * 1e-9:.3f} s ({exc})"
             self._at_end = self.run_complete = True
             return
         self.t_ns += self.period_ns
@@ -307,10 +357,10 @@ class PlantNode(StageNode):
             # The spin loop ends the node normally once run_complete is set (runtime.run). The
             # plant first waits for the inputs of the final instant (realtime: until the next
             # tick), so that its whole chain (down to the surface command) is computed and recorded.
-            self._at_end = True
+            self._at_end = self._reached_duration = True
 
     def _graph_ready(self) -> bool:
-        if self._at_end:
+        if self._at_end or not self.active:
             return False
         if self.t_ns > 0:
             return True
@@ -341,6 +391,8 @@ class PlantNode(StageNode):
             self.run_complete = True
 
     def _watchdog(self) -> None:
+        if not self.active or self.run_complete:
+            return
         self._lockstep_advance()
         waited = time.monotonic() - self._waiting_since
         if self._at_end and not self.run_complete and waited > self.stall_warning_s:
@@ -365,9 +417,24 @@ class PlantNode(StageNode):
                 missing = self.waits.missing(self.t_ns)
             self.get_logger().warning(
                 f"lockstep: waited {waited:.1f} s at t = {self.t_ns * 1e-9:.3f} s for {missing}")
+        if self.stall_timeout_s and waited > self.stall_timeout_s:
+            self.end_reason = f"stalled: {self._stall_cause(waited)}"
+            self._end_incomplete()
+
+    def _stall_cause(self, waited: float) -> str:
+        """What a stalled lockstep instant waits for, naming each topic's producing node."""
+        at = f"no progress for {waited:.0f} s of wall time at t = {self.t_ns * 1e-9:.3f} s"
+        if not self._graph_ready():
+            return f"{at}, waiting for {self._not_ready_reason()}"
+        missing = self.waits.missing(self.t_ns)
+        if missing:
+            return f"{at}: " + ", ".join(f"no {self.resolve_topic_name(t)} sample from node {PRODUCER[t]}"
+                                          for t in missing)
+        return (f"{at}: the recorder wrote every stream only up to t = {self._recorded_ns * 1e-9:.3f} s "
+                f"(the slowest {self._slowest_stream})")
 
     def _realtime_tick(self) -> None:
-        if self.run_complete:
+        if self.run_complete or not self.active:
             return
         if self._at_end:  # duration reached: the final instant's command, or this tick ends the run
             self._due += 1

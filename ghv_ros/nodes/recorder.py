@@ -44,7 +44,7 @@ from rclpy.clock import Clock as RclClock, ClockType
 from ghv_ros import __version__
 from ghv_ros.nodes.base import GhvNode, plain_callback
 from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run, say
-from ghv_ros.recording import loss
+from ghv_ros.recording import loss, verdict
 from ghv_ros.recording.cdr import cdr_stamp_ns
 from ghv_ros.recording.mcap_writer import RunWriter
 from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_PROGRESS, RECORDER_READY, TOPICS
@@ -110,6 +110,13 @@ class RecorderNode(GhvNode):
                                      "can lose at most)", 1, 65536)
         self.expected = [n for n in self.declare_list(
             "expected_publishers", [""], "nodes whose end-of-run publish counts the recorder waits for") if n]
+        self.max_late_fraction = self.declare_float(
+            "max_late_fraction", verdict.MAX_LATE_FRACTION, "verdict: late instants (realtime) a node may have, as a "
+            "fraction of its instants, in a run that is not degraded, 1", 0.0, 1.0)
+        self._files = [f for f in files if f]
+        self.node_reports: dict[str, verdict.NodeReport] = {}
+        self.foreign_reports: list[str] = []
+        self.verdict: verdict.Verdict | None = None
         self.counts_timeout_s = self.declare_float(
             "counts_timeout_s", 5.0, "longest wait for the expected publish counts after the stop request, "
             "wall s", 0.0, 60.0)
@@ -137,11 +144,12 @@ class RecorderNode(GhvNode):
             # Not recorded (not selected), but the loss accounting still needs the counts.
             self.create_subscription(message_class(BY_NAME[PUBLISH_COUNTS].msg_type), PUBLISH_COUNTS,
                                      self._on_counts, qos_for(PUBLISH_COUNTS), raw=True)
-        self.writer = RunWriter(output, library=f"ghv_ros {__version__}", chunk_size=chunk_kib * 1024)
-        params = run_parameters([f for f in files if f])
-        self.writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"])})
-        self.writer.add_metadata("ghv_ros.parameters", {
-            "files": json.dumps(params["files"]), "resolved": json.dumps(params["resolved"])})
+        # The file is opened when the run starts (activation): a graph that is never brought up
+        # leaves no recording.
+        self.writer: RunWriter | None = None
+        self._output, self._chunk_size = output, chunk_kib * 1024
+        self._params = run_parameters([f for f in files if f])
+        self._channels: list[tuple[str, str, str]] = []  # (topic, type, offered QoS) to register
         # The plant holds t = 0 until the recorder announces that every subscription has matched
         # the publisher of each launched node (_check_ready): a stream matched late loses its
         # first samples past the writer's history (CI lost 94 surface commands that way).
@@ -153,7 +161,7 @@ class RecorderNode(GhvNode):
             cls = message_class(topic.msg_type)
             qos = qos_for(name, self.clock_mode)
             resolved = self.resolve_topic_name(name)
-            self.writer.add_channel(resolved, topic.msg_type, _qos_yaml(qos))
+            self._channels.append((resolved, topic.msg_type, _qos_yaml(qos)))
             # The recorder is the one subscriber nobody waits for: on a loaded machine it can
             # fall more than a history (100) behind its 12 streams, and a KEEP_LAST reader then
             # drops the oldest samples. A deep reader history (same offered QoS otherwise)
@@ -181,6 +189,20 @@ class RecorderNode(GhvNode):
         self._ready_timer = self.create_timer(
             0.02, self._check_ready, clock=RclClock(clock_type=ClockType.STEADY_TIME))
 
+    def on_run_start(self) -> None:
+        params = self._params
+        self.writer = RunWriter(self._output, library=f"ghv_ros {__version__}", chunk_size=self._chunk_size)
+        self.writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"]),
+                                             "run_id": self.run_id})
+        self.writer.add_metadata("ghv_ros.parameters", {
+            "files": json.dumps(params["files"]), "resolved": json.dumps(params["resolved"])})
+        for channel in self._channels:
+            self.writer.add_channel(*channel)
+        self._drain()
+
+    def bringup_subscriptions(self):
+        return list(self.subscriptions) + list(self._streams_node.subscriptions)
+
     def _check_ready(self) -> None:
         """Announce on RECORDER_READY once each awaited subscription has matched a publisher."""
         self._awaiting = {n: s for n, s in self._awaiting.items() if s.get_publisher_count() == 0}
@@ -191,14 +213,18 @@ class RecorderNode(GhvNode):
 
             self._ready_pub.publish(String(data="recorder"))
             self.get_logger().info(f"ready after {waited:.2f} s: every recorded stream matched its publisher")
-        elif waited > READY_WARNING_S and not self._ready_warned:
+        elif waited > READY_WARNING_S and not self._ready_warned and self.autostart:
+            # (a managed bring-up names unmatched endpoints itself: ghv_ros/cli/bringup.py)
             self._ready_warned = True
             self.get_logger().warning(
                 f"no publisher matched after {waited:.0f} s for {sorted(self._awaiting)}; the plant holds "
                 "t = 0 until they match (is the publishing node running?)")
 
     def _drain(self) -> None:
-        """Take and write every sample the recorded streams' reader histories hold."""
+        """Take and write every sample the recorded streams' reader histories hold (from the
+        start of the run: before it they wait in the histories)."""
+        if self.writer is None:
+            return
         for name, sub in self._streams:
             while True:
                 with sub.handle:
@@ -253,8 +279,14 @@ class RecorderNode(GhvNode):
             self.get_logger().warning(f"malformed publish counts from {msg.node!r}: "
                                       f"{len(msg.topics)} topics, {len(msg.counts)} counts; ignored")
             return
-        self.reports[msg.node] = dict(zip(msg.topics, (int(c) for c in msg.counts)))
         from std_msgs.msg import String
+
+        if self.run_id and msg.run_id != self.run_id:
+            self.foreign_reports.append(f"{msg.node} (run {msg.run_id or '?'})")
+            self._ack_pub.publish(String(data=msg.node))
+            return
+        self.reports[msg.node] = dict(zip(msg.topics, (int(c) for c in msg.counts)))
+        self.node_reports[msg.node] = verdict.report_from_message(msg)
 
         self._ack_pub.publish(String(data=msg.node))  # the node may exit now
 
@@ -272,15 +304,27 @@ class RecorderNode(GhvNode):
         self._account()
 
     def _account(self) -> None:
-        if self.loss_report is not None:
+        if self.loss_report is not None or self.writer is None:
             return
         self.loss_report = loss.compare(self.reports, self.writer.counts, self.expected, ignore=(PUBLISH_COUNTS,))
         self.writer.add_metadata(loss.METADATA_NAME, loss.to_metadata(self.loss_report))
         say(f"[recorder] {loss.format_report(self.loss_report)}", flush=True)
         if self.dropped:
             say(f"[recorder] dropped by fault injection (fault.drop_*): {self.dropped}", flush=True)
+        from ghv_ros.components.config_io import node_parameters
+        from ghv_ros.graph import NODES
+
+        resolved = {n: node_parameters(self._files, n) for n in NODES} if self._files else {}
+        self.verdict = verdict.decide(self.node_reports, self.expected, self.loss_report,
+                                      max_late_fraction=self.max_late_fraction,
+                                      faults=verdict.faults_requested(resolved), foreign=self.foreign_reports)
+        self.writer.add_metadata(verdict.METADATA_NAME, verdict.to_metadata(self.verdict))
+        say(f"[recorder] {self.verdict.format()}", flush=True)
 
     def close(self) -> None:
+        if self.writer is None:
+            say(f"[recorder] nothing recorded: the run never started (no file written to {self._output})", flush=True)
+            return
         if self.loss_report is None and rclpy.ok(context=self.context):
             self._drain()  # end_of_run did not run: what the reader histories still hold
         self._account()

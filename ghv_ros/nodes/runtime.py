@@ -10,8 +10,12 @@ the ROS context is still valid when the spin ends. The node's ``end_of_run(execu
 runs (every node publishes its publish counts and waits, bounded, for the recorder's
 acknowledgement; the recorder waits, bounded, for the counts of the nodes it expects), then its
 ``close()``. The spin checks for a signal at least every ``SPIN_POLL_S`` of wall time. A node
-ends its own run normally (exit status 0) by setting its ``run_complete`` attribute, as the plant
-does at ``duration_s``.
+ends its own run by setting its ``run_complete`` attribute, as the plant does at ``duration_s``
+(exit status 0), or when the run cannot go on (a stalled lockstep, another graph on the domain:
+the node's ``exit_status`` 3, its ``end_reason`` saying why).
+
+Bring-up: a node with ``autostart`` (the default) configures and activates itself once
+constructed; otherwise it waits for a lifecycle manager (``ghv launch``) to do so.
 """
 
 from __future__ import annotations
@@ -176,6 +180,9 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
         if check is not None:
             check()
         executor.add_node(node)
+        if getattr(node, "autostart", False):
+            node.trigger_configure()
+            node.trigger_activate()
         # A node ends its run normally by setting ``run_complete`` (the plant at duration_s);
         # not by raising from a callback, which the events executor logs as a fatal error.
         profile = _start_profile()
@@ -183,6 +190,7 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
             executor.spin_once(timeout_sec=SPIN_POLL_S)
         _stop_profile(profile, node.get_name())
         reason = "run_complete" if getattr(node, "run_complete", False) else (stop.signal_name or "shutdown")
+        status = int(getattr(node, "exit_status", 0))
     except (KeyboardInterrupt, ExternalShutdownException):
         reason = "SIGINT"
     except ConfigurationError as exc:

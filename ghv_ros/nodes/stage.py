@@ -100,6 +100,10 @@ class StageNode(GhvNode):
             "stale_timeout_s", 1.0, "an input whose newest valid sample is older than this at an instant is "
             "stale, simulated s (0: never stale)", 0.0, 3600.0)
         self.stale = StaleMonitor(seconds_to_ns(self.stale_timeout_s))
+        stop_s = self.declare_float(
+            "fault.stop_at_s", -1.0, "fault injection: from this simulated time on the stage computes and "
+            "publishes nothing, as a stage that hangs (negative: never), s", -1.0, 1e6)
+        self._stop_ns = None if stop_s < 0 else seconds_to_ns(stop_s)
         self.watch = self._declare_watch()
         self.timer_stats = IntervalStats()
         self.missed_ticks = 0
@@ -166,7 +170,42 @@ class StageNode(GhvNode):
                 self.create_subscription(Clock, "/clock", self._on_clock, qos_for("/clock", self.clock_mode))
         if self.clock_mode == "realtime":
             self._announce_when_inputs_matched()
+        elif self.inputs.inputs:
+            # lockstep: say what the stage waits for when an instant's inputs do not come
+            self._instant_waiting_since = time.monotonic()
+            self._instant_wait_warned = False
+            self.create_timer(1.0, plain_callback(self._check_waiting),
+                              clock=RclClock(clock_type=ClockType.STEADY_TIME))
         self._advance()  # instant 0 needs no timer tick
+
+    def on_run_start(self) -> None:
+        self._instant_waiting_since = time.monotonic()
+        self._advance()
+
+    #: Lockstep: wall s a stage waits for the inputs of an instant before it says which.
+    WAIT_WARNING_S = 5.0
+
+    def _check_waiting(self) -> None:
+        """Lockstep: warn once per instant when the inputs of an instant whose time has come have
+        not arrived for ``WAIT_WARNING_S`` of wall time (the plant stops a stalled run; this line
+        names the stage in the chain that waits)."""
+        if not self.active or self._next_ns > self._now_ns():
+            self._instant_waiting_since = time.monotonic()
+            return
+        waited = time.monotonic() - self._instant_waiting_since
+        if waited > self.WAIT_WARNING_S and not self._instant_wait_warned:
+            self._instant_wait_warned = True
+            missing = self.inputs.missing(self._next_ns)
+            self.get_logger().warning(
+                f"lockstep: waited {waited:.1f} s at t = {self._next_ns * 1e-9:.3f} s for "
+                + ", ".join(f"{t} (from {PRODUCER[t]})" for t in missing))
+
+    def health_counts(self) -> dict[str, int]:
+        h = self.gate.health.values()
+        return {"stale_instants": self.stale.stale_instants, "late_instants": self.late_instants,
+                "rejected_inputs": sum(x.rejected for x in h), "dropped_inputs": sum(x.dropped for x in h),
+                "clipped_references": sum(x.clipped for x in h), "lost_instants": self.lost_instants,
+                "computed_instants": self.computed_instants}
 
     #: Realtime: wall s after which a stage announces its inputs ready even if some required input
     #: has no publisher (a graph fed from outside, e.g. a replay started later), with a warning.
@@ -259,6 +298,8 @@ class StageNode(GhvNode):
         return "the last valid sample is used (hold_input)"
 
     def _on_timer(self) -> None:
+        if not self.active:
+            return
         if self.clock_mode != "realtime":
             self._advance()  # lockstep on wall time (a node started on its own)
             return
@@ -293,9 +334,13 @@ class StageNode(GhvNode):
         return self.get_clock().now().nanoseconds
 
     def _advance(self, now: int | None = None) -> None:
+        if not self.active:
+            return  # before activation: inputs are kept, nothing is computed or published
         now = self._now_ns() if now is None else now
         while self._next_ns <= now:
             t = self._next_ns
+            if self._stop_ns is not None and t >= self._stop_ns:
+                return  # fault.stop_at_s: the stage has stopped producing
             ready = self.inputs.ready(t)
             if not ready and (self.clock_mode == "lockstep" or now < t + self.period_ns):
                 return  # wait for the inputs of t (realtime: until the next instant is due)
@@ -341,6 +386,8 @@ class StageNode(GhvNode):
             self._was_stale = bool(stale)
             self.computed_instants += 1
             self.inputs.release(t)
+            self._instant_waiting_since = time.monotonic()
+            self._instant_wait_warned = False
 
     _was_stale = False
     first_late_ns: int | None = None  # the first instant computed without its exact inputs

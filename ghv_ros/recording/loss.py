@@ -58,8 +58,10 @@ class LossReport:
 
     @property
     def complete(self) -> bool:
-        """Every expected node reported and no reported message is missing from the file."""
-        return not self.missing_reports and self.lost_total == 0
+        """Every expected node reported, no reported message is missing from the file, and the file
+        holds no message beyond what the reporting publishers sent (a second publisher on a topic:
+        another graph or a replay on the domain, whose messages mixed with the run's)."""
+        return not self.missing_reports and self.lost_total == 0 and self.extra_total == 0
 
 
 def compare(reports: dict[str, dict[str, int]], recorded: dict[str, int],
@@ -97,7 +99,8 @@ def format_report(report: LossReport) -> str:
         lines.append(f"  {t.topic:32s} published {pub:>12s} recorded {t.recorded:8d} lost {lost:>6s}"
                      + (f"  ({who})" if who else ""))
     if report.extra_total:
-        lines.append(f"  ({report.extra_total} recorded message(s) came from publishers that do not report counts)")
+        lines.append(f"  FAILED: the file holds {report.extra_total} message(s) beyond what this run's publishers sent "
+                     "(another graph or a replay on the domain: the run is not one run)")
     return "\n".join(lines)
 
 
