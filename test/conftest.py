@@ -20,12 +20,22 @@ REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"
 VENV_PREFIX = Path(sys.prefix)
 
-# Domain ids 1..100, spread by process id so that concurrent test sessions differ too.
-_domains = itertools.count((os.getpid() * 7) % 60 + 1)
+def _domain_ids():
+    """Domain ids 1..100, spread by process id so that concurrent test sessions differ too; or,
+    on a machine whose other domain ids belong to others, the range GHV_TEST_DOMAINS (e.g.
+    ``71-75``), in turn."""
+    spec = os.environ.get("GHV_TEST_DOMAINS", "")
+    if spec:
+        low, _, high = spec.partition("-")
+        return itertools.cycle(range(int(low), int(high or low) + 1))
+    return ((n - 1) % 100 + 1 for n in itertools.count((os.getpid() * 7) % 60 + 1))
+
+
+_domains = _domain_ids()
 
 
 def _next_domain() -> int:
-    return (next(_domains) - 1) % 100 + 1
+    return next(_domains)
 
 
 @pytest.fixture
