@@ -181,7 +181,8 @@ def throughput(mode: str, rates: list[str], step_s: float, drain_s: float, workd
     out = workdir / f"throughput_{mode}.mcap"
     rec_log = open(workdir / f"recorder_{mode}.log", "w")
     recorder = str(Path(sys.executable).parent / "recorder")  # the console script of this venv
-    rec = subprocess.Popen([recorder, "--ros-args", "-p", f"output:={out}", "-p", "topics:=[truth/state]",
+    rec = subprocess.Popen([recorder, "--ros-args", "-p", f"output:={out}",
+                            "-p", "overwrite:=true", "-p", "topics:=[truth/state]",
                             "-p", f"graph.clock_mode:={mode}"],
                            env=env, stdout=rec_log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
     pub = subprocess.Popen([sys.executable, __file__, "--publisher", mode, "--rates", ",".join(rates),
@@ -346,7 +347,7 @@ def mix_throughput(mode: str, rates: list[str], step_s: float, drain_s: float, w
     rec_log = open(workdir / f"recorder_mix_{mode}.log", "w")
     recorder = str(Path(sys.executable).parent / "recorder")
     rec = subprocess.Popen([recorder, "--ros-args", "-p", f"output:={out}",
-                            "-p", "topics:=[" + ",".join(topics) + "]", "-p", f"graph.clock_mode:={mode}"],
+                            "-p", "overwrite:=true", "-p", "topics:=[" + ",".join(topics) + "]", "-p", f"graph.clock_mode:={mode}"],
                            env=env, stdout=rec_log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
     pubs = {node: subprocess.Popen([sys.executable, __file__, "--publisher", mode, "--topics", ",".join(ts),
                                     "--templates", str(templates), "--mix-rates", ",".join(rates),
@@ -443,7 +444,8 @@ def record_source(workdir: Path, domain: int) -> Path:
     """One real lockstep graph run of E1 (24 s), recorded."""
     out = workdir / "e1_source.mcap"
     cmd = [sys.executable, "-m", "ghv_ros.cli.main", "launch",
-           "--params", str(REPO / "config/experiments/e01_tracking.yaml"), "--record", str(out)]
+           "--params", str(REPO / "config/experiments/e01_tracking.yaml"), "--record", str(out),
+           "--overwrite"]
     t0 = time.perf_counter()
     r = subprocess.run(cmd, env=_env(domain), capture_output=True, text=True, timeout=600)
     if r.returncode != 0:
@@ -472,7 +474,7 @@ def tile(source: Path, minutes: float, out: Path) -> int:
     period_ns = 10_000_000
     offset = max(stage) - min(stage) + period_ns  # the next tile's t = 0 continues the 10 ms grid
     end_ns = int(round(minutes * 60e9))
-    w = RunWriter(str(out), library="ghv_ros bench_recording (synthetic tiling)")
+    w = RunWriter(str(out), library="ghv_ros bench_recording (synthetic tiling)", overwrite=True)
     for ch in channels.values():
         w.add_channel(ch.topic, schemas[ch.schema_id].name, ch.metadata.get("offered_qos_profiles", ""))
     n = 0

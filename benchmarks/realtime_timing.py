@@ -126,7 +126,7 @@ def main(argv=None) -> int:
     cmd = [sys.executable, "-m", "ghv_ros.cli.main", "launch",
            "--params", str(REPO / "config/default.yaml"),
            "--params", str(REPO / "config/experiments" / f"{args.experiment}.yaml"),
-           "--params", str(params), "--record", str(mcap)]
+           "--params", str(params), "--record", str(mcap), "--overwrite"]
     if args.rt_priority is not None:
         cmd += ["--rt-priority", str(args.rt_priority)]
     load0 = os.getloadavg()

@@ -51,7 +51,7 @@ def main(argv=None) -> int:
     mcap = out / "soak.mcap"
     cmd = [sys.executable, "-m", "ghv_ros.cli.main", "launch",
            "--params", str(REPO / "config/experiments/e01_tracking.yaml"),
-           "--params", str(params), "--record", str(mcap)]
+           "--params", str(params), "--record", str(mcap), "--overwrite"]
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     log = open(out / "launch.log", "w")
     print(f"[soak] {args.minutes:g} min realtime run, RSS every {args.every_s:g} s; log {out}/launch.log",

@@ -15,6 +15,7 @@ from mcap.reader import make_reader
 from conftest import REPO, ClockProbe, child_pids, launch_argv, processes_matching, wait_for
 from ghv_ros.analysis.load import load_run
 from ghv_ros.recording import loss
+from ghv_ros.recording.output_path import partial_path
 
 ALL_ROLES = ["plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor", "reference",
              "recorder"]
@@ -70,8 +71,9 @@ def test_sigkill_of_a_node_is_reported_and_the_rest_shut_down(ros_env, tmp_path,
     wait_for(lambda: not processes_matching(marker), 10.0, what=f"no process with {marker} left")
 
     if role == "recorder":
-        # Killed itself: the file is unfinished; the documented recovery gives a valid one.
-        assert not _finished(mcap)
+        # Killed itself: the output does not exist, the temporary file is unfinished; the
+        # documented recovery gives a valid file.
+        assert not mcap.exists() and not _finished(partial_path(mcap))
         fixed = tmp_path / "fixed.mcap"
         r = subprocess.run(["ghv", "recover", str(mcap), str(fixed)], capture_output=True, text=True, timeout=60)
         assert r.returncode == 0, r.stderr

@@ -1,4 +1,5 @@
-"""Recorder under signals: SIGTERM finishes a valid file; after SIGKILL `ghv recover` restores it."""
+"""Recorder under signals: SIGTERM finishes a valid file; after SIGKILL the temporary file stays
+and `ghv recover` restores it."""
 
 import math
 import signal
@@ -8,6 +9,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from conftest import wait_for
+from ghv_ros.recording.output_path import partial_path
 
 
 def decoded(path):
@@ -22,8 +24,11 @@ def _record(ros_env, node_processes, tmp_path, name):
     ref = node_processes(["reference", "--ros-args", "-p", "alpha.shape:=sinusoid", "-p", "alpha.amplitude_deg:=2.0",
                           "-p", "graph.reference_rate_hz:=500.0", "-p", "graph.clock_mode:=realtime"],
                          ros_env, f"ref_{name}")
-    # Enough messages for several 16 KiB chunks (~250 B per message): wait on the file's size.
-    wait_for(lambda: out.exists() and out.stat().st_size > 40_000, 120.0, what="recorder output")
+    # Enough messages for several 16 KiB chunks (~250 B per message): wait on the size of the
+    # file being written (the temporary file until the output is finished).
+    temp = partial_path(out)
+    wait_for(lambda: temp.exists() and temp.stat().st_size > 40_000, 120.0, what="recorder output")
+    assert not out.exists()
     return out, rec, ref
 
 
@@ -32,6 +37,7 @@ def test_sigterm_gives_a_finished_file(ros_env, node_processes, tmp_path):
     rec.proc.send_signal(signal.SIGTERM)
     assert rec.proc.wait(timeout=30) == 0, rec.output()
     ref.interrupt()
+    assert not partial_path(out).exists()
     with open(out, "rb") as f:
         summary = make_reader(f).get_summary()
     assert summary is not None and summary.statistics.message_count > 300
@@ -45,7 +51,8 @@ def test_sigkill_file_is_recovered(ros_env, node_processes, tmp_path):
     rec.proc.send_signal(signal.SIGKILL)
     rec.proc.wait(timeout=10)
     ref.interrupt()
-    with open(out, "rb") as f:  # unfinished: no readable summary
+    assert not out.exists()
+    with open(partial_path(out), "rb") as f:  # unfinished: no readable summary
         try:
             summary = make_reader(f).get_summary()
         except Exception:  # noqa: BLE001 - a torn tail may not even parse

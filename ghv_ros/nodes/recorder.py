@@ -23,8 +23,14 @@ publisher, the recorder announces it on /ghv/recorder_ready (transient-local); t
 t = 0 until then (``start_when_recorder_ready``, set by the launcher), so a stream discovered
 late cannot lose its first samples. After 10 s without a match it names the streams it waits for.
 
+Output: the file is written to ``.<name>.partial`` beside ``output`` and renamed onto ``output``
+when it is finished (``ghv_ros.recording.output_path``); an existing ``output``, or a temporary
+file a killed recorder left, is refused (exit status 2) unless ``overwrite`` is true, and with it
+the old file stays intact until the finished new one replaces it.
+
 Parameters:
   output                path of the MCAP file (default run.mcap)
+  overwrite             replace an existing output file (default false; ghv launch --overwrite)
   topics                topics to record (default: every topic of ghv_ros.topics; the publish
                         counts are always received for the loss accounting, recorded if selected)
   expected_publishers   nodes whose publish counts the recorder waits for (the launcher sets it)
@@ -47,6 +53,7 @@ from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, ru
 from ghv_ros.recording import loss
 from ghv_ros.recording.cdr import cdr_stamp_ns
 from ghv_ros.recording.mcap_writer import RunWriter
+from ghv_ros.recording.output_path import check_output_path
 from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_PROGRESS, RECORDER_READY, TOPICS
 
 
@@ -96,6 +103,16 @@ class RecorderNode(GhvNode):
         super().__init__("recorder", report_counts=False)
         output = self.declare_parameter(
             "output", "run.mcap", ParameterDescriptor(description="MCAP file to write")).value
+        overwrite = self.declare_parameter("overwrite", False, ParameterDescriptor(
+            description="replace an existing output file (when the new one is finished)")).value
+        if not isinstance(overwrite, bool):
+            raise ConfigurationError(
+                f"parameter 'overwrite' of node 'recorder'{self._where('overwrite')} must be true "
+                f"or false; got {overwrite!r}")
+        try:
+            check_output_path(output, overwrite, option="parameter overwrite:=true")
+        except ValueError as exc:
+            raise ConfigurationError(f"parameter 'output' of node 'recorder': {exc}") from None
         topics = self.declare_parameter(
             "topics", [t.name for t in TOPICS],
             ParameterDescriptor(description="topics to record")).value
@@ -137,11 +154,8 @@ class RecorderNode(GhvNode):
             # Not recorded (not selected), but the loss accounting still needs the counts.
             self.create_subscription(message_class(BY_NAME[PUBLISH_COUNTS].msg_type), PUBLISH_COUNTS,
                                      self._on_counts, qos_for(PUBLISH_COUNTS), raw=True)
-        self.writer = RunWriter(output, library=f"ghv_ros {__version__}", chunk_size=chunk_kib * 1024)
         params = run_parameters([f for f in files if f])
-        self.writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"])})
-        self.writer.add_metadata("ghv_ros.parameters", {
-            "files": json.dumps(params["files"]), "resolved": json.dumps(params["resolved"])})
+        channels: list[tuple[str, str, str]] = []  # (topic, type, offered QoS): registered below
         # The plant holds t = 0 until the recorder announces that every subscription has matched
         # the publisher of each launched node (_check_ready): a stream matched late loses its
         # first samples past the writer's history (CI lost 94 surface commands that way).
@@ -153,7 +167,7 @@ class RecorderNode(GhvNode):
             cls = message_class(topic.msg_type)
             qos = qos_for(name, self.clock_mode)
             resolved = self.resolve_topic_name(name)
-            self.writer.add_channel(resolved, topic.msg_type, _qos_yaml(qos))
+            channels.append((resolved, topic.msg_type, _qos_yaml(qos)))
             # The recorder is the one subscriber nobody waits for: on a loaded machine it can
             # fall more than a history (100) behind its 12 streams, and a KEEP_LAST reader then
             # drops the oldest samples. A deep reader history (same offered QoS otherwise)
@@ -168,7 +182,6 @@ class RecorderNode(GhvNode):
                     # progress: every sample of this stream before newest + period is written
                     self._tracked[resolved] = self.stage_periods_ns[topic.publisher]
                     self._newest[resolved] = -1
-        self.get_logger().info(f"recording {len(topics)} topics to {output}")
         self._ready_pub = self.create_publisher(String, RECORDER_READY, qos_for(PUBLISH_COUNTS))
         from std_msgs.msg import Header
 
@@ -180,6 +193,32 @@ class RecorderNode(GhvNode):
         self._ready_warned = False
         self._ready_timer = self.create_timer(
             0.02, self._check_ready, clock=RclClock(clock_type=ClockType.STEADY_TIME))
+        # The output file last: a recorder refused for its configuration leaves none behind.
+        self.check_unknown_parameters()
+        self.writer = self._open_writer(output, overwrite, chunk_kib * 1024, params, channels)
+        self.get_logger().info(f"recording {len(topics)} topics to {output} "
+                               f"(written to {self.writer.partial_path} until it is finished)")
+
+    @staticmethod
+    def _open_writer(output: str, overwrite: bool, chunk_size: int, params: dict,
+                     channels: list[tuple[str, str, str]]) -> RunWriter:
+        try:
+            writer = RunWriter(output, library=f"ghv_ros {__version__}", chunk_size=chunk_size,
+                               overwrite=overwrite)
+        except OSError as exc:
+            where = f"{exc.filename}: " if exc.filename else ""
+            raise ConfigurationError(
+                f"parameter 'output' of node 'recorder': {where}{exc.strerror}") from None
+        try:
+            writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"])})
+            writer.add_metadata("ghv_ros.parameters", {
+                "files": json.dumps(params["files"]), "resolved": json.dumps(params["resolved"])})
+            for topic, msg_type, qos_yaml in channels:
+                writer.add_channel(topic, msg_type, qos_yaml)
+        except BaseException:
+            writer.discard()
+            raise
+        return writer
 
     def _check_ready(self) -> None:
         """Announce on RECORDER_READY once each awaited subscription has matched a publisher."""

@@ -210,6 +210,11 @@ def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
             if close is not None:
                 try:
                     close()  # e.g. the recorder finishing its MCAP file
+                except OSError as exc:  # e.g. no space left for the file: one line, exit status 1
+                    where = f": {exc.filename}" if exc.filename else ""
+                    say(f"[ghv_ros] {node.get_name()}: {exc.strerror or exc}{where}",
+                        file=sys.stderr)
+                    status = status or 1
                 except Exception:  # noqa: BLE001 - reported, and the exit status says so
                     traceback.print_exc()
                     status = status or 1

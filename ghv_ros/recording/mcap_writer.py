@@ -1,18 +1,23 @@
 """MCAP writer for runs: ros2msg schemas, CDR messages, rosbag2-style channels and metadata.
 
 ROS-free: it takes already serialised CDR bytes, so the recorder never deserialises a message.
-Files are chunked and zstd-compressed; ``finish()`` writes the summary and footer. A file whose
-writer was killed before ``finish()`` has complete chunks up to the last one written; it can be
-recovered with ``mcap recover`` (README, "Recording").
+Files are chunked and zstd-compressed. The file is written to its temporary file
+``.<name>.partial`` in the output's folder (``ghv_ros.recording.output_path``); ``finish()`` writes
+the summary and footer and renames it onto the output path. A writer killed before ``finish()``
+leaves the temporary file, with complete chunks up to the last one written; ``ghv recover
+<output>`` makes a finished file of it (README, "Recording").
 """
 
 from __future__ import annotations
 
+import errno
 import json
+import os
 from typing import BinaryIO
 
 from mcap.writer import CompressionType, Writer
 
+from ghv_ros.recording.output_path import open_partial, partial_path, publish
 from ghv_ros.recording.schema import full_definition
 
 
@@ -22,16 +27,24 @@ class RunWriter:
     Parameters
     ----------
     path : str
-        Output file; overwritten.
+        Output file. It appears there when ``finish()`` has written it completely.
     library : str
         Written into the MCAP header (software name and version).
     chunk_size : int
         Uncompressed bytes per chunk (smaller: less lost on SIGKILL; larger: better compression).
+    overwrite : bool
+        Replace a file at ``path`` (it stays intact until the new one replaces it) and take over
+        a temporary file a killed writer left; without it both are refused (FileExistsError).
     """
 
-    def __init__(self, path: str, library: str = "ghv_ros", chunk_size: int = 256 * 1024) -> None:
-        self.path = path
-        self._file: BinaryIO = open(path, "wb")
+    def __init__(self, path: str, library: str = "ghv_ros", chunk_size: int = 256 * 1024,
+                 overwrite: bool = False) -> None:
+        self.path = str(path)
+        self.partial_path = str(partial_path(path))
+        self.overwrite = overwrite
+        if not overwrite and os.path.lexists(path):
+            raise FileExistsError(errno.EEXIST, f"{path} exists (overwrite replaces it)")
+        self._file: BinaryIO = open_partial(path, overwrite)
         self._writer = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
         self._writer.start(profile="ros2", library=library)
         self._schemas: dict[str, int] = {}
@@ -76,7 +89,16 @@ class RunWriter:
         )
 
     def finish(self) -> None:
+        """Write the summary and footer and rename the temporary file onto the output path."""
         if not self._finished:
             self._finished = True
             self._writer.finish()
+            publish(self._file, self.partial_path, self.path, self.overwrite)
+
+    def discard(self) -> None:
+        """Close and delete the temporary file, for a run that cannot start: the output path
+        keeps what it had."""
+        if not self._finished:
+            self._finished = True
             self._file.close()
+            os.unlink(self.partial_path)
