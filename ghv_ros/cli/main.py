@@ -8,6 +8,8 @@ import sys
 import time
 from pathlib import Path
 
+from ghv_ros.recording.output_path import check_output_path, default_output_path
+
 NODES = ["plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor", "reference"]
 
 
@@ -114,13 +116,17 @@ def cmd_launch(args: argparse.Namespace) -> int:
     specs = [NodeSpec(n, netns=netns.get(n)) for n in NODES if n in chosen]
     record = None
     if not args.no_record:
-        record = Path(args.record or f"runs/run_{time.strftime('%Y%m%d_%H%M%S')}.mcap")
-        record.parent.mkdir(parents=True, exist_ok=True)
+        try:  # before any node starts: a path that cannot be written, or is taken, is refused
+            record = check_output_path(args.record or default_output_path(), args.overwrite)
+        except ValueError as exc:
+            print(f"ghv launch: --record: {exc}", file=sys.stderr)
+            return 2
         files = "[" + ",".join(str(Path(f).resolve()) for f in params) + "]"
         # The recorder waits (bounded) for the end-of-run publish counts of every launched node.
         expected = "[" + ",".join(s.executable for s in specs) + "]"
         specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}",
-                                           "-p", f"expected_publishers:={expected}"],
+                                           "-p", f"expected_publishers:={expected}",
+                                           "-p", f"overwrite:={str(args.overwrite).lower()}"],
                               netns=netns.get("recorder")))
     from ghv_ros.components.config_io import node_parameters
     from ghv_ros.graph import background_nodes
@@ -371,6 +377,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=None,
                    help="wall-clock limit, s (default: until the plant reaches its duration_s)")
     p.add_argument("--record", help="MCAP file to write (default runs/run_<time>.mcap)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing --record file (when the new one is finished)")
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
     p.add_argument("--analyze", action="store_true", help="write the analysis report of the recorded run")
     p.add_argument("--print-env", action="store_true",
