@@ -211,15 +211,24 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_recover(args: argparse.Namespace) -> int:
-    from ghv_ros.recording.recover import recover
+    from ghv_ros.recording.recover import recover, recover_run, source_of
 
     try:
-        counts = recover(args.broken, args.fixed)
-    except OSError as exc:
+        if args.fixed is None:  # the output path of a killed run: its temporary file
+            counts, fixed = recover_run(args.broken, args.overwrite), args.broken
+        else:
+            counts, fixed = recover(source_of(args.broken), args.fixed, args.overwrite), args.fixed
+    except ValueError as exc:
         print(f"ghv recover: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        print(f"ghv recover: {exc.strerror}" + (f": {exc.filename}" if exc.filename else ""),
+              file=sys.stderr)
+        return 2
     tail = counts.pop("damaged_tail")
-    print(f"ghv recover: {args.fixed}: {counts}" + (f"; stopped at the damaged tail ({tail})" if tail else ""))
+    print(f"ghv recover: {fixed}: {counts}"
+          + (f"; stopped at the damaged tail ({tail})" if tail else "")
+          + ("; its temporary file is deleted" if args.fixed is None else ""))
     return 0
 
 
@@ -417,8 +426,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_replay)
 
     p = sub.add_parser("recover", help="rewrite what is intact of an unfinished (killed) MCAP file")
-    p.add_argument("broken", help="MCAP file whose writer was killed")
-    p.add_argument("fixed", help="new, finished MCAP file")
+    p.add_argument("broken", help="MCAP file whose writer was killed, or the output path of a "
+                                  "killed recorder (its temporary file .<name>.partial is read)")
+    p.add_argument("fixed", nargs="?", help="new, finished MCAP file (default: BROKEN itself, "
+                                            "for the output path of a killed recorder)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing FIXED")
     p.set_defaults(func=cmd_recover)
 
     p = sub.add_parser("bag", help="a rosbag2 bag folder (MCAP + metadata.yaml) of a recorded run")
