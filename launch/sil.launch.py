@@ -36,7 +36,8 @@ def _nodes(context):
             doc = yaml.safe_load(f) or {}
         chosen = (doc.get("launcher", {}).get("ros__parameters", {}) or {}).get("nodes", NODES)
     record = LaunchConfiguration("record").perform(context)
-    recorder = {"expected_publishers": list(chosen), "output": record}
+    overwrite = LaunchConfiguration("overwrite").perform(context).lower() == "true"
+    recorder = {"expected_publishers": list(chosen), "output": record, "overwrite": overwrite}
     # The plant holds t = 0 until the recorder has matched every stream and (realtime) every
     # stage's inputs have matched their publishers, as `ghv launch` does.
     stages = [n for n in chosen if n != "plant"]
@@ -63,5 +64,8 @@ def generate_launch_description():
         DeclareLaunchArgument("experiment", default_value="e04_bfsc_unstart_recovery",
                               description="experiment file in config/experiments (name or path)"),
         DeclareLaunchArgument("record", default_value="ghv_run.mcap", description="MCAP file to write"),
+        DeclareLaunchArgument("overwrite", default_value="false",
+                              description="replace an existing record file (the recorder refuses it "
+                                          "otherwise)"),
         OpaqueFunction(function=_nodes),
     ])
