@@ -320,10 +320,12 @@ class RecorderNode(GhvNode):
             say(f"[recorder] dropped by fault injection (fault.drop_*): {self.dropped}", flush=True)
 
     def close(self) -> None:
-        if self.loss_report is None and rclpy.ok(context=self.context):
-            self._drain()  # end_of_run did not run: what the reader histories still hold
-        self._account()
-        self.writer.finish()
+        try:
+            if self.loss_report is None and rclpy.ok(context=self.context):
+                self._drain()  # end_of_run did not run: what the reader histories still hold
+            self._account()
+        finally:  # the file is finished even if printing the table fails (e.g. a closed stdout)
+            self.writer.finish()
         total = sum(self.writer.counts.values())
         say(f"[recorder] wrote {total} messages to {self.writer.path}: {self.writer.counts}", flush=True)
 
