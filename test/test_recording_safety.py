@@ -335,6 +335,12 @@ def test_a_bag_of_a_missing_or_unreadable_source_leaves_no_folder(tmp_path):
         assert r.returncode == 2 and str(src) in r.stderr and "Traceback" not in r.stderr, r.stderr
         assert len(r.stderr.strip().splitlines()) == 1, r.stderr
         assert not (tmp_path / "bags").exists()
+    run = write_run(tmp_path / "run.mcap", n=3)
+    for out, reason in ((tmp_path / "random.mcap" / "bag", "a parent of it is a file"),
+                        (Path("/proc/x/bag"), "cannot write in /proc/x")):
+        r = ghv("bag", run, out)
+        assert r.returncode == 2 and reason in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert not list(tmp_path.rglob(".bag.*"))                    # no half-built bag either
 
 
 # -- ghv launch (real processes) ------------------------------------------------------------------

@@ -64,8 +64,15 @@ def export_bag(mcap_path: str, folder: str) -> Path:
                              f"({type(exc).__name__}: {exc})") from None
         if summary is None or summary.statistics is None:
             raise ValueError(f"{src}: no summary section (finish or recover the file first)")
-        out.parent.mkdir(parents=True, exist_ok=True)
-        build = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.", suffix=".partial"))
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            build = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.",
+                                          suffix=".partial"))
+        except (FileExistsError, NotADirectoryError):
+            raise ValueError(f"bag folder {out}: a parent of it is a file, not a folder") from None
+        except OSError as exc:
+            raise ValueError(f"bag folder {out}: cannot write in {out.parent}: "
+                             f"{exc.strerror}") from None
         try:
             name = src.stem + "_0.mcap"
             with open(build / name, "xb") as dst:
