@@ -135,3 +135,15 @@ def test_second_graph_on_the_same_domain_refuses_and_the_first_stays_clean(ros_e
     rep = loss.from_metadata(run.metadata[loss.METADATA_NAME])
     assert rep.complete and rep.extra_total == 0
     assert _verdict(first).status == verdict.COMPLETE
+
+
+def test_realtime_run_loses_no_clock_sample_before_its_start(ros_env, tmp_path):
+    """Realtime: the plant's /clock of t = 0 while it waits to start is sent after the managed
+    bring-up, so the recorder has it: nothing counted as lost."""
+    layer = _layer(tmp_path, "/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
+                             "plant:\n  ros__parameters:\n    duration_s: 1.0\n    rate_factor: 1.0\n")
+    mcap = tmp_path / "rt.mcap"
+    rc, out, _ = _run(ros_env, [E1, layer], mcap, ["--allow-degraded"])
+    assert rc == 0, out[-3000:]
+    rep = loss.from_metadata(load_run(str(mcap)).metadata[loss.METADATA_NAME])
+    assert rep.topics["/clock"].lost == 0 and rep.lost_total == 0 and rep.complete, loss.format_report(rep)

@@ -8,6 +8,8 @@ import sys
 import time
 from pathlib import Path
 
+from ghv_ros.recording.output_path import check_output_path, default_output_path
+
 NODES = ["plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor", "reference"]
 
 
@@ -152,14 +154,18 @@ def cmd_launch(args: argparse.Namespace) -> int:
     specs = [NodeSpec(n, netns=netns.get(n)) for n in NODES if n in chosen]
     record = None
     if not args.no_record:
-        record = Path(args.record or f"runs/run_{time.strftime('%Y%m%d_%H%M%S')}.mcap")
-        record.parent.mkdir(parents=True, exist_ok=True)
+        try:  # before any node starts: a path that cannot be written, or is taken, is refused
+            record = check_output_path(args.record or default_output_path(), args.overwrite)
+        except ValueError as exc:
+            print(f"ghv launch: --record: {exc}", file=sys.stderr)
+            return 2
         files = "[" + ",".join(str(Path(f).resolve()) for f in params) + "]"
         # The recorder waits (bounded) for the end-of-run publish counts of every launched node.
         expected = "[" + ",".join(s.executable for s in specs) + "]"
         specs.append(NodeSpec("recorder", ["-p", f"output:={record}", "-p", f"run_parameter_files:={files}",
                                            "-p", f"expected_publishers:={expected}",
-                                           "-p", f"max_late_fraction:={args.max_late_fraction!r}"],
+                                           "-p", f"max_late_fraction:={args.max_late_fraction!r}",
+                                           "-p", f"overwrite:={str(args.overwrite).lower()}"],
                               netns=netns.get("recorder")))
     from ghv_ros.components.config_io import node_parameters
     from ghv_ros.graph import background_nodes
@@ -351,15 +357,24 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_recover(args: argparse.Namespace) -> int:
-    from ghv_ros.recording.recover import recover
+    from ghv_ros.recording.recover import recover, recover_run, source_of
 
     try:
-        counts = recover(args.broken, args.fixed)
-    except OSError as exc:
+        if args.fixed is None:  # the output path of a killed run: its temporary file
+            counts, fixed = recover_run(args.broken, args.overwrite), args.broken
+        else:
+            counts, fixed = recover(source_of(args.broken), args.fixed, args.overwrite), args.fixed
+    except ValueError as exc:
         print(f"ghv recover: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        print(f"ghv recover: {exc.strerror}" + (f": {exc.filename}" if exc.filename else ""),
+              file=sys.stderr)
+        return 2
     tail = counts.pop("damaged_tail")
-    print(f"ghv recover: {args.fixed}: {counts}" + (f"; stopped at the damaged tail ({tail})" if tail else ""))
+    print(f"ghv recover: {fixed}: {counts}"
+          + (f"; stopped at the damaged tail ({tail})" if tail else "")
+          + ("; its temporary file is deleted" if args.fixed is None else ""))
     return 0
 
 
@@ -527,6 +542,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="late instants (realtime) a node may have, as a fraction of its instants, before the "
                         "run is degraded (default 0.001)")
     p.add_argument("--record", help="MCAP file to write (default runs/run_<time>.mcap)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing --record file (when the new one is finished)")
     p.add_argument("--no-record", action="store_true", help="do not start the recorder")
     p.add_argument("--analyze", action="store_true", help="write the analysis report of the recorded run")
     p.add_argument("--print-env", action="store_true",
@@ -565,8 +582,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_replay)
 
     p = sub.add_parser("recover", help="rewrite what is intact of an unfinished (killed) MCAP file")
-    p.add_argument("broken", help="MCAP file whose writer was killed")
-    p.add_argument("fixed", help="new, finished MCAP file")
+    p.add_argument("broken", help="MCAP file whose writer was killed, or the output path of a "
+                                  "killed recorder (its temporary file .<name>.partial is read)")
+    p.add_argument("fixed", nargs="?", help="new, finished MCAP file (default: BROKEN itself, "
+                                            "for the output path of a killed recorder)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing FIXED")
     p.set_defaults(func=cmd_recover)
 
     p = sub.add_parser("bag", help="a rosbag2 bag folder (MCAP + metadata.yaml) of a recorded run")

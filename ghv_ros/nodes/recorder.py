@@ -23,8 +23,14 @@ publisher, the recorder announces it on /ghv/recorder_ready (transient-local); t
 t = 0 until then (``start_when_recorder_ready``, set by the launcher), so a stream discovered
 late cannot lose its first samples. After 10 s without a match it names the streams it waits for.
 
+Output: the file is written to ``.<name>.partial`` beside ``output`` and renamed onto ``output``
+when it is finished (``ghv_ros.recording.output_path``); an existing ``output``, or a temporary
+file a killed recorder left, is refused (exit status 2) unless ``overwrite`` is true, and with it
+the old file stays intact until the finished new one replaces it.
+
 Parameters:
   output                path of the MCAP file (default run.mcap)
+  overwrite             replace an existing output file (default false; ghv launch --overwrite)
   topics                topics to record (default: every topic of ghv_ros.topics; the publish
                         counts are always received for the loss accounting, recorded if selected)
   expected_publishers   nodes whose publish counts the recorder waits for (the launcher sets it)
@@ -47,6 +53,7 @@ from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, ru
 from ghv_ros.recording import loss, verdict
 from ghv_ros.recording.cdr import cdr_stamp_ns
 from ghv_ros.recording.mcap_writer import RunWriter
+from ghv_ros.recording.output_path import check_output_path
 from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_PROGRESS, RECORDER_READY, TOPICS
 
 
@@ -96,6 +103,16 @@ class RecorderNode(GhvNode):
         super().__init__("recorder", report_counts=False)
         output = self.declare_parameter(
             "output", "run.mcap", ParameterDescriptor(description="MCAP file to write")).value
+        overwrite = self.declare_parameter("overwrite", False, ParameterDescriptor(
+            description="replace an existing output file (when the new one is finished)")).value
+        if not isinstance(overwrite, bool):
+            raise ConfigurationError(
+                f"parameter 'overwrite' of node 'recorder'{self._where('overwrite')} must be true "
+                f"or false; got {overwrite!r}")
+        try:
+            check_output_path(output, overwrite, option="parameter overwrite:=true")
+        except ValueError as exc:
+            raise ConfigurationError(f"parameter 'output' of node 'recorder': {exc}") from None
         topics = self.declare_parameter(
             "topics", [t.name for t in TOPICS],
             ParameterDescriptor(description="topics to record")).value
@@ -147,7 +164,7 @@ class RecorderNode(GhvNode):
         # The file is opened when the run starts (activation): a graph that is never brought up
         # leaves no recording.
         self.writer: RunWriter | None = None
-        self._output, self._chunk_size = output, chunk_kib * 1024
+        self._output, self._overwrite, self._chunk_size = output, overwrite, chunk_kib * 1024
         self._params = run_parameters([f for f in files if f])
         self._channels: list[tuple[str, str, str]] = []  # (topic, type, offered QoS) to register
         # The plant holds t = 0 until the recorder announces that every subscription has matched
@@ -176,7 +193,6 @@ class RecorderNode(GhvNode):
                     # progress: every sample of this stream before newest + period is written
                     self._tracked[resolved] = self.stage_periods_ns[topic.publisher]
                     self._newest[resolved] = -1
-        self.get_logger().info(f"recording {len(topics)} topics to {output}")
         self._ready_pub = self.create_publisher(String, RECORDER_READY, qos_for(PUBLISH_COUNTS))
         from std_msgs.msg import Header
 
@@ -189,15 +205,32 @@ class RecorderNode(GhvNode):
         self._ready_timer = self.create_timer(
             0.02, self._check_ready, clock=RclClock(clock_type=ClockType.STEADY_TIME))
 
+    @staticmethod
+    def _open_writer(output: str, overwrite: bool, chunk_size: int, params: dict,
+                     channels: list[tuple[str, str, str]], run_id: str = "") -> RunWriter:
+        try:
+            writer = RunWriter(output, library=f"ghv_ros {__version__}", chunk_size=chunk_size,
+                               overwrite=overwrite)
+        except OSError as exc:
+            where = f"{exc.filename}: " if exc.filename else ""
+            raise ConfigurationError(
+                f"parameter 'output' of node 'recorder': {where}{exc.strerror}") from None
+        try:
+            writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"]), "run_id": run_id})
+            writer.add_metadata("ghv_ros.parameters", {
+                "files": json.dumps(params["files"]), "resolved": json.dumps(params["resolved"])})
+            for topic, msg_type, qos_yaml in channels:
+                writer.add_channel(topic, msg_type, qos_yaml)
+        except BaseException:
+            writer.discard()
+            raise
+        return writer
+
     def on_run_start(self) -> None:
-        params = self._params
-        self.writer = RunWriter(self._output, library=f"ghv_ros {__version__}", chunk_size=self._chunk_size)
-        self.writer.add_metadata("ghv_ros", {"version": __version__, "seed": str(params["seed"]),
-                                             "run_id": self.run_id})
-        self.writer.add_metadata("ghv_ros.parameters", {
-            "files": json.dumps(params["files"]), "resolved": json.dumps(params["resolved"])})
-        for channel in self._channels:
-            self.writer.add_channel(*channel)
+        self.writer = self._open_writer(self._output, self._overwrite, self._chunk_size, self._params,
+                                        self._channels, self.run_id)
+        self.get_logger().info(f"recording {len(self._channels)} topics to {self._output} "
+                               f"(written to {self.writer.partial_path} until it is finished)")
         self._drain()
 
     def bringup_subscriptions(self):
@@ -325,10 +358,12 @@ class RecorderNode(GhvNode):
         if self.writer is None:
             say(f"[recorder] nothing recorded: the run never started (no file written to {self._output})", flush=True)
             return
-        if self.loss_report is None and rclpy.ok(context=self.context):
-            self._drain()  # end_of_run did not run: what the reader histories still hold
-        self._account()
-        self.writer.finish()
+        try:
+            if self.loss_report is None and rclpy.ok(context=self.context):
+                self._drain()  # end_of_run did not run: what the reader histories still hold
+            self._account()
+        finally:  # the file is finished even if printing the table fails (e.g. a closed stdout)
+            self.writer.finish()
         total = sum(self.writer.counts.values())
         say(f"[recorder] wrote {total} messages to {self.writer.path}: {self.writer.counts}", flush=True)
 
