@@ -45,39 +45,26 @@ def _yaml_sections(path: str) -> list[str]:
 BACKGROUND_NICE_LOCKSTEP = 10
 
 
-def _niceness(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if not 0 <= value <= 19:
-        raise argparse.ArgumentTypeError(f"{text!r}: allowed 0-19 (niceness; higher runs later)")
-    return value
+def _number_option(convert, accepted, allowed: str):
+    """An argparse type: ``convert(text)`` when ``accepted`` by it, else an error saying what is
+    ``allowed``."""
+    def parse(text: str):
+        try:
+            value = convert(text)
+        except ValueError:
+            value = None
+        if value is None or not accepted(value):
+            raise argparse.ArgumentTypeError(f"{text!r}: allowed {allowed}")
+        return value
+    return parse
 
 
-def _positive_seconds(text: str) -> float:
-    import math
-
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r}: allowed a finite number of seconds > 0")
-    return value
+_niceness = _number_option(int, lambda v: 0 <= v <= 19, "0-19 (niceness; higher runs later)")
+_positive_seconds = _number_option(float, lambda v: 0 < v < float("inf"), "a finite number of seconds > 0")
+_fraction = _number_option(float, lambda v: 0.0 <= v <= 1.0, "a fraction in [0, 1]")
 
 
-def _fraction(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1.0
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"{text!r}: allowed a fraction in [0, 1]")
-    return value
-
-
-def _duration_layer(seconds: float, params: list[str]) -> str:
+def _duration_layer(seconds: float) -> str:
     """A parameter file (in a temporary folder) setting the plant's duration_s, layered last."""
     import tempfile
 
@@ -110,7 +97,7 @@ def cmd_launch(args: argparse.Namespace) -> int:
             print(f"ghv launch: parameter file {f} does not exist", file=sys.stderr)
             return 2
     if args.duration is not None:
-        params.append(_duration_layer(args.duration, params))
+        params.append(_duration_layer(args.duration))
     from ghv_ros.components.config_io import check_parameter_files, node_parameters
 
     try:
