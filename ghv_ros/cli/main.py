@@ -209,19 +209,18 @@ def _domain_for_run() -> str | None:
     return str(domain)
 
 
-def _recorded_loss(record: Path | None):
-    """The loss report stored in a finished recording (None when there is none)."""
+def _recorded(record: Path | None, module):
+    """The record of ``module`` (``recording.loss`` or ``recording.verdict``: its METADATA_NAME and
+    from_metadata) stored in a finished recording; None when there is none."""
     if record is None or not record.is_file():
         return None
     from mcap.reader import make_reader
 
-    from ghv_ros.recording import loss
-
     try:
         with open(record, "rb") as f:
             for meta in make_reader(f).iter_metadata():
-                if meta.name == loss.METADATA_NAME:
-                    return loss.from_metadata(dict(meta.metadata))
+                if meta.name == module.METADATA_NAME:
+                    return module.from_metadata(dict(meta.metadata))
     except Exception:  # noqa: BLE001 - an unreadable file: the verdict says the recorder's part is missing
         return None
     return None
@@ -237,13 +236,22 @@ def _fly(args: argparse.Namespace, specs: list, params: list[str], record: Path 
     if domain is None:
         return verdict.EXIT_INCOMPLETE
     run_id = new_run_id()
+    # Nodes in other network namespaces are on networks the launcher is not on: they bring
+    # themselves up (autostart), gated by the plant's start rules, and the recorder's verdict
+    # stands for the run.
+    managed = not any(s.netns for s in specs)
     for s in specs:
-        s.args += ["-p", "autostart:=false", "-p", f"run_id:={run_id}"]
+        s.args += ["-p", f"autostart:={str(not managed).lower()}", "-p", f"run_id:={run_id}"]
     names = [s.executable for s in specs]
-    manager = Manager(run_id, names, domain)
+    manager = Manager(run_id, names, domain) if managed else None
     launcher = Launcher(specs, params)
     try:
         launcher.start()
+        if manager is None:
+            print("[ghv] --netns: the nodes bring themselves up (autostart); the verdict is the recorder's",
+                  flush=True)
+            launcher.wait(args.wall_limit)
+            return _unmanaged_verdict(args, launcher, record)
 
         def alive() -> None:
             if launcher.stop_requested:
@@ -275,14 +283,38 @@ def _fly(args: argparse.Namespace, specs: list, params: list[str], record: Path 
     finally:
         if launcher.procs and not all(p.poll() is not None for p in launcher.procs.values()):
             launcher.stop()
-        exits = launcher.exited()
-        manager.close()
+        if manager is not None:
+            manager.close()
+    exits = launcher.exited()
     if any(rc == verdict.EXIT_BAD_INPUT for rc in exits.values()):
         return verdict.EXIT_BAD_INPUT
-    loss = _recorded_loss(record)
+    from ghv_ros.recording import loss
+
     reporting = [n for n in names if n != "recorder"]
-    v = verdict.decide(manager.reports, reporting, loss, exits, args.max_late_fraction,
+    v = verdict.decide(manager.reports, reporting, _recorded(record, loss), exits, args.max_late_fraction,
                        verdict.faults_requested(resolved), manager.foreign_reports)
+    return _finish(args, v, record)
+
+
+def _unmanaged_verdict(args: argparse.Namespace, launcher, record: Path | None) -> int:
+    """The verdict of a run without the launcher's reports: the recorder's, and the exit statuses."""
+    from ghv_ros.recording import verdict
+
+    exits = launcher.exited()
+    if any(rc == verdict.EXIT_BAD_INPUT for rc in exits.values()):
+        return verdict.EXIT_BAD_INPUT
+    v = _recorded(record, verdict) or verdict.Verdict(verdict.INCOMPLETE, ["no verdict: the run was not recorded"])
+    for n, rc in sorted(exits.items()):
+        if rc != 0:
+            v.reasons.append(f"node {n} ended with {_exit_words(rc)}")
+            v.status = verdict.INCOMPLETE
+    return _finish(args, v, record)
+
+
+def _finish(args: argparse.Namespace, v, record: Path | None) -> int:
+    """Summary and analysis of the recording, the verdict line, the exit status."""
+    from ghv_ros.recording import verdict
+
     if record is not None and record.is_file():
         from ghv_ros.recording.summary import summarize
 
