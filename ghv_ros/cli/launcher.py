@@ -186,6 +186,10 @@ class Launcher:
                 try:
                     p.wait(timeout=max(0.1, deadline - time.monotonic()))
                 except subprocess.TimeoutExpired:
+                    if quiet:  # a node of a run that never started (e.g. still compiling): nothing to lose
+                        p.kill()
+                        p.wait()
+                        continue
                     # SIGABRT makes the node's faulthandler print where it hangs, then SIGTERM.
                     print(f"[ghv] node '{n}' ignored SIGINT for {timeout} s; SIGABRT (traceback) "
                           "then SIGTERM", file=sys.stderr)

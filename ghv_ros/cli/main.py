@@ -267,7 +267,7 @@ def _fly(args: argparse.Namespace, specs: list, params: list[str], record: Path 
                 f"did not complete within {args.bringup_timeout:g} s" if "not matched" in str(exc) or \
                 "did not complete" in str(exc) else "failed"
             print(f"[ghv] bring-up {kind}: {exc}", file=sys.stderr, flush=True)
-            launcher.stop(quiet=True)
+            launcher.stop(timeout=5.0, quiet=True)
             if any(rc == verdict.EXIT_BAD_INPUT for rc in launcher.exited().values()):
                 bad = [n for n, rc in launcher.exited().items() if rc == verdict.EXIT_BAD_INPUT]
                 print(f"[ghv] configuration error in node(s) {', '.join(bad)} (see the message above); "
