@@ -58,7 +58,7 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(include=[PACKAGE, PACKAGE + ".*"]),
-    package_data={PACKAGE: ["data/**/*.json", "data/**/*.md"]},
+    package_data={PACKAGE: ["data/**/*.json", "data/**/*.md", "nodes/*.xml"]},
     data_files=[(d, f) for d, f in data_files if f],
     install_requires=["setuptools"],
     zip_safe=False,

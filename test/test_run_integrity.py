@@ -96,7 +96,11 @@ def test_killed_node_makes_the_run_incomplete(ros_env, tmp_path):
         proc = subprocess.Popen(launch_argv([E1], mcap), env=ros_env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True)
         try:
-            clock.wait_until(1.0, timeout=180.0, proc=proc)
+            try:
+                clock.wait_until(1.0, timeout=180.0, proc=proc)
+            except AssertionError as exc:
+                proc.kill()
+                raise AssertionError(f"{exc}:\n{proc.communicate()[0][-3000:]}") from None
             os.kill(child_pids(proc.pid)["estimator"], signal.SIGKILL)
             out, _ = proc.communicate(timeout=90)
         finally:

@@ -76,6 +76,9 @@ def _report_qos():
 
 def ghv_nodes_on_domain(domain: int, wait_s: float = 0.5) -> list[str]:
     """Names of the ghv graph nodes (and launchers) discovered on ``domain`` within ``wait_s``."""
+    from ghv_ros.nodes.runtime import use_fastdds_profile
+
+    use_fastdds_profile()
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain)
     try:
@@ -111,6 +114,9 @@ class Manager:
         self.run_id = run_id
         self.launched = list(launched)
         self.domain = domain
+        from ghv_ros.nodes.runtime import use_fastdds_profile
+
+        use_fastdds_profile()  # the nodes, started after, inherit it
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self._age = (int(time.time() * 1000), run_id)
@@ -258,8 +264,10 @@ class Manager:
 
     def bring_up(self, deadline_s: float, alive) -> float:
         """Configure, wait for every endpoint to match, activate (the plant last); returns the
-        wall time it took, s. ``alive()`` raises when a launched process has exited."""
+        wall time it took, s (``phases``: when each phase ended, s from the start). ``alive()``
+        raises when a launched process has exited."""
         t0 = time.monotonic()
+        self.phases: dict[str, float] = {}
         deadline = t0 + deadline_s
         self.check_domain()
         try:
@@ -271,6 +279,7 @@ class Manager:
             missing = [m for m in self.unmatched() if "no bring-up report" not in m]
             raise BringupError(f"{exc}" + ("; and endpoints not matched:\n" + "\n".join(
                 f"    {m}" for m in missing) if missing else "")) from None
+        self.phases["configured"] = time.monotonic() - t0
         while True:
             alive()
             self.check_domain()
@@ -280,6 +289,7 @@ class Manager:
             if time.monotonic() > deadline:
                 raise BringupError("endpoints not matched:\n" + "\n".join(f"    {m}" for m in missing))
             time.sleep(0.02)
+        self.phases["matched"] = time.monotonic() - t0
         first = [n for n in ACTIVATION_ORDER if n in self.launched and n != "plant"]
         self._transition(first, Transition.TRANSITION_ACTIVATE, State.PRIMARY_STATE_ACTIVE, deadline, alive)
         if "plant" in self.launched:

@@ -276,7 +276,8 @@ def _fly(args: argparse.Namespace, specs: list, params: list[str], record: Path 
             print("[ghv] every node stopped; verdict: INCOMPLETE (the graph was not brought up)",
                   file=sys.stderr, flush=True)
             return verdict.EXIT_INCOMPLETE
-        print(f"[ghv] bring-up complete in {took:.2f} s: every endpoint matched, {len(names)} nodes active",
+        print(f"[ghv] bring-up complete in {took:.2f} s: every endpoint matched, {len(names)} nodes active "
+              f"(configured at {manager.phases['configured']:.2f} s, matched at {manager.phases['matched']:.2f} s)",
               flush=True)
         launcher.lower_background_priority()
         launcher.wait(args.wall_limit)

@@ -47,7 +47,7 @@ from rosgraph_msgs.msg import Clock
 from ghv_ros.ament import ensure_ament_prefix_path
 from ghv_ros.components.schedule import latest_sample, period_ns
 from ghv_ros.graph import DEFAULT_RATES_HZ, PRODUCER
-from ghv_ros.nodes.runtime import message_class, qos_for
+from ghv_ros.nodes.runtime import message_class, qos_for, use_fastdds_profile
 from ghv_ros.topics import BY_NAME, DATA_TOPICS, PUBLISH_COUNTS, RECORDER_READY
 
 
@@ -156,6 +156,7 @@ def replay(path: str, rate: float = 1.0, topics: list[str] | None = None, start:
                                  "consumer publishes")
             consumer_period = _recorded_period_ns(reader, PRODUCER[name])
 
+        use_fastdds_profile()
         rclpy.init()
         node = Node("replay")
         pubs = {}

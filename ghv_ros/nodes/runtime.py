@@ -154,8 +154,29 @@ def _stop_profile(profile, name: str) -> None:
     profile.dump_stats(out)
 
 
+#: Environment variable that names Fast DDS's XML profiles file.
+FASTDDS_PROFILES = "FASTDDS_DEFAULT_PROFILES_FILE"
+
+
+def use_fastdds_profile() -> None:
+    """Make the project's Fast DDS profile (``fastdds_profile.xml`` beside this module: type
+    propagation off) the participant default of this process, before its first ROS context,
+    unless the environment names a profiles file of its own.
+
+    With type propagation on (Fast DDS 3's default), a participant that discovers a remote
+    endpoint before it has registered that endpoint's type itself asks the remote participant
+    for the type and matches the endpoint only once the answer has come: a lost answer leaves
+    the pair unmatched for good. The recorder and the plant register their types seconds after
+    their participant exists (they build their components first), exactly the late case; every
+    ghv_ros process has every type compiled in, so nothing is lost by not propagating them."""
+    if not os.environ.get(FASTDDS_PROFILES):
+        os.environ[FASTDDS_PROFILES] = os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                                    "fastdds_profile.xml")
+
+
 def run(node_factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node, spin it until shutdown, and return the process exit status."""
+    use_fastdds_profile()
     # A node that hangs (e.g. in DDS teardown) can be asked where with SIGABRT: the launcher does
     # so before it kills a node that ignored SIGINT, and the tracebacks land in the node's log.
     faulthandler.enable()
