@@ -29,7 +29,14 @@ line and the plant's ``recorder ready`` line (the plant advances past t = 0 righ
 the ROS log stamp of that line (wall clock), else by when the line was read. One line per launch
 as it goes; at the end the counts, the key lines of every failure and hang, p50/p99/max of the
 bring-up time, and the number of /dev/shm/fastdds_* files at the start and the end. Outputs of
-failed and hung launches are kept under ``--keep`` (default: a temporary folder, printed).
+failed and hung launches (and of any launch with a recorder "no publisher matched" warning or a
+node that ignored SIGINT at the end, both counted) are kept under ``--keep`` (default: a
+temporary folder, printed). Exit status 1 when any launch hung or failed. SIGINT or SIGTERM
+stops the benchmark cleanly (the current launch, the CPU hog) and prints the summary so far.
+
+Run it with ``nice -n 5`` on a shared machine; ``--stop-after-hangs N`` ends it at the N-th
+hang. On this 2-core machine under load, one launch took 30-55 s (37 launches: bring-up p50
+37 s), so the default 200 launches take about 2 hours.
 """
 
 from __future__ import annotations
@@ -249,7 +256,15 @@ def key_lines(lines: list[str], limit: int = 25) -> list[str]:
     return (keys[:limit - 5] + keys[-5:]) if len(keys) > limit else keys
 
 
+def _interrupt(_signum, _frame) -> None:
+    raise KeyboardInterrupt
+
+
 def main() -> int:
+    # SIGINT and SIGTERM stop the benchmark cleanly (current launch, CPU hog), also when it was
+    # started in the background, where the shell leaves SIGINT ignored.
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=int, default=200, help="launches (default 200)")
     ap.add_argument("--kill-every", type=int, default=20, metavar="K",
