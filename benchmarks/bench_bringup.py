@@ -3,9 +3,9 @@
     .venv/bin/python benchmarks/bench_bringup.py [--runs 200] [--kill-every 20] [--timeout 120]
         [--no-load] [--domain 81] [--duration 1.0] [--probe] [--keep DIR] [--env NAME=VALUE]
 
-Why: a graph test hung once in ~70 launches at t = 0 (the recorder: "no publisher matched after
-10 s for ['/control/surface_command']"), while other graphs, some of them SIGKILLed, shared the
-machine. This benchmark reproduces those conditions and counts. Each launch is `ghv launch` of
+What it answers: does the managed bring-up of ``ghv launch`` ever hang, or fail, when many
+launches follow each other on a busy machine with crashed runs between them, and how long does
+it take. Each launch is `ghv launch` of
 config/experiments/e03_bfsc_beta6.yaml with a layer setting the plant's duration_s (default 1 s),
 recorded to a temporary folder, on one ROS_DOMAIN_ID (default: the environment's, else 81) with
 ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless the environment sets another range. Meanwhile:
@@ -35,8 +35,8 @@ temporary folder, printed). Exit status 1 when any launch hung or failed. SIGINT
 stops the benchmark cleanly (the current launch, the CPU hog) and prints the summary so far.
 
 Run it with ``nice -n 5`` on a shared machine; ``--stop-after-hangs N`` ends it at the N-th
-hang. On this 2-core machine under load, one launch took 30-55 s (37 launches: bring-up p50
-37 s), so the default 200 launches take about 2 hours.
+hang. A loaded launch takes tens of seconds here, so the default 200 launches take hours; the
+issue notes give measured counts with the command that made them.
 """
 
 from __future__ import annotations
