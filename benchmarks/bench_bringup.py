@@ -35,8 +35,8 @@ temporary folder, printed). Exit status 1 when any launch hung or failed. SIGINT
 stops the benchmark cleanly (the current launch, the CPU hog) and prints the summary so far.
 
 Run it with ``nice -n 5`` on a shared machine; ``--stop-after-hangs N`` ends it at the N-th
-hang. A loaded launch takes tens of seconds here, so the default 200 launches take hours; the
-issue notes give measured counts with the command that made them.
+hang. A loaded launch takes tens of seconds here, so the default 200 launches take hours;
+docs/design/bringup.md gives measured counts with the command that made them.
 """
 
 from __future__ import annotations
