@@ -11,9 +11,11 @@ whole run. Like nav2's lifecycle manager it brings the graph up in an explicit, 
    reports has matched every node);
 3. every node is *activated*, the plant last: only then does simulated time start.
 
-All of it within ``deadline_s`` of wall time; past it ``BringupError`` names each unmatched
-endpoint and the node that owns it. A launched process that exits during the bring-up ends it
-at once.
+Step 1 is bounded by ``startup_s`` of wall time (the node processes import their modules and
+build their components: tens of seconds on two busy cores), steps 2 and 3 by ``deadline_s``
+from the moment every node is configured; past either, ``BringupError`` names each unmatched
+endpoint and the node that owns it, and each node not yet configured. A launched process that
+exits during the bring-up ends it at once.
 
 One graph per domain: another ghv graph on the domain ends the bring-up with
 ``ForeignGraphError`` before this run has activated anything. The launcher's node name carries
@@ -262,13 +264,14 @@ class Manager:
                          f"{len(reporting)} nodes' end-of-run report publishers")
         return lines
 
-    def bring_up(self, deadline_s: float, alive) -> float:
-        """Configure, wait for every endpoint to match, activate (the plant last); returns the
-        wall time it took, s (``phases``: when each phase ended, s from the start). ``alive()``
-        raises when a launched process has exited."""
+    def bring_up(self, deadline_s: float, startup_s: float, alive) -> float:
+        """Configure (within ``startup_s``), wait for every endpoint to match and activate, the
+        plant last (within ``deadline_s`` of the last node configured); returns the wall time it
+        took, s (``phases``: when each phase ended, s from the start). ``alive()`` raises when a
+        launched process has exited."""
         t0 = time.monotonic()
         self.phases: dict[str, float] = {}
-        deadline = t0 + deadline_s
+        deadline = t0 + startup_s
         self.check_domain()
         try:
             self._transition(self.launched, Transition.TRANSITION_CONFIGURE, State.PRIMARY_STATE_INACTIVE,
@@ -280,6 +283,7 @@ class Manager:
             raise BringupError(f"{exc}" + ("; and endpoints not matched:\n" + "\n".join(
                 f"    {m}" for m in missing) if missing else "")) from None
         self.phases["configured"] = time.monotonic() - t0
+        deadline = time.monotonic() + deadline_s
         while True:
             alive()
             self.check_domain()

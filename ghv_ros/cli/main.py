@@ -261,11 +261,16 @@ def _fly(args: argparse.Namespace, specs: list, params: list[str], record: Path 
                 raise BringupError("; ".join(f"node {n} exited during the bring-up ({_exit_words(rc)})"
                                              for n, rc in gone.items()))
         try:
-            took = manager.bring_up(args.bringup_timeout, alive)
+            took = manager.bring_up(args.bringup_timeout, args.startup_timeout, alive)
         except BringupError as exc:
-            kind = "refused" if isinstance(exc, ForeignGraphError) else \
-                f"did not complete within {args.bringup_timeout:g} s" if "not matched" in str(exc) or \
-                "did not complete" in str(exc) else "failed"
+            if isinstance(exc, ForeignGraphError):
+                kind = "refused"
+            elif "configure transition did not complete" in str(exc):
+                kind = f"did not complete: the nodes were not all up within --startup-timeout {args.startup_timeout:g} s"
+            elif "not matched" in str(exc) or "did not complete" in str(exc):
+                kind = f"did not complete within {args.bringup_timeout:g} s"
+            else:
+                kind = "failed"
             print(f"[ghv] bring-up {kind}: {exc}", file=sys.stderr, flush=True)
             launcher.stop(timeout=5.0, quiet=True)
             if any(rc == verdict.EXIT_BAD_INPUT for rc in launcher.exited().values()):
@@ -554,8 +559,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--wall-limit", type=_positive_seconds, metavar="S",
                    help="stop the run after S s of wall time (the run is then incomplete)")
     p.add_argument("--bringup-timeout", type=_positive_seconds, default=30.0, metavar="S",
-                   help="longest bring-up (every node configured, every endpoint matched, activated), wall s; "
-                        "past it every node stops and the unmatched endpoints are named (default 30)")
+                   help="longest wait, once every node is up, for every endpoint to match and every node to be "
+                        "activated, wall s; past it every node stops and the unmatched endpoints are named "
+                        "(default 30)")
+    p.add_argument("--startup-timeout", type=_positive_seconds, default=120.0, metavar="S",
+                   help="longest wait for every node process to start and be configured, wall s (default 120)")
     p.add_argument("--allow-degraded", action="store_true",
                    help="exit status 0 for a degraded run (stale instants, rejected commands, late instants)")
     p.add_argument("--max-late-fraction", type=_fraction, default=0.001, metavar="F",
