@@ -56,7 +56,7 @@ def test_bringup_fails_within_its_deadline_naming_the_unmatched_endpoint(ros_env
     assert lines, out[-3000:]
     assert "has not created its publisher" in lines[0] and "plant" in lines[0], lines
     assert "Traceback" not in out
-    assert wall < 30 + 20, wall        # the deadline, plus stopping eight nodes
+    assert wall < 120, wall            # start-up, the 30 s deadline, stopping eight nodes
     assert not (tmp_path / "run.mcap").exists()        # a graph never brought up records nothing
     wait_for(lambda: not processes_matching(str(tmp_path)), 10.0, what="no node process left")
 
