@@ -62,9 +62,32 @@ RAD2DEG = 180.0 / math.pi
 XCG_RANGE = (0.0, 1.0)
 BACKENDS = ("python", "numba", "auto")
 
-# Compiled (numba) functions per set of closure constants: one compilation per process and
-# configuration, however many models are built (compiling takes about 2 s).
+# Compiled (numba) functions per set of closure constants: built once per process and
+# configuration, however many models are built; compiled once per configuration and source
+# version and then loaded from numba's disk cache (``_cached_closure``).
 _NUMBA_CACHE: dict = {}
+
+
+def _cached_closure(func, role: str, key: tuple):
+    """``numba.njit(cache=True)`` of the closure ``func``, with the same cache key in every process.
+
+    numba keys a cached closure on a hash of its cells' contents. The cells of ``core`` and
+    ``rk4`` hold the compiled ``f``, whose pickled form carries the dispatcher's id, random per
+    process, so every process would miss the disk cache and compile the three functions again
+    (about 10 s). An id derived from ``role`` and the model's constants ``key`` makes the hash
+    the same in every process (numba 0.68's ``Dispatcher._set_uuid``); where that does not
+    exist, the functions are compiled in each process, with the same results.
+    """
+    import hashlib
+
+    import numba
+
+    disp = numba.njit(cache=True)(func)
+    try:
+        disp._set_uuid(f"ghv_ros.f16.{role}.{hashlib.sha256(repr(key).encode()).hexdigest()[:20]}")
+    except (AttributeError, AssertionError):  # another numba: per-process compilation
+        pass
+    return disp
 
 
 def _floats(v) -> tuple:
@@ -119,8 +142,9 @@ class F16Model:
     backend : {"python", "numba", "auto"}
         ``"python"`` (default): the derivative is plain Python float arithmetic (numpy and
         scipy only). ``"numba"``: the very same function compiled with numba (optional
-        dependency, tested with 0.68.1; compiled at construction, about 2 s, once per
-        process and configuration), about 18x faster per RK4 step. ``"auto"``: numba when
+        dependency, tested with 0.68.1; compiled at the first construction per
+        configuration, about 12 s, and loaded from numba's disk cache after that, about 1 s
+        per process), about 18x faster per RK4 step. ``"auto"``: numba when
         available and not disabled by ``GHV_ROS_NO_NUMBA`` (see ``ghv_ros.models._jit``).
 
     Attributes
@@ -420,11 +444,9 @@ class F16Model:
                                  "numba==0.68.1) and GHV_ROS_NO_NUMBA unset")
             key = (self.xcg, self.c, self.hx, self.rm, self.g_fps2, self.xcgr)
             if key not in _NUMBA_CACHE:
-                import numba
-
-                fj = numba.njit(f)
-                core = numba.njit(_make_core(fj))
-                rk4 = numba.njit(_make_rk4(fj))
+                fj = _cached_closure(f, "f", key)
+                core = _cached_closure(_make_core(fj), "core", key)
+                rk4 = _cached_closure(_make_rk4(fj), "rk4", key)
                 # compile now for the argument types used later (tuples of floats)
                 x0 = (500.0, 0.1, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 50.0)
                 u0 = (0.5, 0.0, 0.0, 0.0)
