@@ -3,7 +3,8 @@
 #   1. a Python 3.11 virtual environment (the ROS 2 Kilted wheels on PyPI are cp311 builds);
 #   2. the pinned dependencies (tools/requirements.txt, full lock in tools/constraints.txt);
 #   3. the ghv_msgs interface package, built with rosidl from msg_defs/;
-#   4. ghv_ros itself (editable), with its node executables on PATH and in lib/ghv_ros/.
+#   4. ghv_ros itself, with its node executables on PATH and in lib/ghv_ros/;
+#   5. the numba kernels of the installed package, compiled into the cache the nodes read.
 # Idempotent: each step is skipped when the inputs it depends on are unchanged (a stamp of their
 # hash lives in .venv/.ghv_stamps), so a second run takes about a second.
 #
@@ -85,20 +86,31 @@ else
   rm -rf "$root/build"
   "${pip[@]}" install --no-build-isolation --no-deps --use-pep517 --force-reinstall "$root"
   rm -rf "$root/build" "$root"/*.egg-info
-  # Compile the numba kernels once now (cached on disk, keyed by the model sources), so the
-  # first run does not have every node process compile them at once.
-  log "compiling the plant kernels (numba cache)"
-  "$vpy" -c 'from ghv_ros.models.ghv.trim import trim_level; trim_level(6.0, 80000.0)
-from ghv_ros.models.f16 import F16Model; F16Model(backend="auto")' \
-    || die "the installed ghv_ros does not import or its plant kernels do not compile"
-  # ... and the Monte Carlo loop kernels (E6, E8), which `ghv montecarlo` workers would
-  # otherwise each compile at once on first use (about a minute together).
-  log "compiling the Monte Carlo loop kernels (numba cache)"
-  "$vpy" -c 'from ghv_ros.sim.montecarlo_episodes import run_e6_episode, run_e8_episode
-run_e6_episode({"seed": 1, "tf_s": 0.1}, fast=True)
-run_e8_episode({"seed": 1, "axis": "phi", "tf_s": 0.1}, fast=True)' \
-    || die "the Monte Carlo loop kernels do not compile"
+  rm -f "$stamps/warm"
   mark pkg "$h"
+fi
+
+# 5. The caches of the first use, filled now: every numba kernel that the node executables,
+#    `ghv sim` and `ghv montecarlo` load (and matplotlib's font list), so that no node of the
+#    first run compiles while the graph discovers itself or flies (ghv_ros/sim/warm_cache.py).
+#    It must run on the *installed* ghv_ros, the package the nodes import: numba files a kernel's
+#    cache under a folder named after its source file's directory, so compiling ./ghv_ros (what
+#    `python -c` with the repository as working directory imports) would fill a cache that no
+#    node reads. Hence `-P` (no working directory on sys.path) and cwd /; the module refuses a
+#    ghv_ros that is not the installed one. Redone when the package or the cache location
+#    (NUMBA_CACHE_DIR, XDG_CACHE_HOME) changes, or the cache directory has gone.
+warm_key="$(cat "$stamps/pkg" 2>/dev/null) ${NUMBA_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}}"
+warm_cache_present() {  # the directory the last warm-up filled still exists (empty: no numba)
+  [[ -f "$stamps/warm_dir" ]] && { [[ ! -s "$stamps/warm_dir" ]] || [[ -d "$(cat "$stamps/warm_dir")" ]]; }
+}
+if up_to_date warm "$warm_key" && warm_cache_present; then
+  log "numba cache up to date"
+else
+  log "compiling the numba kernels of the nodes, ghv sim and ghv montecarlo (numba cache)"
+  (cd / && "$vpy" -P -m ghv_ros.sim.warm_cache) \
+    || die "the installed ghv_ros does not import or its numba kernels do not compile"
+  (cd / && "$vpy" -P -m ghv_ros.sim.warm_cache --print-cache-dir) > "$stamps/warm_dir"
+  mark warm "$warm_key"
 fi
 
 # A ROS-style setup file: activates the venv and makes it the ament prefix (what `ros2 run` and
