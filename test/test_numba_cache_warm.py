@@ -20,10 +20,12 @@ import pytest
 from ghv_ros.sim import warm_cache
 
 pytestmark = [
-    pytest.mark.skipif(warm_cache.cache_dir() is None, reason="numba is not available or disabled"),
+    pytest.mark.skipif(warm_cache.cache_dir() is None,
+                       reason="numba is not available or disabled"),
     pytest.mark.skipif(not warm_cache.is_installed(),
-                       reason="ghv_ros is imported from a source tree; the bootstrap warms the installed "
-                              "package (run the tests with tools/test.sh or the venv's pytest)"),
+                       reason="ghv_ros is imported from a source tree; the bootstrap warms the "
+                              "installed package (run the tests with tools/test.sh or the venv's "
+                              "pytest)"),
 ]
 
 
@@ -45,7 +47,8 @@ def _compilations() -> dict[str, int]:
 
     out = {}
     for obj in gc.get_objects():
-        if isinstance(obj, Dispatcher) and getattr(obj.py_func, "__module__", "").startswith("ghv_ros"):
+        module = getattr(getattr(obj, "py_func", None), "__module__", None) or ""
+        if isinstance(obj, Dispatcher) and module.startswith("ghv_ros"):
             name = f"{obj.py_func.__module__}.{obj.py_func.__qualname__}"
             out[name] = out.get(name, 0) + sum(obj.stats.cache_misses.values())
     return out
@@ -59,14 +62,16 @@ def _assert_compiles_nothing(work, what: str) -> None:
     added = sorted(set(after) - set(files))
     rewritten = sorted(k for k in files if k in after and after[k] != files[k])
     assert not new and not added and not rewritten, (
-        f"{what} compiled numba kernels that tools/bootstrap.sh did not (ghv_ros/sim/warm_cache.py "
-        f"should run them): compiled in this process {new}; files added to "
+        f"{what} compiled numba kernels that tools/bootstrap.sh did not "
+        f"(ghv_ros/sim/warm_cache.py should run them): compiled in this process {new}; files "
+        f"added to "
         f"{warm_cache.cache_dir()}: {added}; rewritten: {rewritten}")
 
 
 def test_every_experiment_file_is_covered_and_found():
     files = _experiment_files()
-    assert len(files) >= 50, f"only {len(files)} experiment files found: looking in the wrong place?"
+    assert len(files) >= 50, \
+        f"only {len(files)} experiment files found: looking in the wrong place?"
     assert [f.name for f in files] == [f.name for f in warm_cache.experiment_files()]
 
 

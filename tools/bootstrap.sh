@@ -101,7 +101,8 @@ fi
 #    (NUMBA_CACHE_DIR, XDG_CACHE_HOME) changes, or the cache directory has gone.
 warm_key="$(cat "$stamps/pkg" 2>/dev/null) ${NUMBA_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}}"
 warm_cache_present() {  # the directory the last warm-up filled still exists (empty: no numba)
-  [[ -f "$stamps/warm_dir" ]] && { [[ ! -s "$stamps/warm_dir" ]] || [[ -d "$(cat "$stamps/warm_dir")" ]]; }
+  [[ -f "$stamps/warm_dir" ]] || return 1
+  [[ ! -s "$stamps/warm_dir" ]] || [[ -d "$(cat "$stamps/warm_dir")" ]]
 }
 if up_to_date warm "$warm_key" && warm_cache_present; then
   log "numba cache up to date"

@@ -144,7 +144,8 @@ def warm(log=None) -> dict[str, float]:
         (f"ghv sim of {len(experiment_files())} experiment files ({SECONDS:g} s each)",
          lambda: fly_experiments(experiment_files())),
         ("node components (F-16 plant)", build_node_components),
-        (f"Monte Carlo episodes (E6, E8; {', '.join(MONTECARLO_ESTIMATORS)})", fly_montecarlo_episodes),
+        (f"Monte Carlo episodes (E6, E8; {', '.join(MONTECARLO_ESTIMATORS)})",
+         fly_montecarlo_episodes),
         ("matplotlib font list", build_font_list),
     )
     times = {}
@@ -158,7 +159,9 @@ def warm(log=None) -> dict[str, float]:
 
 
 def _count_files(path: Path | None) -> int:
-    return 0 if path is None or not path.is_dir() else sum(1 for p in path.rglob("*") if p.is_file())
+    if path is None or not path.is_dir():
+        return 0
+    return sum(1 for p in path.rglob("*") if p.is_file())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -167,20 +170,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--print-cache-dir", action="store_true",
                         help="print numba's cache directory of this ghv_ros and exit")
     parser.add_argument("--source-tree", action="store_true",
-                        help="warm a ghv_ros imported from a source tree too (its cache is not the "
-                             "one the installed node executables read)")
+                        help="warm a ghv_ros imported from a source tree too (its cache is not "
+                             "the one the installed node executables read)")
     args = parser.parse_args(argv)
     if args.print_cache_dir:
         print(cache_dir() or "")
         return 0
     if not (is_installed() or args.source_tree):
-        print(f"warm_cache: ghv_ros is imported from {package_dir()}, not from this interpreter's "
-              f"site-packages ({sysconfig.get_paths()['purelib']}); the node executables would not "
-              "read what this compiles. Run it with `python -P` from the virtual environment "
-              "(or pass --source-tree)", file=sys.stderr)
+        print(f"warm_cache: ghv_ros is imported from {package_dir()}, not from this "
+              f"interpreter's site-packages ({sysconfig.get_paths()['purelib']}); the node "
+              "executables would not read what this compiles. Run it with `python -P` from the "
+              "virtual environment (or pass --source-tree)", file=sys.stderr)
         return 2
     cache = cache_dir()
-    where = f"numba cache {cache}" if cache is not None else "numba not available: nothing to compile"
+    where = (f"numba cache {cache}" if cache is not None
+             else "numba not available: nothing to compile")
     before = _count_files(cache)
 
     def log(text: str) -> None:
