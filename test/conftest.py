@@ -1,7 +1,8 @@
 """Shared fixtures: isolated ROS 2 environments and node processes for the tests.
 
 Every test that touches DDS gets its own ROS_DOMAIN_ID (so parallel or leftover processes never
-cross-talk) and ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
+cross-talk; GHV_TEST_DOMAINS=76-80 keeps them to those ids) and
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST.
 """
 
 from __future__ import annotations
@@ -20,12 +21,29 @@ REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared"
 VENV_PREFIX = Path(sys.prefix)
 
-# Domain ids 1..100, spread by process id so that concurrent test sessions differ too.
+
+def _domain_ids() -> list[int]:
+    """The ROS_DOMAIN_IDs the tests use: 1..100, or those of GHV_TEST_DOMAINS ("76-80", "3,5,9-12")
+    where other graphs run on this machine on the remaining ids."""
+    spec = os.environ.get("GHV_TEST_DOMAINS", "").strip()
+    if not spec:
+        return list(range(1, 101))
+    ids = []
+    for part in spec.split(","):
+        low, _, high = part.strip().partition("-")
+        ids += range(int(low), int(high or low) + 1)
+    if not ids or not all(0 <= i <= 232 for i in ids):
+        raise ValueError(f"GHV_TEST_DOMAINS={spec!r}: ROS domain ids are 0-232")
+    return ids
+
+
+# Domain ids spread by process id so that concurrent test sessions differ too.
+_DOMAIN_IDS = _domain_ids()
 _domains = itertools.count((os.getpid() * 7) % 60 + 1)
 
 
 def _next_domain() -> int:
-    return (next(_domains) - 1) % 100 + 1
+    return _DOMAIN_IDS[(next(_domains) - 1) % len(_DOMAIN_IDS)]
 
 
 @pytest.fixture

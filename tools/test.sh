@@ -25,10 +25,15 @@ phase() {  # phase NAME PYTEST-ARGS... -> exit status (5, nothing collected, is 
   set -e
   return $rc
 }
+# Nodes that a test SIGKILLs (fault injection) cannot remove their Fast DDS shared-memory files
+# from /dev/shm: remove those of dead processes before and after the phases (never fails).
+dds_clean() { "$root/.venv/bin/python" -P -m ghv_ros.cli.dds_cleanup --label "[test.sh]" || true; }
+dds_clean
 t0=$SECONDS
 phase "in-process tests ($workers workers)" -n "$workers" -m "not graph" "$@" && rc1=0 || rc1=$?
 t1=$SECONDS
 phase "node-graph tests (one at a time)" -m graph "$@" && rc2=0 || rc2=$?
+dds_clean
 echo "tools/test.sh: in-process phase $((t1 - t0)) s (exit $rc1), graph phase $((SECONDS - t1)) s (exit $rc2)"
 if [[ $rc1 -eq 5 && $rc2 -eq 5 ]]; then
   echo "tools/test.sh: pytest collected no tests; that is a failure, not a pass" >&2

@@ -63,6 +63,8 @@ def _background_nice(args: argparse.Namespace, plant_params: dict) -> int:
 
 
 def cmd_launch(args: argparse.Namespace) -> int:
+    from ghv_ros.cli.dds_cleanup import clean_shm  # /dev/shm files of killed DDS participants
+    clean_shm()
     from ghv_ros.cli.launcher import Launcher, NodeSpec
 
     # Experiment files are layered on the graph's base parameters (config/default.yaml).
@@ -168,6 +170,7 @@ def cmd_launch(args: argparse.Namespace) -> int:
 
             report = analyze(str(record), str(record.with_suffix("")) + "_report")
             print(f"[ghv] analysis report: {report}")
+    clean_shm()
     return status
 
 
