@@ -50,8 +50,8 @@ TRANSPORTS: dict[str, dict[str, str]] = {
               "FASTDDS_DEFAULT_PROFILES_FILE": str(REPO / "benchmarks/fastdds_udp_loopback.xml")},
     "SHM": {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET", "FASTDDS_BUILTIN_TRANSPORTS": "SHM"},
 }
-FLOOR = re.compile(r"floor graph .*?:\s+([\d.]+)x real time")
-GRAPH = re.compile(r"real graph .*?:\s+([\d.]+)x real time")
+FLOOR = re.compile(r"floor graph .*?:\s+([\d.]+)x real time.*? ([\d.]+) ms CPU per instant")
+GRAPH = re.compile(r"real graph .*?:\s+([\d.]+)x real time.*?; ([\d.]+) s CPU in all")
 
 
 def environment(transport: str) -> dict[str, str]:
@@ -97,14 +97,17 @@ def check(transport: str) -> str:
     return f"{len(files)} shared-memory files, UDP sockets on {udp or 'none'}"
 
 
-def floor_and_graph(transport: str, seconds: float) -> tuple[float | None, float | None, str]:
+def floor_and_graph(transport: str, seconds: float) -> tuple[tuple | None, tuple | None, str]:
+    """((floor real-time factor, its CPU ms per instant), (graph real-time factor, its CPU s,
+    start-up included), the output if it failed)."""
     cmd = [sys.executable, str(REPO / "benchmarks/bench_graph_floor.py"),
            "--seconds", str(seconds)]
     r = subprocess.run(cmd, env=environment(transport), cwd=REPO, capture_output=True, text=True,
                        timeout=3600)
     out = r.stdout + r.stderr
     floor, graph = FLOOR.search(out), GRAPH.search(out)
-    return (float(floor.group(1)) if floor else None, float(graph.group(1)) if graph else None,
+    return (tuple(map(float, floor.groups())) if floor else None,
+            tuple(map(float, graph.groups())) if graph else None,
             out if r.returncode or not (floor and graph) else "")
 
 
@@ -188,23 +191,25 @@ def main() -> int:
             load = os.getloadavg()[0]
             floor, graph, failure = floor_and_graph(t, args.seconds)
             speed[t].append((floor, graph, load))
-            print(f"  round {i + 1} {t:8s} floor {floor}x, graph {graph}x real time "
-                  f"(load average {load:.1f})", flush=True)
+            print(f"  round {i + 1} {t:8s} floor (x real time, CPU ms per instant) {floor}, "
+                  f"graph (x real time, CPU s) {graph}; load average {load:.1f}", flush=True)
             if failure:
                 print(failure[-3000:], flush=True)
     leftovers = {t: killed_run(t, args.experiment, 3.0) for t in args.transports}
 
-    def fmt(v):
-        return "n/a" if v is None else f"{v:.2f}"
+    def fmt(v, i):
+        return "n/a" if v is None else f"{v[i]:.2f}"
 
     if not args.skip_speed:
-        print(f"\n`bench_graph_floor.py --seconds {args.seconds:g}`, real-time factors per round "
-              "(load average at the start):")
-        print("| transport | floor | real graph (E3, recorded) |")
-        print("| --- | --- | --- |")
+        print(f"\n`bench_graph_floor.py --seconds {args.seconds:g}` per round (load average at "
+              "its start):")
+        print("| transport | floor, x real time | floor CPU, ms per instant "
+              "| real graph (E3, recorded), x real time | real graph CPU, s | load average |")
+        print("| --- | --- | --- | --- | --- | --- |")
         for t, rows in speed.items():
-            print(f"| {t} | {', '.join(fmt(r[0]) for r in rows)} | "
-                  f"{', '.join(f'{fmt(r[1])} ({r[2]:.1f})' for r in rows)} |")
+            cols = [", ".join(fmt(r[k], i) for r in rows) for k, i in ((0, 0), (0, 1), (1, 0),
+                                                                        (1, 1))]
+            print(f"| {t} | {' | '.join(cols)} | {', '.join(f'{r[2]:.1f}' for r in rows)} |")
     print(f"\nSIGKILLed recorded graph ({args.experiment}), the nodes' Fast DDS files in "
           "/dev/shm:")
     print("| transport | nodes | files in use | left after SIGKILL "
