@@ -88,6 +88,8 @@ def _background_nice(args: argparse.Namespace, plant_params: dict) -> int:
 
 
 def cmd_launch(args: argparse.Namespace) -> int:
+    from ghv_ros.cli.dds_cleanup import clean_shm  # /dev/shm files of killed DDS participants
+    clean_shm()
     from ghv_ros.cli.launcher import Launcher, NodeSpec
 
     # Experiment files are layered on the graph's base parameters (config/default.yaml).
@@ -188,7 +190,10 @@ def cmd_launch(args: argparse.Namespace) -> int:
         for s in specs:  # the loop's nodes; the recorder is not in it and keeps the default
             if s.executable != "recorder":
                 s.rt_priority = args.rt_priority
-    return _fly(args, specs, params, record, resolved)
+    try:
+        return _fly(args, specs, params, record, resolved)
+    finally:
+        clean_shm()
 
 
 def _domain_for_run() -> str | None:
