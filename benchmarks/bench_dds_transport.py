@@ -97,18 +97,19 @@ def check(transport: str) -> str:
     return f"{len(files)} shared-memory files, UDP sockets on {udp or 'none'}"
 
 
-def floor_and_graph(transport: str, seconds: float) -> tuple[tuple | None, tuple | None, str]:
+def floor_and_graph(transport: str, seconds: float,
+                    floor_only: bool = False) -> tuple[tuple | None, tuple | None, str]:
     """((floor real-time factor, its CPU ms per instant), (graph real-time factor, its CPU s,
     start-up included), the output if it failed)."""
     cmd = [sys.executable, str(REPO / "benchmarks/bench_graph_floor.py"),
-           "--seconds", str(seconds)]
+           "--seconds", str(seconds)] + (["--skip-graph"] if floor_only else [])
     r = subprocess.run(cmd, env=environment(transport), cwd=REPO, capture_output=True, text=True,
                        timeout=3600)
     out = r.stdout + r.stderr
     floor, graph = FLOOR.search(out), GRAPH.search(out)
     return (tuple(map(float, floor.groups())) if floor else None,
             tuple(map(float, graph.groups())) if graph else None,
-            out if r.returncode or not (floor and graph) else "")
+            out if r.returncode or not (floor and (graph or floor_only)) else "")
 
 
 def child_pids(parent: int) -> list[int]:
@@ -180,6 +181,9 @@ def main() -> int:
     ap.add_argument("--transports", nargs="+", choices=list(TRANSPORTS), default=list(TRANSPORTS))
     ap.add_argument("--experiment", default="e03_bfsc_beta6", help="of the SIGKILLed run")
     ap.add_argument("--skip-speed", action="store_true", help="only the checks and the leftovers")
+    ap.add_argument("--floor-only", action="store_true",
+                    help="bench_graph_floor.py --skip-graph: the middleware floor alone")
+    ap.add_argument("--skip-leftovers", action="store_true", help="no SIGKILLed runs")
     args = ap.parse_args()
     print(f"ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')}, load average "
           f"{os.getloadavg()[0]:.1f}", flush=True)
@@ -189,13 +193,14 @@ def main() -> int:
     for i in range(args.rounds if not args.skip_speed else 0):
         for t in args.transports:
             load = os.getloadavg()[0]
-            floor, graph, failure = floor_and_graph(t, args.seconds)
+            floor, graph, failure = floor_and_graph(t, args.seconds, args.floor_only)
             speed[t].append((floor, graph, load))
             print(f"  round {i + 1} {t:8s} floor (x real time, CPU ms per instant) {floor}, "
                   f"graph (x real time, CPU s) {graph}; load average {load:.1f}", flush=True)
             if failure:
                 print(failure[-3000:], flush=True)
-    leftovers = {t: killed_run(t, args.experiment, 3.0) for t in args.transports}
+    leftovers = {} if args.skip_leftovers else {
+        t: killed_run(t, args.experiment, 3.0) for t in args.transports}
 
     def fmt(v, i):
         return "n/a" if v is None else f"{v[i]:.2f}"
@@ -210,6 +215,8 @@ def main() -> int:
             cols = [", ".join(fmt(r[k], i) for r in rows) for k, i in ((0, 0), (0, 1), (1, 0),
                                                                         (1, 1))]
             print(f"| {t} | {' | '.join(cols)} | {', '.join(f'{r[2]:.1f}' for r in rows)} |")
+    if not leftovers:
+        return 0
     print(f"\nSIGKILLed recorded graph ({args.experiment}), the nodes' Fast DDS files in "
           "/dev/shm:")
     print("| transport | nodes | files in use | left after SIGKILL "

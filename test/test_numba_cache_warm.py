@@ -7,7 +7,7 @@ script, which keeps the repository off sys.path: this process imports the instal
 the node executables do. Here, in process, short runs of every installed experiment file (the
 components of every node, as ``ghv sim`` builds them), the F-16 plant node's component and the
 Monte Carlo episodes must take every kernel from that cache: numba's statistics count no
-compilation in this process, and no file of the cache directory is added or rewritten.
+compilation in this process, and no cache file of a kernel it loaded is added or rewritten.
 """
 
 from __future__ import annotations
@@ -35,37 +35,59 @@ def _experiment_files() -> list[Path]:
     return sorted((Path(_default_params()).parent / "experiments").glob("*.yaml"))
 
 
-def _cache_files() -> dict[str, tuple[int, int]]:
+def _cache_files() -> dict[Path, tuple[int, int]]:
     root = warm_cache.cache_dir()
-    return {str(p.relative_to(root)): (p.stat().st_size, p.stat().st_mtime_ns)
-            for p in root.rglob("*") if p.is_file()}
+    return {p: (p.stat().st_size, p.stat().st_mtime_ns) for p in root.rglob("*") if p.is_file()}
 
 
-def _compilations() -> dict[str, int]:
-    """{kernel: compilations in this process} of every ghv_ros numba dispatcher (cache misses)."""
+def _kernels() -> dict[int, tuple]:
+    """{id: (dispatcher, cache loads, compilations)} of every ghv_ros numba dispatcher."""
     from numba.core.dispatcher import Dispatcher
 
     out = {}
     for obj in gc.get_objects():
         module = getattr(getattr(obj, "py_func", None), "__module__", None) or ""
         if isinstance(obj, Dispatcher) and module.startswith("ghv_ros"):
-            name = f"{obj.py_func.__module__}.{obj.py_func.__qualname__}"
-            out[name] = out.get(name, 0) + sum(obj.stats.cache_misses.values())
+            out[id(obj)] = (obj, sum(obj.stats.cache_hits.values()),
+                            sum(obj.stats.cache_misses.values()))
     return out
 
 
+def _name(disp) -> str:
+    return f"{disp.py_func.__module__}.{disp.py_func.__qualname__}"
+
+
+def _cache_file_prefix(disp) -> tuple[Path, str]:
+    """The folder and the file-name prefix of a kernel's cache files (numba: module name,
+    qualified name with ``<locals>`` as ``locals``, first line number)."""
+    f = disp.py_func
+    qualname = f.__qualname__.replace("<locals>", "locals")
+    return (Path(disp.stats.cache_path),
+            f"{f.__module__.rpartition('.')[2]}.{qualname}-{f.__code__.co_firstlineno}.")
+
+
 def _assert_compiles_nothing(work, what: str) -> None:
-    files, compiled = _cache_files(), _compilations()
+    """``work()`` compiles no kernel in this process, and no cache file of a kernel this process
+    has loaded is added or rewritten meanwhile (other test processes may use other kernels)."""
+    files, kernels = _cache_files(), _kernels()
     work()
-    after, compiled_after = _cache_files(), _compilations()
-    new = {k: n - compiled.get(k, 0) for k, n in compiled_after.items() if n > compiled.get(k, 0)}
-    added = sorted(set(after) - set(files))
-    rewritten = sorted(k for k in files if k in after and after[k] != files[k])
-    assert not new and not added and not rewritten, (
-        f"{what} compiled numba kernels that tools/bootstrap.sh did not "
-        f"(ghv_ros/sim/warm_cache.py should run them): compiled in this process {new}; files "
-        f"added to "
-        f"{warm_cache.cache_dir()}: {added}; rewritten: {rewritten}")
+    after, kernels_after = _cache_files(), _kernels()
+    compiled = {}
+    for key, (disp, _, misses) in kernels_after.items():
+        misses0 = kernels[key][2] if key in kernels else 0
+        if misses > misses0:
+            compiled[_name(disp)] = misses - misses0
+    loaded = [d for d, hits, misses in kernels_after.values() if hits or misses]
+    assert any(hits for _, hits, _ in kernels_after.values()), \
+        f"no numba kernel was loaded from the disk cache in this process ({what})"
+    prefixes = [_cache_file_prefix(d) for d in loaded]
+    changed = sorted(str(p) for p, stamp in after.items() if files.get(p) != stamp
+                     and any(p.parent == folder and p.name.startswith(prefix)
+                             for folder, prefix in prefixes))
+    assert not compiled and not changed, (
+        f"{what} compiled numba kernels that tools/bootstrap.sh did not (ghv_ros/sim/"
+        f"warm_cache.py should run them): compiled in this process {compiled}; cache files "
+        f"added or rewritten: {changed}")
 
 
 def test_every_experiment_file_is_covered_and_found():
