@@ -46,8 +46,10 @@ def _kernels() -> dict[int, tuple]:
 
     out = {}
     for obj in gc.get_objects():
-        module = getattr(getattr(obj, "py_func", None), "__module__", None) or ""
-        if isinstance(obj, Dispatcher) and module.startswith("ghv_ros"):
+        if not isinstance(obj, Dispatcher):  # (getattr on any object may run its code: ctypes.CDLL)
+            continue
+        module = getattr(obj.py_func, "__module__", None) or ""
+        if module.startswith("ghv_ros"):
             out[id(obj)] = (obj, sum(obj.stats.cache_hits.values()),
                             sum(obj.stats.cache_misses.values()))
     return out
