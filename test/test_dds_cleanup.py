@@ -144,7 +144,9 @@ def test_ghv_launch_removes_the_files_of_a_sigkilled_node(ros_env, node_processe
         if launcher.poll() is None:
             launcher.kill()
             launcher.wait()
-    assert "node 'sensors' died: killed by signal SIGKILL" in out, out[-3000:]
+    # killed in the run, or while the graph was still being brought up
+    assert ("node 'sensors' died: killed by signal SIGKILL" in out
+            or "node sensors exited during the bring-up (killed by signal SIGKILL)" in out), out[-3000:]
     assert "fastdds shm clean: removed" in out, out[-3000:]
     assert_removed_or_taken_over(sensors_files, f"ghv launch\n{out[-2000:]}")
     assert existing(bystander_files) == bystander_files, \
