@@ -45,8 +45,11 @@ def test_e1_with_10_percent_of_measurements_and_estimates_dropped_runs_to_the_en
     e1 = REPO / "config/experiments/e01_tracking.yaml"
     mcap = tmp_path / "e1_drop10.mcap"
     r = subprocess.run(launch_argv([e1, fault], mcap), env=ros_env, capture_output=True, text=True, timeout=400)
+    # The run asked for faults: whatever the verdict counts (the recorder drops the same samples,
+    # so the file misses them), the exit status is 0 and the verdict says faults were requested.
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
-    assert "[ghv] verdict: COMPLETE" in r.stdout
+    assert "[ghv] verdict: " in r.stdout and "faults requested" in r.stdout, r.stdout[-3000:]
+    assert "[ghv] verdict: INCOMPLETE" not in r.stdout, r.stdout[-3000:]
     run = load_run(str(mcap))
     assert run["truth/state"].t[-1] == 24.0 and len(run["truth/state"]) == 2401   # flown to the end
 
