@@ -51,15 +51,15 @@ def test_lockstep_e3_graph_equals_in_process_oracle_twice_in_a_row(ros_env, tmp_
 
 
 def test_realtime_graph_equals_oracle_until_its_first_late_instant(ros_env, tmp_path):
-    """Issue 7, realtime semantics (nodes/stage.py, nodes/plant.py): each instant is computed once
-    its inputs of that instant have arrived, at the latest when the next instant is due (then
-    counted late, the first one named). So an E3 case flown in realtime at rate factor 1 equals
-    `ghv sim` of the same files bit for bit up to the first late instant any node reports; on a
-    quiet machine that is the whole run. Before this semantics most realtime instants used the
-    previous sample of their inputs (93 % at position_ndi)."""
+    """Realtime semantics (nodes/stage.py, nodes/plant.py): each instant is computed once its
+    inputs of that instant have arrived, at the latest when the next instant is due (then counted
+    late, the first one named). So an E3 case flown in realtime equals `ghv sim` of the same files
+    bit for bit up to the first late instant any node reports; on a quiet machine that is the
+    whole run. Rate factor 0.5 (half real time) leaves the 2-core test machine the headroom that
+    the graph's 8 processes need at 100 Hz (about 1.5 cores at rate factor 1)."""
     layer = tmp_path / "realtime.yaml"
     layer.write_text("/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
-                     "plant:\n  ros__parameters:\n    duration_s: 4.0\n    rate_factor: 1.0\n    start_delay_s: 1.0\n")
+                     "plant:\n  ros__parameters:\n    duration_s: 4.0\n    rate_factor: 0.5\n    start_delay_s: 1.0\n")
     files = [str(REPO / "config/default.yaml"), str(REPO / "config/experiments/e03_bfsc_alpha10.yaml")]
     oracle = sim_run(files + [str(duration_layer(tmp_path, 4.0))])
     mcap = tmp_path / "rt.mcap"

@@ -221,15 +221,15 @@ def test_gain_changed_mid_run_takes_effect_at_the_logged_instant(ros_env, tmp_pa
 
 
 def test_gain_changed_mid_run_in_realtime_takes_effect_at_the_logged_instant(ros_env, tmp_path):
-    """The same in realtime at rate factor 1: Kv set after 1 s of simulated time is installed at
-    the instant the node logs, and the run equals `ghv sim` with that change at that instant, bit
+    """The same in realtime (rate factor 0.25: headroom on 2 cores for the graph and this test's
+    clients): Kv set after 1 s of simulated time is installed at the instant the node logs, and the run equals `ghv sim` with that change at that instant, bit
     for bit, up to the first late instant any node reports (realtime computes every in-time
     instant as lockstep does; nodes/stage.py)."""
     from rclpy.parameter import Parameter
 
     layer = tmp_path / "realtime.yaml"
     layer.write_text("/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
-                     "plant:\n  ros__parameters:\n    duration_s: 3.0\n    rate_factor: 1.0\n    start_delay_s: 1.0\n")
+                     "plant:\n  ros__parameters:\n    duration_s: 3.0\n    rate_factor: 0.25\n    start_delay_s: 1.0\n")
     files = [REPO / "config/default.yaml", REPO / "config/experiments/e01_tracking.yaml", layer]
     mcap, log_path = tmp_path / "tuned_rt.mcap", tmp_path / "launch.log"
     kv_new = [9.0, 9.0, 9.0]
