@@ -222,9 +222,10 @@ def test_gain_changed_mid_run_takes_effect_at_the_logged_instant(ros_env, tmp_pa
 
 def test_gain_changed_mid_run_in_realtime_takes_effect_at_the_logged_instant(ros_env, tmp_path):
     """The same in realtime (rate factor 0.25: headroom on 2 cores for the graph and this test's
-    clients): Kv set after 1 s of simulated time is installed at the instant the node logs, and the run equals `ghv sim` with that change at that instant, bit
-    for bit, up to the first late instant any node reports (realtime computes every in-time
-    instant as lockstep does; nodes/stage.py)."""
+    clients): Kv set after 1 s of simulated time is installed at the instant the node logs, and
+    the run equals `ghv sim` with that change at that instant, bit for bit, up to the first late
+    instant any node reports (realtime computes every in-time instant as lockstep does;
+    nodes/stage.py)."""
     from rclpy.parameter import Parameter
 
     layer = tmp_path / "realtime.yaml"
