@@ -27,6 +27,30 @@ def test_out_of_range_trim_is_refused_with_the_range():
     assert "mach" in r.stderr and "5.0 to 8.0" in r.stderr
 
 
+def test_f16_trim_outside_the_model_is_refused_naming_each_limit():
+    """A converged solution with inputs or angles outside the model is not a trim: exit 1, each
+    limit named (throttle 0..1, alpha -10..45 deg of the tables, engine power 0..100 %)."""
+    r = ghv("trim", "--vehicle", "f16", "--vt-fps", "100")
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "OUTSIDE the model's limits" in r.stdout
+    for words in ("throttle 1.437 above its limit 1", "alpha_deg 77.72 above its limit 45",
+                  "power_pct 195 above its limit 100"):
+        assert words in r.stderr, r.stderr
+    r = ghv("trim", "--vehicle", "f16", "--kind", "coordinated_turn", "--rate-dps", "20")
+    assert r.returncode == 1 and "throttle 2.05 above its limit 1" in r.stderr, r.stdout + r.stderr
+
+
+def test_trim_options_of_the_other_vehicle_are_refused():
+    r = ghv("trim", "--vehicle", "f16", "--mach", "6")
+    assert r.returncode == 2 and "--mach does not apply to --vehicle f16" in r.stderr, r.stderr
+    r = ghv("trim", "--vehicle", "ghv", "--vt-fps", "700", "--kind", "pull_up")
+    assert r.returncode == 2 and "--vt-fps, --kind do not apply to --vehicle ghv" in r.stderr, r.stderr
+    r = ghv("trim", "--vehicle", "f16", "--rate-dps", "5")
+    assert r.returncode == 2 and "not wings_level" in r.stderr, r.stderr
+    r = ghv("trim", "--vehicle", "f16", "--vt-fps", "inf")
+    assert r.returncode == 2 and "argument --vt-fps" in r.stderr and "Traceback" not in r.stderr
+
+
 def test_launch_refuses_a_missing_parameter_file(tmp_path):
     r = ghv("launch", "--params", str(tmp_path / "nope.yaml"))
     assert r.returncode == 2 and "nope.yaml" in r.stderr

@@ -57,6 +57,10 @@ def test_published_trim_reproduced(name):
         assert r.x[2] == pytest.approx(pub_x[2], rel=2e-3)
     else:
         assert abs(r.x[2]) < 1e-4 and abs(r.u_deg[2]) < 1e-3 and abs(r.u_deg[3]) < 0.02
+    # within the model's limits, but for the published pull-up's throttle (1.023, and the engine
+    # power it commands), which the book prints above the throttle's range of 0..1
+    over = ["throttle 1.023 above its limit 1", "power_pct 105.1 above its limit 100"]
+    assert r.violations == (over if pub_u[0] > 1.0 else []), (name, r.violations)
     # the full solution equals the independent re-solution of the data set
     ex = EXACT[name]["nearest_exact_trim"]
     assert np.allclose(r.x, ex["state"], rtol=1e-7, atol=1e-9)

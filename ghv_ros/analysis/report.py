@@ -43,7 +43,10 @@ def _summary(run) -> RunSummary:
         return run
     if isinstance(run, Run):
         return stream.summarize(run)
-    return summarize_file(str(run))
+    from ghv_ros.recording.check import check_recording, reading
+
+    with reading(check_recording(run)):
+        return summarize_file(str(run))
 
 
 def loss_section(run) -> list[str]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -62,6 +63,10 @@ def _number_option(convert, accepted, allowed: str):
 _niceness = _number_option(int, lambda v: 0 <= v <= 19, "0-19 (niceness; higher runs later)")
 _positive_seconds = _number_option(float, lambda v: 0 < v < float("inf"), "a finite number of seconds > 0")
 _fraction = _number_option(float, lambda v: 0.0 <= v <= 1.0, "a fraction in [0, 1]")
+_finite_seconds = _number_option(float, math.isfinite, "a finite number of seconds")
+_nonnegative_seconds = _number_option(float, lambda v: 0 <= v < float("inf"), "a finite number of seconds >= 0")
+_rate = _number_option(float, lambda v: v > 0, "a rate factor > 0 (inf: unpaced)")
+_finite = _number_option(float, math.isfinite, "a finite number")
 
 
 def _duration_layer(seconds: float) -> str:
@@ -372,11 +377,13 @@ def _netns_map(items: list[str], nodes: list[str]) -> dict[str, str]:
 
 def cmd_replay(args: argparse.Namespace) -> int:
     from ghv_ros.nodes.replay import ReplayTimeout, replay
+    from ghv_ros.recording.check import reading
 
     try:
-        replay(args.run, rate=args.rate, topics=args.topics, start=args.start, end=args.end,
-               clock_mode=args.clock_mode, discovery_s=args.discovery_s, wait_for=args.wait_for,
-               wait_timeout_s=args.wait_timeout_s, wait_recorder=args.wait_recorder)
+        with reading(args.run):
+            replay(args.run, rate=args.rate, topics=args.topics, start=args.start, end=args.end,
+                   clock_mode=args.clock_mode, discovery_s=args.discovery_s, wait_for=args.wait_for,
+                   wait_timeout_s=args.wait_timeout_s, wait_recorder=args.wait_recorder)
     except ReplayTimeout as exc:
         print(f"ghv replay: {exc}", file=sys.stderr)
         return 1
@@ -430,14 +437,16 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     from ghv_ros.analysis.report import compare
 
+    if args.labels is not None and len(args.labels) != len(args.runs):
+        print(f"ghv compare: {len(args.labels)} label(s) for {len(args.runs)} runs: give one label per run "
+              "(--labels A B ...) or none (the file names)", file=sys.stderr)
+        return 2
     print(compare(args.runs, args.out, args.labels))
     return 0
 
 
 def cmd_sim(args: argparse.Namespace) -> int:
     """The experiment in one process (the graph's oracle); prints the run's key numbers."""
-    import math
-
     import numpy as np
 
     from ghv_ros.sim.runner import run
@@ -518,16 +527,44 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+#: ``ghv trim`` options of one vehicle only, with their defaults.
+TRIM_OPTIONS = {"ghv": {"mach": 6.0}, "f16": {"vt_fps": 750.0, "xcg": 0.25, "kind": "wings_level", "rate_dps": 0.0}}
+
+
+def _trim_options(args: argparse.Namespace) -> str:
+    """Fill in the chosen vehicle's defaults; the options that do not apply to it, as an error
+    (empty when all apply)."""
+    other = "f16" if args.vehicle == "ghv" else "ghv"
+    given = [f"--{k.replace('_', '-')}" for k in TRIM_OPTIONS[other] if getattr(args, k) is not None]
+    if given:
+        verb = "does" if len(given) == 1 else "do"
+        return (f"{', '.join(given)} {verb} not apply to --vehicle {args.vehicle} (options of --vehicle "
+                f"{other}); {args.vehicle} takes "
+                + ", ".join(f"--{k.replace('_', '-')}" for k in TRIM_OPTIONS[args.vehicle]) + " and --altitude-ft")
+    for k, v in TRIM_OPTIONS[args.vehicle].items():
+        if getattr(args, k) is None:
+            setattr(args, k, v)
+    if args.vehicle == "f16" and args.kind == "wings_level" and args.rate_dps != 0.0:
+        return "--rate-dps applies to --kind coordinated_turn and pull_up, not wings_level"
+    if args.altitude_ft is None:
+        args.altitude_ft = 80_000.0 if args.vehicle == "ghv" else 20_000.0
+    return ""
+
+
 def cmd_trim(args: argparse.Namespace) -> int:
-    """Print a trim point of the GHV (level flight) or the F-16 (level, turn or pull-up)."""
+    """Print a trim point of the GHV (level flight) or the F-16 (level, turn or pull-up); exit 1
+    when there is none (not converged, or an input, angle or flight condition outside the model's
+    limits: each one named)."""
+    refused = _trim_options(args)
+    if refused:
+        print(f"ghv trim: {refused}", file=sys.stderr)
+        return 2
     try:
         if args.vehicle == "ghv":
             from ghv_ros.models.ghv.trim import trim_report
 
             print(trim_report(args.mach, args.altitude_ft))
             return 0
-        import math
-
         from ghv_ros.models.f16 import F16Model
         from ghv_ros.models.f16.trim import trim
 
@@ -540,14 +577,24 @@ def cmd_trim(args: argparse.Namespace) -> int:
         return 2
     names = ("VT ft/s", "alpha rad", "beta rad", "phi rad", "theta rad", "psi rad", "P rad/s", "Q rad/s",
              "R rad/s", "north ft", "east ft", "h ft", "power %")
+    state = "NOT converged" if not res.success else ("converged, OUTSIDE the model's limits" if res.violations
+                                                     else "converged, within the model's limits")
     print(f"F-16 {args.kind} trim at VT = {args.vt_fps} ft/s, h = {args.altitude_ft} ft, xcg = {args.xcg} cbar"
-          f" ({'converged' if res.success else 'NOT converged'})")
+          f" ({state})")
     for n, v in zip(names, res.x):
         print(f"  {n:10s} = {v:+.6g}")
     print(f"  throttle = {res.u[0]:.6f}, elevator = {math.degrees(res.u[1]):+.5f} deg, "
           f"aileron = {math.degrees(res.u[2]):+.5f} deg, rudder = {math.degrees(res.u[3]):+.5f} deg")
     print(f"  max |residual| = {max(abs(r) for r in res.residual):.2e}")
-    return 0 if res.success else 1
+    if not res.success:
+        print(f"ghv trim: no trim: the solver did not converge (max |residual| {res.max_abs_residual:.2e} "
+              "above 1e-9)", file=sys.stderr)
+        return 1
+    if res.violations:
+        print("ghv trim: no trim within the model's limits: " + "; ".join(res.violations)
+              + " (the values above are not a trim of this model)", file=sys.stderr)
+        return 1
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -595,18 +642,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("replay", help="publish a recorded run back onto its topics, with /clock")
     p.add_argument("run", help="MCAP file")
-    p.add_argument("--rate", type=float, default=1.0,
+    p.add_argument("--rate", type=_rate, default=1.0,
                    help="recorded seconds per wall second (default 1; inf: no wall-clock pacing)")
     p.add_argument("--topics", nargs="+", help="topics to publish (default: all; /clock always)")
-    p.add_argument("--start", type=float, help="start of the window, recorded s")
-    p.add_argument("--end", type=float, help="end of the window, recorded s")
+    p.add_argument("--start", type=_finite_seconds, help="start of the window, recorded s")
+    p.add_argument("--end", type=_finite_seconds, help="end of the window, recorded s")
     p.add_argument("--clock-mode", choices=("realtime", "lockstep"), default="realtime",
                    help="QoS of the graph it feeds (default realtime)")
-    p.add_argument("--discovery-s", type=float, default=2.0, help="wait before publishing, s")
+    p.add_argument("--discovery-s", type=_nonnegative_seconds, default=2.0, help="wait before publishing, s")
     p.add_argument("--wait-for", metavar="TOPIC",
                    help="pace on a consumer: after each recorded instant, wait for its sample of that instant "
                         "on TOPIC (e.g. estimate/state), so that no input is lost (use with --clock-mode lockstep)")
-    p.add_argument("--wait-timeout-s", type=float, default=10.0,
+    p.add_argument("--wait-timeout-s", type=_positive_seconds, default=10.0,
                    help="longest wait per instant (--wait-for) or for the recorder (--wait-recorder), wall s "
                         "(default 10); then exit 1")
     p.add_argument("--wait-recorder", action="store_true",
@@ -645,14 +692,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("trim", help="a trim point of the GHV or the F-16")
     p.add_argument("--vehicle", choices=("ghv", "f16"), default="ghv")
-    p.add_argument("--mach", type=float, default=6.0, help="GHV: Mach number (5-8)")
-    p.add_argument("--altitude-ft", type=float, default=None,
+    # Vehicle-specific options default to None: one given for the other vehicle is refused.
+    p.add_argument("--mach", type=_finite, help="GHV: Mach number (5-8; default 6)")
+    p.add_argument("--altitude-ft", type=_finite, default=None,
                    help="altitude, ft (GHV default 80,000, 70,000-100,000; F-16 default 20,000)")
-    p.add_argument("--vt-fps", type=float, default=750.0, help="F-16: true airspeed, ft/s")
-    p.add_argument("--xcg", type=float, default=0.25, help="F-16: c.g. position, fraction of the mean chord")
-    p.add_argument("--kind", choices=("wings_level", "coordinated_turn", "pull_up"), default="wings_level",
-                   help="F-16 trim kind")
-    p.add_argument("--rate-dps", type=float, default=0.0, help="F-16: turn or pitch rate, deg/s")
+    p.add_argument("--vt-fps", type=_finite, help="F-16: true airspeed, ft/s (default 750)")
+    p.add_argument("--xcg", type=_finite, help="F-16: c.g. position, fraction of the mean chord (default 0.25)")
+    p.add_argument("--kind", choices=("wings_level", "coordinated_turn", "pull_up"),
+                   help="F-16 trim kind (default wings_level)")
+    p.add_argument("--rate-dps", type=_finite,
+                   help="F-16 coordinated_turn / pull_up: turn or pitch rate, deg/s (default 0)")
     p.set_defaults(func=cmd_trim)
 
     p = sub.add_parser("montecarlo", help="a Monte Carlo robustness study (E6: Tables 4.2-4.4, E8: 5.2-5.9)")
@@ -684,9 +733,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if getattr(args, "verb", None) == "trim" and args.altitude_ft is None:
-        args.altitude_ft = 80_000.0 if args.vehicle == "ghv" else 20_000.0
-    return args.func(args)
+    from ghv_ros.recording.check import RecordingError
+
+    try:
+        return args.func(args)
+    except RecordingError as exc:  # a path that is not a finished recording: one line, no traceback
+        print(f"ghv {args.verb}: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -120,6 +120,19 @@ def _wait_for_recorder(node: Node, timeout_s: float) -> None:
     node.destroy_subscription(sub)
 
 
+def _check_window(path, stats, start: float | None, end: float | None) -> None:
+    """The window [start, end] (recorded s) must hold a message of the recording."""
+    if start is not None and end is not None and end < start:
+        raise ValueError(f"--end {end:g} s is before --start {start:g} s")
+    if stats is None or stats.message_count == 0:
+        raise ValueError(f"{path} holds no message: nothing to replay")
+    t0, t1 = stats.message_start_time * 1e-9, stats.message_end_time * 1e-9
+    if (start is not None and start > t1) or (end is not None and end < t0):
+        window = f"[{'start' if start is None else f'{start:g}'}, {'end' if end is None else f'{end:g}'}] s"
+        raise ValueError(f"the window {window} holds no message of {path}: its messages span "
+                         f"{t0:.3f} to {t1:.3f} s (recorded time)")
+
+
 def replay(path: str, rate: float = 1.0, topics: list[str] | None = None, start: float | None = None,
            end: float | None = None, clock_mode: str = "realtime", discovery_s: float = 2.0,
            wait_for: str | None = None, wait_timeout_s: float = 10.0, wait_recorder: bool = False,
@@ -134,6 +147,9 @@ def replay(path: str, rate: float = 1.0, topics: list[str] | None = None, start:
         raise ValueError(f"wait_timeout_s must be > 0, got {wait_timeout_s!r}")
     ensure_ament_prefix_path()
     wanted = None if not topics else {t if t.startswith("/") else "/" + t for t in topics}
+    from ghv_ros.recording.check import check_recording
+
+    check_recording(path)
     with open(path, "rb") as f:
         reader = make_reader(f)
         summary = reader.get_summary()
@@ -144,6 +160,7 @@ def replay(path: str, rate: float = 1.0, topics: list[str] | None = None, start:
         known = {c.topic for c in channels.values()}
         if wanted and not wanted <= known:
             raise ValueError(f"{path} has no topic(s) {sorted(wanted - known)}; it has {sorted(known)}")
+        _check_window(path, summary.statistics, start, end)
         has_clock = "/clock" in known
         consumer_period = None
         if wait_for is not None:

@@ -46,7 +46,9 @@ def copy_file(src: BinaryIO, dst: BinaryIO) -> str:
 
 
 def export_bag(mcap_path: str, folder: str) -> Path:
-    src = Path(mcap_path)
+    from ghv_ros.recording.check import check_recording
+
+    src = check_recording(mcap_path)
     out = Path(folder)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise ValueError(f"bag folder {out} exists and is not an empty folder")

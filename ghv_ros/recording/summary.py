@@ -6,6 +6,15 @@ from mcap.reader import make_reader
 
 
 def summarize(path: str) -> str:
+    """Counts, span and mean rate of each topic of the finished recording ``path``
+    (``RecordingError`` naming the file when it is not one)."""
+    from ghv_ros.recording.check import check_recording, reading
+
+    with reading(check_recording(path)):
+        return _summarize(path)
+
+
+def _summarize(path: str) -> str:
     with open(path, "rb") as f:
         reader = make_reader(f)
         summary = reader.get_summary()

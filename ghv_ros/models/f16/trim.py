@@ -11,8 +11,10 @@ Three kinds of trim, as in the textbook's trim program:
 Unknowns: throttle, elevator, aileron, rudder, alpha, beta. The engine is in equilibrium with
 the throttle (power = tgear(throttle)). The six equations solved are
 VTdot = alphadot = betadot = Pdot = Qdot = Rdot = 0 (Levenberg-Marquardt on the residual;
-converged trims have accelerations near 1e-14). The throttle is not limited (the published
-pull-up needs 1.023).
+converged trims have accelerations near 1e-14). The solver does not limit the throttle (the
+published pull-up needs 1.023); ``limit_violations`` says which inputs, angles or flight
+conditions of a solution lie outside the model (``TrimResult.violations``), and ``ghv trim``
+reports a trim only when there is none.
 
 Constraint equations (Stevens, Lewis & Johnson 3rd ed. Section 3.6):
 
@@ -61,6 +63,9 @@ class TrimResult:
         True when ``max_abs_residual <= tol``.
     kind : str
         Trim kind.
+    violations : list of str
+        What of the solution lies outside the model (``limit_violations``); empty for a trim
+        within every limit.
     """
 
     x: np.ndarray
@@ -70,6 +75,7 @@ class TrimResult:
     kind: str
     nfev: int = 0
     info: dict = field(default_factory=dict)
+    violations: list = field(default_factory=list)
 
     @property
     def max_abs_residual(self) -> float:
@@ -79,6 +85,42 @@ class TrimResult:
     def u_deg(self) -> np.ndarray:
         """``[throttle, elevator deg, aileron deg, rudder deg]`` (textbook units)."""
         return np.array([self.u[0], self.u[1] * RAD2DEG, self.u[2] * RAD2DEG, self.u[3] * RAD2DEG])
+
+
+def model_limits() -> dict[str, tuple[float, float]]:
+    """The F-16 model's limits: inputs (throttle 0..1, surfaces in deg) from the vehicle data,
+    alpha and beta (deg) and Mach and altitude (ft) from the ranges of its tables, engine power
+    (percent) from its definition (0..100)."""
+    from ghv_ros.models.f16.tables import load_json
+
+    ctl = load_json("vehicle.json")["controls"]
+    axes = load_json("aero_tables.json")["axes"]
+    span = lambda name: (float(axes[name]["values"][0]), float(axes[name]["values"][-1]))  # noqa: E731
+    return {"throttle": (ctl["throttle"]["min"], ctl["throttle"]["max"]),
+            "elevator_deg": (ctl["elevator_deg"]["min"], ctl["elevator_deg"]["max"]),
+            "aileron_deg": (ctl["aileron_deg"]["min"], ctl["aileron_deg"]["max"]),
+            "rudder_deg": (ctl["rudder_deg"]["min"], ctl["rudder_deg"]["max"]),
+            "alpha_deg": span("alpha_deg"), "beta_deg": span("beta_deg"),
+            "mach": span("mach"), "altitude_ft": span("altitude_ft"), "power_pct": (0.0, 100.0)}
+
+
+def limit_violations(model: F16Model, x, u) -> list[str]:
+    """What of the trim state ``x`` (13,) and input ``u`` (4,) lies outside ``model_limits()``,
+    one phrase each (e.g. "throttle 1.437 above its limit 1"); empty when nothing does."""
+    mach, _ = model.atmosphere.adc(float(x[0]), float(x[11]))
+    values = {"throttle": float(u[0]), "elevator_deg": float(u[1]) * RAD2DEG,
+              "aileron_deg": float(u[2]) * RAD2DEG, "rudder_deg": float(u[3]) * RAD2DEG,
+              "alpha_deg": float(x[1]) * RAD2DEG, "beta_deg": float(x[2]) * RAD2DEG,
+              "mach": float(mach), "altitude_ft": float(x[11]), "power_pct": float(x[12])}
+    out = []
+    for name, (lo, hi) in model_limits().items():
+        v = values[name]
+        slack = 1e-9 * max(1.0, abs(lo), abs(hi))
+        if v > hi + slack:
+            out.append(f"{name} {v:.4g} above its limit {hi:g}")
+        elif v < lo - slack:
+            out.append(f"{name} {v:.4g} below its limit {lo:g}")
+    return out
 
 
 def climb_constraint_theta(alpha: float, beta: float, phi: float, gamma: float) -> float:
@@ -202,7 +244,8 @@ def trim(model: F16Model, vt: float, h: float, kind: str = "wings_level", gamma:
     x = trim_state(model, kind, vt, h, alpha, beta, thr, gamma, rate, psi)
     u = np.array([thr, el_d * DEG2RAD, ail_d * DEG2RAD, rdr_d * DEG2RAD])
     return TrimResult(x=x, u=u, residual=res, success=bool(np.max(np.abs(res)) <= tol),
-                      kind=kind, nfev=int(sol.nfev), info={"nz_guess": nz})
+                      kind=kind, nfev=int(sol.nfev), info={"nz_guess": nz},
+                      violations=limit_violations(model, x, u))
 
 
 def trim_wings_level(model: F16Model, vt: float, h: float, gamma: float = 0.0, **kw) -> TrimResult:
