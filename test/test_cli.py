@@ -2,6 +2,8 @@
 
 import subprocess
 
+from conftest import REPO
+
 
 def ghv(*args):
     return subprocess.run(["ghv", *args], capture_output=True, text=True, timeout=300)
@@ -85,3 +87,22 @@ def test_a_typo_in_a_section_name_or_in_the_global_section_is_refused(tmp_path):
             assert r.returncode == 2, (verb, r.stdout, r.stderr)
             assert str(path) in r.stderr and all(w in r.stderr for w in words), r.stderr
             assert "started" not in r.stdout
+
+
+def test_a_stage_rate_without_a_whole_microsecond_period_is_refused_with_the_nearest_rates(tmp_path):
+    """33 Hz has a period of 30303.03 µs, which the schedule (integer µs) cannot represent: `ghv
+    sim` and `ghv launch` (before any node starts) refuse it naming file, key and the nearest
+    rates that work; so does a node started on its own with the rate on its command line."""
+    layer = tmp_path / "rate33.yaml"
+    layer.write_text("/**:\n  ros__parameters:\n    graph.sensors_rate_hz: 33.0\n")
+    words = (str(layer), "graph.sensors_rate_hz", "rate 33 Hz", "32 Hz and 40 Hz")
+    for argv in (["sim", "config/experiments/e01_tracking.yaml", str(layer)],
+                 ["launch", "--no-record", "--params", str(layer)]):
+        r = subprocess.run(["ghv", *argv], capture_output=True, text=True, timeout=300, cwd=REPO)
+        assert r.returncode == 2, r.stdout + r.stderr
+        assert all(w in r.stderr for w in words) and "Traceback" not in r.stderr, r.stderr
+        assert "started" not in r.stdout
+    r = subprocess.run(["sensors", "--ros-args", "-p", "graph.sensors_rate_hz:=33.0"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "graph.sensors_rate_hz" in r.stderr and "32 Hz and 40 Hz" in r.stderr and "Traceback" not in r.stderr

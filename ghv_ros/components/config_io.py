@@ -146,6 +146,13 @@ def _check_value(path: str, section: str, key: str, value) -> None:
         raise ValueError(f"{where} has no value")
     if _scalar_kind(value) is None:
         raise ValueError(f"{where} = {value!r} is not a ROS parameter value (number, boolean, string or a list of one of them)")
+    if key.startswith("graph.") and key.endswith("_rate_hz") and _scalar_kind(value) == "float":
+        from ghv_ros.components.schedule import period_ns
+
+        try:
+            period_ns(rate_hz=value)  # a stage's period must be a whole number of µs
+        except ValueError as exc:
+            raise ValueError(f"{where}: {exc}") from None
 
 
 def check_parameter_files(files: list[str], sections: tuple[str, ...] | list[str] | None = None) -> None:

@@ -41,8 +41,23 @@ def period_ns(rate_hz: float | None = None, period_s: float | None = None) -> in
         raise ValueError(f"period must be > 0 s, got {p!r}")
     ns = seconds_to_ns(p)
     if ns % 1000:
+        if rate_hz is not None:
+            lo, hi = nearest_whole_rates(rate_hz)
+            raise ValueError(f"rate {rate_hz:g} Hz has the period {p * 1e6:.4f} us, not a whole number of "
+                             f"microseconds; the nearest rates that have one: {lo:.6g} Hz and {hi:.6g} Hz")
         raise ValueError(f"period {p!r} s must be a whole number of microseconds")
     return ns
+
+
+def nearest_whole_rates(rate_hz: float) -> tuple[float, float]:
+    """Rates, Hz, below and above ``rate_hz`` whose period is a whole number of µs and that are
+    written exactly in a few decimals: the divisors d of 10^6 (1, 2, 4, 5, 8, 10, ... Hz) and
+    their inverses 1/d (0.5, 0.25, 0.2, 0.125, ... Hz)."""
+    divisors = {d for i in range(1, 1001) if 1_000_000 % i == 0 for d in (i, 1_000_000 // i)}
+    candidates = sorted(divisors | {1.0 / d for d in divisors})
+    below = max((c for c in candidates if c < rate_hz), default=candidates[0])
+    above = min((c for c in candidates if c > rate_hz), default=candidates[-1])
+    return below, above
 
 
 def latest_sample(t_ns: int, producer_period_ns: int) -> int:

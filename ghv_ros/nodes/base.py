@@ -126,7 +126,12 @@ class GhvNode(LifecycleNode):
         self.stage_periods_ns: dict[str, int] = {}
         for stage, rate in DEFAULT_RATES_HZ.items():
             hz = self.declare_float(f"graph.{stage}_rate_hz", rate, f"rate of the {stage} stage, Hz", 0.1, 10000.0)
-            self.stage_periods_ns[stage] = period_ns(rate_hz=hz)
+            try:
+                self.stage_periods_ns[stage] = period_ns(rate_hz=hz)
+            except ValueError as exc:
+                key = f"graph.{stage}_rate_hz"
+                raise ConfigurationError(f"parameter '{key}' of node '{self.get_name()}'{self._where(key)}: "
+                                         f"{exc}") from None
         self._counted: list[CountingPublisher] = []
         self._counts_pub = None
         self._acks = 0

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -79,6 +80,17 @@ class SimResult:
         return self
 
 
+def _stage_period_ns(files: list[str], stage: str, rate_hz: float) -> int:
+    """``period_ns`` of a stage's rate; ValueError naming the parameter and the files that set it."""
+    try:
+        return period_ns(rate_hz=rate_hz)
+    except ValueError as exc:
+        key = f"graph.{stage}_rate_hz"
+        where = [str(f) for f in files if key in Path(f).read_text()][-1:]
+        raise ValueError(f"parameter '{key}'" + (f" (set in {', '.join(where)})" if where else "")
+                         + f": {exc}") from None
+
+
 def run(files: list[str], progress=None, tuning=None) -> SimResult:
     """Run the experiment of the parameter ``files``; ``progress(t, t_end)`` is called each second.
 
@@ -92,7 +104,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     p_all = {n: node_parameters(files, n) for n in
              ("plant", "sensors", "estimator", "reference", "position_ndi", "velocity_ndi", "unstart_monitor")}
     g = p_all["plant"]
-    periods = {s: period_ns(rate_hz=float(g.get(f"graph.{s}_rate_hz", r))) for s, r in DEFAULT_RATES_HZ.items()}
+    periods = {s: _stage_period_ns(files, s, float(g.get(f"graph.{s}_rate_hz", r))) for s, r in DEFAULT_RATES_HZ.items()}
     mach = float(g.get("flight.mach", 6.0))
     h = float(g.get("flight.altitude_ft", 80_000.0))
 
