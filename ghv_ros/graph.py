@@ -80,11 +80,14 @@ def background_nodes(params: dict[str, dict], launched: list[str]) -> list[str]:
 
 def _expected_producers(topic: str, launched: list[str]) -> list[str]:
     """Launched nodes that publish ``topic`` (relative or fully qualified) in a complete graph."""
-    from ghv_ros.topics import INPUTS_READY, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_PROGRESS, RECORDER_READY
+    from ghv_ros.topics import (INPUTS_READY, PARAMETER_CHANGES, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK,
+                                RECORDER_PROGRESS, RECORDER_READY, TUNABLE_NODES)
 
     name = "/" + topic.lstrip("/")
     if name == PUBLISH_COUNTS:
         return [n for n in launched if n != "recorder"]
+    if name == PARAMETER_CHANGES:
+        return [n for n in launched if n in TUNABLE_NODES]
     if name in (PUBLISH_COUNTS_ACK, RECORDER_READY, RECORDER_PROGRESS):
         return [n for n in launched if n == "recorder"]
     if name == INPUTS_READY:

@@ -37,6 +37,12 @@ RECORDER_PROGRESS = "/ghv/recorder_progress"
 #: (``nodes/base.GhvNode.bringup_report``); ``ghv launch`` activates the graph once every
 #: endpoint has matched (``cli/bringup.py``). Not recorded.
 BRINGUP = "/ghv/bringup"
+#: Run-time parameter changes (``ghv_msgs/msg/ParameterChange``), one message per parameter, sent
+#: by the NDI nodes at the instant a change takes effect (``nodes/tuning.py``); recorded, so that
+#: ``ghv sim --tuning-from`` replays them.
+PARAMETER_CHANGES = "/ghv/parameter_changes"
+#: The nodes that publish ``PARAMETER_CHANGES`` (those with in-flight-tunable gains).
+TUNABLE_NODES = ("position_ndi", "velocity_ndi")
 #: Topics whose endpoints a node's bring-up report leaves out: ROS's own, and the report itself.
 _NOT_BRINGUP = ("/rosout", "/parameter_events", BRINGUP)
 
@@ -71,9 +77,11 @@ TOPICS: tuple[Topic, ...] = (
           "disturbance_pulses instead); recorded if anyone publishes it"),
     Topic(PUBLISH_COUNTS, "ghv_msgs/msg/PublishCounts", "report", "*",
           "per node, once at the end of its run: messages published per topic (loss accounting)"),
+    Topic(PARAMETER_CHANGES, "ghv_msgs/msg/ParameterChange", "report", "*",
+          "a parameter changed in flight by position_ndi or velocity_ndi, at the instant it takes effect"),
 )
 
 BY_NAME = {t.name: t for t in TOPICS}
 
 #: Topics a stage can consume (every graph topic but /clock and the end-of-run report).
-DATA_TOPICS = tuple(t.name for t in TOPICS if t.name not in ("/clock", PUBLISH_COUNTS))
+DATA_TOPICS = tuple(t.name for t in TOPICS if t.name not in ("/clock", PUBLISH_COUNTS, PARAMETER_CHANGES))

@@ -106,3 +106,25 @@ def test_a_stage_rate_without_a_whole_microsecond_period_is_refused_with_the_nea
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2, r.stdout + r.stderr
     assert "graph.sensors_rate_hz" in r.stderr and "32 Hz and 40 Hz" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_one_meaning_for_a_value_in_ghv_sim_and_on_the_graph(tmp_path):
+    """rcl types `3` as an integer and `.inf` as a double: the plant node refuses both for its
+    double `duration_s` (an integer is not a double; inf is outside its range), and so does
+    `ghv sim`, each naming the parameter; `1.0e12` is a double for both (YAML 1.1 would make it
+    a string)."""
+    for text, words in (("3", "write 3.0"), (".inf", "inf")):
+        layer = tmp_path / f"duration_{text.strip('.')}.yaml"
+        layer.write_text(f"plant:\n  ros__parameters:\n    duration_s: {text}\n")
+        r = subprocess.run(["ghv", "sim", "config/experiments/e01_tracking.yaml", str(layer)],
+                           capture_output=True, text=True, timeout=300, cwd=REPO)
+        assert r.returncode == 2 and "duration_s" in r.stderr and words in r.stderr, r.stdout + r.stderr
+        assert "Traceback" not in r.stderr
+        r = subprocess.run(["plant", "--ros-args", "--params-file", str(layer)],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2 and "duration_s" in r.stderr and "Traceback" not in r.stderr, r.stdout + r.stderr
+    layer = tmp_path / "big.yaml"
+    layer.write_text("plant:\n  ros__parameters:\n    duration_s: 1.0e12\n")
+    from ghv_ros.components.config_io import node_parameters
+
+    assert node_parameters([str(layer)], "plant")["duration_s"] == 1.0e12

@@ -218,6 +218,19 @@ def test_gain_changed_mid_run_takes_effect_at_the_logged_instant(ros_env, tmp_pa
     assert np.array_equal(rates, both.streams["control/body_rate_command"]["rates"])
     truth = graph["truth/state"]
     assert np.array_equal(truth["alpha"], both.streams["truth/state"]["x"][:, 5])
+    # the recording holds both changes, and `ghv sim --tuning-from` repeats the tuned run
+    from ghv_ros.analysis.load import parameter_changes
+
+    assert parameter_changes(str(mcap)) == [(t_v, "velocity_ndi", {"kv_diag": kv_new}),
+                                            (t_p, "position_ndi", {"k_diag": kp_new})]
+    npz = tmp_path / "repeat.npz"
+    r = subprocess.run(["ghv", "sim", *files[1:], "--tuning-from", str(mcap), "--save", str(npz)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "2 parameter change(s)" in r.stdout
+    repeat = np.load(npz)
+    assert np.array_equal(u, repeat["control/surface_command/deflection"])
+    assert np.array_equal(rates, repeat["control/body_rate_command/rates"])
 
 
 def test_gain_changed_mid_run_in_realtime_takes_effect_at_the_logged_instant(ros_env, tmp_path):

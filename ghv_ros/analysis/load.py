@@ -343,6 +343,25 @@ _STATE_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "
 _RENAMED = {"truth/state": {"qbar": "dynamic_pressure"}}
 
 
+def parameter_changes(path: str) -> list[tuple[float, str, dict]]:
+    """The parameter changes made in flight in the recorded run ``path`` (its
+    ``/ghv/parameter_changes``), as ``ghv sim``'s ``tuning`` argument takes them: a list of
+    ``(t_s, node, {name: new value})``, one entry per node and instant, in time order (t_s the
+    instant from which the values apply). Empty for a run without changes."""
+    import json
+
+    from ghv_ros.topics import PARAMETER_CHANGES
+
+    run = load_run(path, topics=[PARAMETER_CHANGES])
+    if PARAMETER_CHANGES not in run.topics:
+        return []
+    col = run.topics[PARAMETER_CHANGES]
+    batches: dict[tuple[int, str], dict] = {}
+    for t, node, name, value in zip(col.t, col["node"], col["name"], col["new_value"]):
+        batches.setdefault((int(round(float(t) * 1e9)), node), {})[name] = json.loads(value)
+    return [(t_ns * 1e-9, node, gains) for (t_ns, node), gains in sorted(batches.items())]
+
+
 def _stamps_as_loaded(t: np.ndarray) -> np.ndarray:
     """Sample times t = k·P (s) as ``load_run`` gives them from a header stamp: sec + 1e-9·nanosec
     of the integer-ns stamp (that sum and k·P·1e-9 may differ in the last bit)."""

@@ -31,10 +31,9 @@ def _default_params() -> str:
 
 
 def _yaml_sections(path: str) -> list[str]:
-    import yaml
+    from ghv_ros.components import param_yaml
 
-    with open(path, encoding="utf-8") as f:
-        doc = yaml.safe_load(f) or {}
+    doc = param_yaml.load(path) or {}
     return list(doc) if isinstance(doc, dict) else []
 
 
@@ -456,13 +455,24 @@ def cmd_sim(args: argparse.Namespace) -> int:
         if not Path(f).is_file():
             print(f"ghv sim: parameter file {f} does not exist", file=sys.stderr)
             return 2
+    tuning = None
+    if args.tuning_from:
+        from ghv_ros.analysis.load import parameter_changes
+        from ghv_ros.recording.check import check_recording, reading
+
+        with reading(check_recording(args.tuning_from)):
+            tuning = parameter_changes(args.tuning_from)
+        print(f"[ghv sim] {len(tuning)} parameter change(s) from {args.tuning_from}"
+              + "".join(f"\n  t = {t:.3f} s {node}: " + ", ".join(f"{k} = {v}" for k, v in gains.items())
+                        for t, node, gains in tuning), flush=True)
     t0 = time.monotonic()
     try:
         from ghv_ros.components.config_io import check_parameter_files
 
         check_parameter_files(files)
-        res = run(files, progress=(lambda t, T: print(f"\r[ghv sim] t = {t:6.1f} / {T:.1f} s", end="",
-                                                       file=sys.stderr, flush=True)))
+        res = run(files, tuning=tuning,
+                  progress=(lambda t, T: print(f"\r[ghv sim] t = {t:6.1f} / {T:.1f} s", end="",
+                                               file=sys.stderr, flush=True)))
     except ValueError as exc:
         print(f"\nghv sim: {exc}", file=sys.stderr)
         return 2
@@ -688,6 +698,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sim", help="the experiment in one process, with the graph's semantics (its oracle)")
     p.add_argument("params", nargs="+", help="experiment parameter YAML file(s), layered on config/default.yaml")
     p.add_argument("--save", help="write every stream's arrays to this .npz file")
+    p.add_argument("--tuning-from", metavar="RUN.mcap",
+                   help="install the parameter changes made in flight in this recorded run at the instants "
+                        "they took effect there (its /ghv/parameter_changes), so that the tuned run repeats")
     p.set_defaults(func=cmd_sim)
 
     p = sub.add_parser("trim", help="a trim point of the GHV or the F-16")

@@ -4,7 +4,8 @@ A component's configuration is a frozen dataclass whose fields are its parameter
 from the default, validation in the dataclass). The node declares every field as a ROS parameter
 (``GhvNode.declare_config``); ``ghv sim`` reads the same fields from the same YAML file
 (``node_parameters``). Both build the dataclass with ``config_from_params``, so a value is
-validated once, by the same code, with the same message.
+validated once, by the same code, with the same message. The files are read with rcl's typing
+rules (``param_yaml``), so that a value has the type and number the nodes give it.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-import yaml
+from ghv_ros.components import param_yaml
 
 
 def field_defaults(cls) -> dict[str, Any]:
@@ -29,20 +30,56 @@ def field_defaults(cls) -> dict[str, Any]:
     return out
 
 
+_TYPE_WORDS = {bool: "a bool", int: "an integer", float: "a double", str: "a string"}
+
+
+def _kind(value) -> type | None:
+    for t in (bool, int, float, str):  # bool before int: True is an int in Python
+        if isinstance(value, t):
+            return t
+    return None
+
+
+def check_declared_type(name: str, default, value, where: str = "") -> None:
+    """A parameter's value must have the type of its default, as rclpy declares it (an integer
+    is not a double: ``3`` for a double parameter is refused, ``3.0`` accepted); lists must hold
+    elements of their default's element type. ValueError naming the parameter otherwise."""
+    if isinstance(default, (list, tuple)):
+        kinds = {_kind(v) for v in default}
+        if len(kinds) != 1:
+            return  # an empty default declares no element type
+        want = kinds.pop()
+        if not isinstance(value, (list, tuple)) and type(value).__name__ != "array":
+            raise ValueError(f"parameter '{name}'{where} = {value!r} must be a list of {_TYPE_WORDS[want][2:]}s")
+        bad = [v for v in value if _kind(v) is not want]
+        if bad:
+            hint = " (write every number with a decimal point, e.g. 1.0)" if want is float else ""
+            raise ValueError(f"parameter '{name}'{where} = {list(value)!r}: its elements must be "
+                             f"{_TYPE_WORDS[want][2:]}s, not {_TYPE_WORDS[_kind(bad[0])] if _kind(bad[0]) else repr(bad[0])}{hint}")
+        return
+    want = _kind(default)
+    if want is None or _kind(value) is want:
+        return
+    hint = f" (write {float(value)!r})" if want is float and _kind(value) is int else ""
+    got = _TYPE_WORDS.get(_kind(value), f"a {type(value).__name__}")
+    raise ValueError(f"parameter '{name}'{where} = {value!r} is {got}; it is declared {_TYPE_WORDS[want]}{hint}")
+
+
 def config_from_params(cls, params: dict[str, Any], where: str = "", fixed: dict[str, Any] | None = None):
-    """Build ``cls`` from parameter values (unknown names refused, lists -> tuples)."""
+    """Build ``cls`` from parameter values (unknown names refused, each value of its default's
+    type as ``check_declared_type`` says, lists -> tuples)."""
     names = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(params) - names)
     if unknown:
         raise ValueError(f"unknown parameter(s) {unknown}{where}; allowed: {sorted(names)}")
     defaults = field_defaults(cls)
+    for name, value in params.items():
+        check_declared_type(name, defaults.get(name), value, where)
     kwargs = {}
     for name, value in {**params, **(fixed or {})}.items():
         default = defaults.get(name)
         if isinstance(default, list):
-            value = tuple(value) if isinstance(value, (list, tuple)) else value
-        elif isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
+            value = tuple(value) if isinstance(value, (list, tuple)) or type(value).__name__ == "array" else value
         kwargs[name] = value
     try:
         return cls(**kwargs)
@@ -87,13 +124,7 @@ def tuned_config(config, tunable: tuple[str, ...], gains: dict[str, Any]):
 
 
 def _load(path: str) -> dict:
-    try:
-        with open(path, encoding="utf-8") as f:
-            doc = yaml.safe_load(f) or {}
-    except OSError as exc:
-        raise ValueError(f"cannot read parameter file {path}: {exc}") from None
-    except yaml.YAMLError as exc:
-        raise ValueError(f"parameter file {path} is not valid YAML: {exc}") from None
+    doc = param_yaml.load(path) or {}
     if not isinstance(doc, dict):
         raise ValueError(f"parameter file {path} must map node names to 'ros__parameters'")
     return doc
@@ -167,13 +198,7 @@ def check_parameter_files(files: list[str], sections: tuple[str, ...] | list[str
         sections = [name for name in FILE_SECTIONS if name != "/**"]
     allowed = set(sections) | {"/**"} | {"/" + s for s in sections}
     for path in files:
-        try:
-            with open(path, encoding="utf-8") as f:
-                doc = yaml.safe_load(f)
-        except OSError as exc:
-            raise ValueError(f"cannot read parameter file {path}: {exc}") from None
-        except yaml.YAMLError as exc:
-            raise ValueError(f"parameter file {path} is not valid YAML: {exc}") from None
+        doc = param_yaml.load(path)
         if doc is None:
             continue
         if not isinstance(doc, dict):

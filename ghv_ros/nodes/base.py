@@ -27,11 +27,11 @@ import math
 import sys
 import time
 
-import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
+from ghv_ros.components import param_yaml
 from ghv_ros.components.schedule import period_ns
 from ghv_ros.graph import CLOCK_MODES, DEFAULT_RATES_HZ
 from ghv_ros.nodes.runtime import ConfigurationError, qos_for, say
@@ -305,9 +305,8 @@ class GhvNode(LifecycleNode):
         """(file, parameters of ``section``) for every --params-file of this process."""
         for path in params_files():
             try:
-                with open(path, encoding="utf-8") as f:
-                    doc = yaml.safe_load(f) or {}
-            except (OSError, yaml.YAMLError):
+                doc = param_yaml.load(path) or {}
+            except ValueError:
                 continue  # rclpy itself reports an unreadable file
             yield path, ((doc.get(section) or {}).get("ros__parameters") or {})
 

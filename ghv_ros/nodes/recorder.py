@@ -43,11 +43,11 @@ import json
 import time
 
 import rclpy
-import yaml
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock, ClockType
 
 from ghv_ros import __version__
+from ghv_ros.components import param_yaml
 from ghv_ros.nodes.base import GhvNode, plain_callback
 from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.recording import loss, verdict
@@ -93,7 +93,10 @@ def run_parameters(files: list[str]) -> dict:
                 texts[path] = f.read()
         except OSError as exc:
             raise ConfigurationError(f"parameter 'run_parameter_files' of node 'recorder': {exc}") from None
-        resolved = _merge(resolved, yaml.safe_load(texts[path]) or {})
+        try:
+            resolved = _merge(resolved, param_yaml.loads(texts[path], path) or {})
+        except ValueError as exc:
+            raise ConfigurationError(f"parameter 'run_parameter_files' of node 'recorder': {exc}") from None
     seed = ((resolved.get("sensors") or {}).get("ros__parameters") or {}).get("seed", 0)
     return {"files": texts, "resolved": resolved, "seed": seed}
 

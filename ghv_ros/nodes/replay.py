@@ -48,7 +48,7 @@ from ghv_ros.ament import ensure_ament_prefix_path
 from ghv_ros.components.schedule import latest_sample, period_ns
 from ghv_ros.graph import DEFAULT_RATES_HZ, PRODUCER
 from ghv_ros.nodes.runtime import message_class, qos_for, use_fastdds_profile
-from ghv_ros.topics import BY_NAME, DATA_TOPICS, PUBLISH_COUNTS, RECORDER_READY
+from ghv_ros.topics import BY_NAME, DATA_TOPICS, PARAMETER_CHANGES, PUBLISH_COUNTS, RECORDER_READY
 
 
 class ReplayTimeout(RuntimeError):
@@ -178,8 +178,8 @@ def replay(path: str, rate: float = 1.0, topics: list[str] | None = None, start:
         node = Node("replay")
         pubs = {}
         for cid, ch in channels.items():
-            if ch.topic == PUBLISH_COUNTS and (wanted is None or ch.topic not in wanted):
-                continue  # the recorded run's end-of-run counts are not part of the replayed stream
+            if ch.topic in (PUBLISH_COUNTS, PARAMETER_CHANGES) and (wanted is None or ch.topic not in wanted):
+                continue  # the recorded run's reports are not part of the replayed stream
             if wait_for is not None and ch.topic.lstrip("/") == wait_for.lstrip("/"):
                 continue  # the consumer publishes it
             if ch.topic == "/clock" or wanted is None or ch.topic in wanted:

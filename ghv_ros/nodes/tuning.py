@@ -1,4 +1,4 @@
-"""Run-time gain tuning of the NDI nodes through the ROS 2 parameter services (issue 7).
+"""Run-time gain tuning of the NDI nodes through the ROS 2 parameter services.
 
 ``RuntimeTuning(node, component)`` registers a parameter callback
 (``Node.add_on_set_parameters_callback``) on a position- or velocity-level NDI node. A request
@@ -25,6 +25,10 @@ handled as follows, all parameters of one request together (atomically):
    Which output changes first: an error-feedback or reference-model gain changes the command
    of t_k itself; an adaptation gain changes the update made at t_k, so the command from
    t_{k+1} on (component ``set_gains`` docstrings).
+5. Each installed change is also published, stamped t_k, on ``/ghv/parameter_changes``
+   (``ghv_msgs/msg/ParameterChange``: node, name, old and new value as JSON); the recorder
+   records it with the run, and ``ghv sim --tuning-from RUN.mcap`` installs the same changes at
+   the same instants (``parameter_changes(path)`` reads them back).
 
 Everything runs in the node's single-threaded executor, so a request is handled between two
 callbacks, never inside an instant. In lockstep the instant t_k depends on when the request
@@ -34,10 +38,13 @@ arrives (it is reported, not fixed); from t_k on the run is as deterministic as 
 
 from __future__ import annotations
 
+import json
+
 from rcl_interfaces.msg import SetParametersResult
 
 from ghv_ros.components.config_io import NOT_TUNABLE, tuned_config
-from ghv_ros.nodes.runtime import say
+from ghv_ros.nodes.runtime import qos_for, say
+from ghv_ros.topics import PARAMETER_CHANGES
 
 
 def _fmt(value) -> str:
@@ -72,6 +79,10 @@ class RuntimeTuning:
         self._queued_config = getattr(component, "config", None)  # the config with the queued changes
         self.pending: list[dict] = []  # accepted requests (name -> value), oldest first
         self.applied: list[tuple[int, str, object, object]] = []  # (t_ns, name, new, old)
+        from ghv_msgs.msg import ParameterChange
+
+        self._msg_cls = ParameterChange
+        self._pub = node.counted_publisher(ParameterChange, PARAMETER_CHANGES, qos_for(PARAMETER_CHANGES))
         node.add_on_set_parameters_callback(self._on_set_parameters)
 
     def _refuse(self, reason: str) -> SetParametersResult:
@@ -110,3 +121,10 @@ class RuntimeTuning:
                 self.applied.append((t_ns, k, getattr(new, k), old[k]))
                 say(f"[{name}] tuned {k} = {_fmt(getattr(new, k))} (was {_fmt(old[k])}), "
                       f"effective from t = {_fmt_t(t_ns)} s", flush=True)
+                msg = self._msg_cls(node=name, name=k, old_value=_json(old[k]), new_value=_json(getattr(new, k)))
+                msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t_ns, 1_000_000_000)
+                self._pub.publish(msg)
+
+
+def _json(value) -> str:
+    return json.dumps([float(v) for v in value] if isinstance(value, (tuple, list)) else value)

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ghv_ros.components.config_io import config_from_params, node_parameters
+from ghv_ros.components.config_io import check_declared_type, config_from_params, node_parameters
 from ghv_ros.components.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
 from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
 from ghv_ros.components.schedule import is_due, latest_sample, period_ns
@@ -53,9 +53,20 @@ def _strip(params: dict, prefixes=("graph.", "flight.", "assumed.", "fault.", "r
     return {k: v for k, v in params.items() if k not in GRAPH_KEYS and not k.startswith(prefixes)}
 
 
+def _param(params: dict, key: str, default, node: str):
+    """The value of ``key`` (else ``default``), of its default's type as the node declares it
+    (``config_io.check_declared_type``: ``3`` for a double is refused, as rclpy refuses it) and,
+    for a double, finite; ValueError naming node and parameter."""
+    value = params.get(key, default)
+    check_declared_type(key, default, value, f" of node '{node}'")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"parameter '{key}' of node '{node}' = {value!r} must be finite")
+    return value
+
+
 def _actuator_model(pp: dict) -> dict:
     """PlantConfig keywords of the plant's ``actuators`` parameter (as the plant node)."""
-    name = str(pp.get("actuators", "dissertation"))
+    name = _param(pp, "actuators", "dissertation", "plant")
     if name not in ACTUATOR_MODELS:
         raise ValueError(f"parameter 'actuators' of node 'plant' = {name!r}; allowed: {list(ACTUATOR_MODELS)}")
     return ACTUATOR_MODELS[name]
@@ -104,9 +115,9 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     p_all = {n: node_parameters(files, n) for n in
              ("plant", "sensors", "estimator", "reference", "position_ndi", "velocity_ndi", "unstart_monitor")}
     g = p_all["plant"]
-    periods = {s: _stage_period_ns(files, s, float(g.get(f"graph.{s}_rate_hz", r))) for s, r in DEFAULT_RATES_HZ.items()}
-    mach = float(g.get("flight.mach", 6.0))
-    h = float(g.get("flight.altitude_ft", 80_000.0))
+    periods = {s: _stage_period_ns(files, s, _param(g, f"graph.{s}_rate_hz", r, "plant")) for s, r in DEFAULT_RATES_HZ.items()}
+    mach = _param(g, "flight.mach", 6.0, "plant")
+    h = _param(g, "flight.altitude_ft", 80_000.0, "plant")
 
     vel_law = _strip(p_all["velocity_ndi"]).get("law", "tracking")
     if vel_law in ("observer_based", "sampled_data", "continuous_zoh") and tuning:
@@ -123,31 +134,31 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     pp = _strip(p_all["plant"])
     if pp.get("vehicle", "ghv6dof") != "ghv6dof":
         raise ValueError(f"ghv sim runs vehicle ghv6dof only; got {pp.get('vehicle')!r}")
-    duration_ns = int(round(float(pp.get("duration_s", 10.0)) * 1e9))
-    plant = PlantComponent(PlantConfig(mach=mach, altitude_ft=h, dt_s=float(pp.get("dt_s", 0.001)),
-                                       delay_s=float(pp.get("delay_s", 0.01)),
-                                       unstart_enabled=bool(pp.get("unstart_enabled", True)),
-                                       disturbance=parse_pulses(str(pp.get("disturbance_pulses", ""))),
+    duration_ns = int(round(_param(pp, "duration_s", 10.0, "plant") * 1e9))
+    plant = PlantComponent(PlantConfig(mach=mach, altitude_ft=h, dt_s=_param(pp, "dt_s", 0.001, "plant"),
+                                       delay_s=_param(pp, "delay_s", 0.01, "plant"),
+                                       unstart_enabled=_param(pp, "unstart_enabled", True, "plant"),
+                                       disturbance=parse_pulses(_param(pp, "disturbance_pulses", "", "plant")),
                                        **_actuator_model(pp)))
     steps = int(round(periods["plant"] * 1e-9 / plant.config.dt_s))
 
     sp = _strip(p_all["sensors"])
-    std_v = float(sp.get("std_airspeed_fps", 0.0))
-    std_att = math.radians(float(sp.get("std_attitude_deg", 0.0)))
-    std_rate = math.radians(float(sp.get("std_rates_dps", 0.0)))
-    std_ab = math.radians(float(sp.get("std_alpha_beta_deg", 0.0)))
+    std_v = _param(sp, "std_airspeed_fps", 0.0, "sensors")
+    std_att = math.radians(_param(sp, "std_attitude_deg", 0.0, "sensors"))
+    std_rate = math.radians(_param(sp, "std_rates_dps", 0.0, "sensors"))
+    std_ab = math.radians(_param(sp, "std_alpha_beta_deg", 0.0, "sensors"))
     sensors = SensorModel(SensorConfig(
         measured=tuple(sp.get("measured", ("airspeed", "attitude", "rates"))),
         std={"airspeed": std_v, "phi": std_att, "theta": std_att, "psi": std_att, "p": std_rate,
-             "q": std_rate, "r": std_rate, "alpha": std_ab, "beta": std_ab}, seed=int(sp.get("seed", 0))))
+             "q": std_rate, "r": std_rate, "alpha": std_ab, "beta": std_ab}, seed=_param(sp, "seed", 0, "sensors")))
     if _strip(p_all["estimator"]).get("estimator", "truth") != "truth":
         raise ValueError("ghv sim supports the truth estimator only (the observers run in their own loops)")
 
     um = _strip(p_all["unstart_monitor"])
-    inlet = InletUnstartModel(outer_deg=(float(um.get("outer_alpha_max_deg", 14.5)),
-                                         float(um.get("outer_alpha_min_deg", -5.7)),
-                                         float(um.get("outer_beta_max_deg", 5.4))),
-                              inner_scale=float(um.get("inner_scale", 0.3)))
+    inlet = InletUnstartModel(outer_deg=(_param(um, "outer_alpha_max_deg", 14.5, "unstart_monitor"),
+                                         _param(um, "outer_alpha_min_deg", -5.7, "unstart_monitor"),
+                                         _param(um, "outer_beta_max_deg", 5.4, "unstart_monitor")),
+                              inner_scale=_param(um, "inner_scale", 0.3, "unstart_monitor"))
 
     rp = _strip(p_all["reference"])
     if rp.get("command_type", "angles_aero") != "angles_aero":
@@ -156,9 +167,9 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     commands = channel_commands(rp, ("alpha", "beta"), offsets)
 
     pn, vn = p_all["position_ndi"], p_all["velocity_ndi"]
-    seed = int(pn.get("assumed.uncertainty_seed", 1))
+    seed = _param(pn, "assumed.uncertainty_seed", 1, "position_ndi")
     trim, assumed = controller_assumed_model(mach, h, None if seed < 0 else seed,
-                                             float(pn.get("assumed.min_relative", 0.2)))
+                                             _param(pn, "assumed.min_relative", 0.2, "position_ndi"))
     pos = PositionNdiComponent(config_from_params(
         PositionNdiConfig, _strip(pn), " (position_ndi)",
         {"period_s": periods["position_ndi"] * 1e-9, "throttle_default": float(trim.u[4])}), assumed)
@@ -235,14 +246,14 @@ def _tune(changes: list, node: str, component, t_ns: int) -> list:
 
 
 def _sensors(sp: dict) -> SensorModel:
-    std_v = float(sp.get("std_airspeed_fps", 0.0))
-    std_att = math.radians(float(sp.get("std_attitude_deg", 0.0)))
-    std_rate = math.radians(float(sp.get("std_rates_dps", 0.0)))
-    std_ab = math.radians(float(sp.get("std_alpha_beta_deg", 0.0)))
+    std_v = _param(sp, "std_airspeed_fps", 0.0, "sensors")
+    std_att = math.radians(_param(sp, "std_attitude_deg", 0.0, "sensors"))
+    std_rate = math.radians(_param(sp, "std_rates_dps", 0.0, "sensors"))
+    std_ab = math.radians(_param(sp, "std_alpha_beta_deg", 0.0, "sensors"))
     return SensorModel(SensorConfig(
         measured=tuple(sp.get("measured", ("airspeed", "attitude", "rates"))),
         std={"airspeed": std_v, "phi": std_att, "theta": std_att, "psi": std_att, "p": std_rate,
-             "q": std_rate, "r": std_rate, "alpha": std_ab, "beta": std_ab}, seed=int(sp.get("seed", 0))))
+             "q": std_rate, "r": std_rate, "alpha": std_ab, "beta": std_ab}, seed=_param(sp, "seed", 0, "sensors")))
 
 
 def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
@@ -262,13 +273,13 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
                          f"estimator and velocity_ndi; got periods {sorted(used)} ns")
     P = used.pop()
     g = p_all["plant"]
-    if (float(g.get("flight.mach", 6.0)), float(g.get("flight.altitude_ft", 80_000.0))) != (6.0, 80_000.0):
+    if (_param(g, "flight.mach", 6.0, "plant"), _param(g, "flight.altitude_ft", 80_000.0, "plant")) != (6.0, 80_000.0):
         raise ValueError("the observer-based laws are built at the Mach 6, 80,000 ft trim only")
     pp = _strip(p_all["plant"])
     vehicle = pp.get("vehicle", "ghv6dof")
-    cfg = PlantConfig(dt_s=float(pp.get("dt_s", 0.001)), delay_s=float(pp.get("delay_s", 0.01)),
-                      unstart_enabled=bool(pp.get("unstart_enabled", True)),
-                      disturbance=parse_pulses(str(pp.get("disturbance_pulses", ""))), **_actuator_model(pp))
+    cfg = PlantConfig(dt_s=_param(pp, "dt_s", 0.001, "plant"), delay_s=_param(pp, "delay_s", 0.01, "plant"),
+                      unstart_enabled=_param(pp, "unstart_enabled", True, "plant"),
+                      disturbance=parse_pulses(_param(pp, "disturbance_pulses", "", "plant")), **_actuator_model(pp))
     if vehicle == "ghv_longitudinal":
         plant = LongitudinalPlantComponent(cfg)
     elif vehicle == "ghv6dof":
@@ -276,7 +287,7 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     else:
         raise ValueError(f"observer-based experiments fly the GHV; got vehicle {vehicle!r}")
     steps = int(round(P * 1e-9 / cfg.dt_s))
-    duration_ns = int(round(float(pp.get("duration_s", 10.0)) * 1e9))
+    duration_ns = int(round(_param(pp, "duration_s", 10.0, "plant") * 1e9))
     sensors = _sensors(_strip(p_all["sensors"]))
 
     ep = _strip(p_all["estimator"], prefixes=("graph.", "flight.", "assumed.", "fault.", "reference_limits.",
@@ -396,13 +407,13 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
         return np.array([commands[c](t) for c in ("p", "q", "r")])
 
     period_s = periods["velocity_ndi"] / 1e9       # the node's T (period_ns / 1e9)
-    t_final = float(pp.get("duration_s", 10.0))
+    t_final = _param(pp, "duration_s", 10.0, "plant")
     if preset == "e10":
         res = run_e10(period_s, law, t_final=t_final, trajectory=trajectory)
     else:
         seed = int(p_all["velocity_ndi"].get("assumed.uncertainty_seed", -1))
         res = run_e11(period_s, law, t_final=t_final, trajectory=trajectory, seed=max(seed, 0),
-                      uncertain=seed >= 0, actuators=str(pp.get("actuators", "dissertation")))
+                      uncertain=seed >= 0, actuators=_param(pp, "actuators", "dissertation", "plant"))
     out = SimResult()
     # The plant's outputs on its own period (the loop records every 1 ms plant step).
     every = int(round(periods["plant"] * 1e-9 / float(np.median(np.diff(res.t)))))
