@@ -66,7 +66,8 @@ if up_to_date msgs "$h" && "$vpy" -c 'import ghv_msgs.msg' 2>/dev/null; then
 else
   log "building ghv_msgs from msg_defs/ (rosidl_generate_interfaces)"
   rm -rf "$root/msg_defs/build"
-  if ! "${pip[@]}" install --no-build-isolation --no-deps --force-reinstall "$root/msg_defs" \
+  # the generated C/C++ type support compiles on every core
+  if ! CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}" "${pip[@]}" install --no-build-isolation --no-deps --force-reinstall "$root/msg_defs" \
         > "$venv/ghv_msgs_build.log" 2>&1; then
     # Show rosidl's own message (a bad .msg file fails here, not at import time).
     grep -E -i -B2 -A12 'error|exception|Traceback' "$venv/ghv_msgs_build.log" | head -80 >&2 || true

@@ -36,6 +36,7 @@ cache; ``benchmarks/bench_first_run.py`` measures a fresh clone's first and seco
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import sysconfig
 import tempfile
@@ -138,23 +139,53 @@ def build_font_list() -> None:
     import matplotlib.font_manager  # noqa: F401
 
 
-def warm(log=None) -> dict[str, float]:
-    """Run every step; returns {step: wall seconds}. ``log(text)`` reports each step."""
-    steps = (
-        (f"ghv sim of {len(experiment_files())} experiment files ({SECONDS:g} s each)",
-         lambda: fly_experiments(experiment_files())),
-        ("node components (F-16 plant)", build_node_components),
-        (f"Monte Carlo episodes (E6, E8; {', '.join(MONTECARLO_ESTIMATORS)})",
-         fly_montecarlo_episodes),
-        ("matplotlib font list", build_font_list),
-    )
-    times = {}
-    for name, step in steps:
-        t0 = time.monotonic()
-        step()
-        times[name] = time.monotonic() - t0
-        if log is not None:
-            log(f"{name}: {times[name]:.1f} s")
+def _jobs() -> list[tuple[str, str]]:
+    """The work, as (kind, argument) items that a worker process runs one by one. The first two
+    compile disjoint kernels (the GHV plant and two-loop laws; the Monte Carlo loop kernels), so
+    that two workers do not compile the same kernel at the same time; then every experiment."""
+    files = [str(f) for f in experiment_files()]
+    first = [f for f in files if Path(f).name.startswith("e01")][:1]
+    return ([("experiment", f) for f in first] + [("montecarlo", ""), ("f16", ""), ("fonts", "")]
+            + [("experiment", f) for f in files if f not in first])
+
+
+def _run_job(job: tuple[str, str]) -> tuple[str, float]:
+    kind, arg = job
+    t0 = time.monotonic()
+    if kind == "experiment":
+        fly_experiments([arg])
+    elif kind == "montecarlo":
+        fly_montecarlo_episodes()
+    elif kind == "f16":
+        build_node_components()
+    else:
+        build_font_list()
+    return kind, time.monotonic() - t0
+
+
+def warm(log=None, workers: int = 1) -> dict[str, float]:
+    """Run every step; returns {step: seconds of work}. ``workers`` > 1: that many processes
+    share the items (numba compiles on one core; the cache files are written atomically).
+    ``log(text)`` reports each step."""
+    names = {"experiment": f"ghv sim of {len(experiment_files())} experiment files ({SECONDS:g} s each)",
+             "f16": "node components (F-16 plant)",
+             "montecarlo": f"Monte Carlo episodes (E6, E8; {', '.join(MONTECARLO_ESTIMATORS)})",
+             "fonts": "matplotlib font list"}
+    jobs = _jobs()
+    if workers > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            done = list(pool.map(_run_job, jobs))
+    else:
+        done = [_run_job(j) for j in jobs]
+    times: dict[str, float] = {}
+    for kind, seconds in done:
+        times[names[kind]] = times.get(names[kind], 0.0) + seconds
+    if log is not None:
+        for name, seconds in times.items():
+            log(f"{name}: {seconds:.1f} s of work")
     return times
 
 
@@ -169,6 +200,8 @@ def main(argv: list[str] | None = None) -> int:
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--print-cache-dir", action="store_true",
                         help="print numba's cache directory of this ghv_ros and exit")
+    parser.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
+                        help="processes that share the work (default: 2, or 1 on one core)")
     parser.add_argument("--source-tree", action="store_true",
                         help="warm a ghv_ros imported from a source tree too (its cache is not "
                              "the one the installed node executables read)")
@@ -190,9 +223,9 @@ def main(argv: list[str] | None = None) -> int:
     def log(text: str) -> None:
         print(f"[warm_cache] {text}", file=sys.stderr, flush=True)
 
-    log(f"ghv_ros {package_dir()}; {where}")
+    log(f"ghv_ros {package_dir()}; {where}; {max(1, args.workers)} worker process(es)")
     t0 = time.monotonic()
-    warm(log)
+    warm(log, max(1, args.workers))
     log(f"done in {time.monotonic() - t0:.1f} s; {_count_files(cache) - before} cache files added")
     return 0
 
