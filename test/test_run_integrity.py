@@ -49,14 +49,14 @@ def test_clean_run_is_complete_with_exit_status_0(ros_env, tmp_path):
 def test_bringup_fails_within_its_deadline_naming_the_unmatched_endpoint(ros_env, tmp_path):
     fault = _layer(tmp_path, "velocity_ndi:\n  ros__parameters:\n"
                              "    fault.no_publisher_topics: [control/surface_command]\n")
-    rc, out, wall = _run(ros_env, [E1, fault], tmp_path / "run.mcap", ["--bringup-timeout", "30"])
+    rc, out, wall = _run(ros_env, [E1, fault], tmp_path / "run.mcap", ["--bringup-timeout", "8"])
     assert rc == verdict.EXIT_INCOMPLETE, out[-3000:]
-    assert "bring-up did not complete within 30 s" in out, out[-3000:]
+    assert "bring-up did not complete within 8 s" in out, out[-3000:]
     lines = [x for x in out.splitlines() if "/control/surface_command" in x and "velocity_ndi" in x]
     assert lines, out[-3000:]
     assert "has not created its publisher" in lines[0] and "plant" in lines[0], lines
     assert "Traceback" not in out
-    assert wall < 120, wall            # start-up, the 30 s deadline, stopping eight nodes
+    assert wall < 100, wall            # start-up, the 8 s deadline, stopping eight nodes
     assert not (tmp_path / "run.mcap").exists()        # a graph never brought up records nothing
     wait_for(lambda: not processes_matching(str(tmp_path)), 10.0, what="no node process left")
 
