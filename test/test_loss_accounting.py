@@ -14,6 +14,7 @@ from conftest import REPO, ClockProbe, launch_argv
 from ghv_ros.analysis.load import load_run
 from ghv_ros.analysis.report import analyze
 from ghv_ros.recording import loss, verdict
+from ghv_ros.topics import PARAMETER_CHANGES
 
 GRAPH_NODES = {"plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor", "reference"}
 
@@ -66,7 +67,8 @@ def _assert_zero_loss_and_counts_equal_recorded(mcap, stdout: str) -> loss.LossR
             assert t.published is None and recorded == 0          # nobody publishes it in E1
             continue
         assert t.published == recorded, (topic, t.published, recorded)
-        assert t.lost == 0 and len(t.publishers) == 1, (topic, t)
+        n_publishers = 2 if topic == PARAMETER_CHANGES else 1     # both NDI nodes can be tuned
+        assert t.lost == 0 and len(t.publishers) == n_publishers, (topic, t)
     assert rep.complete and rep.lost_total == 0
     assert "loss accounting: 0 message(s) lost" in stdout
     return rep

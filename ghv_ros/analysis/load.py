@@ -359,7 +359,7 @@ def parameter_changes(path: str) -> list[tuple[float, str, dict]]:
     batches: dict[tuple[int, str], dict] = {}
     for t, node, name, value in zip(col.t, col["node"], col["name"], col["new_value"]):
         batches.setdefault((int(round(float(t) * 1e9)), node), {})[name] = json.loads(value)
-    return [(t_ns * 1e-9, node, gains) for (t_ns, node), gains in sorted(batches.items())]
+    return [(t_ns / 1e9, node, gains) for (t_ns, node), gains in sorted(batches.items())]
 
 
 def _stamps_as_loaded(t: np.ndarray) -> np.ndarray:

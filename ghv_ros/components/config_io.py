@@ -177,7 +177,8 @@ def _check_value(path: str, section: str, key: str, value) -> None:
         raise ValueError(f"{where} has no value")
     if _scalar_kind(value) is None:
         raise ValueError(f"{where} = {value!r} is not a ROS parameter value (number, boolean, string or a list of one of them)")
-    if key.startswith("graph.") and key.endswith("_rate_hz") and _scalar_kind(value) == "float":
+    if (key.startswith("graph.") and key.endswith("_rate_hz") and _scalar_kind(value) == "float"
+            and 0.0 < value < float("inf")):  # the node's declared range judges the others
         from ghv_ros.components.schedule import period_ns
 
         try:
