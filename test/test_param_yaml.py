@@ -87,3 +87,15 @@ def test_nested_mappings_are_parameter_namespaces(tmp_path):
     rcl = _rcl(path)
     ours = param_yaml.load(str(path))["/**"]["ros__parameters"]
     assert rcl["va.b"] == _enc(ours["va"]["b"]) and rcl["va.c"] == _enc(ours["va"]["c"])
+
+
+def test_a_run_id_is_always_a_string_for_rcl():
+    """`ghv launch` gives every node `-p run_id:=ID`; an id of bare hex digits would read as an
+    integer (642388977090) or a double (12e4567) about once in 140 launches, and the node would
+    refuse it. Every id reads as a string."""
+    from ghv_ros.cli.bringup import new_run_id
+
+    assert param_yaml.scalar("642388977090") == 642388977090 and param_yaml.scalar("12e45") == 1.2e46
+    for _ in range(20000):
+        run_id = new_run_id()
+        assert isinstance(param_yaml.scalar(run_id), str), run_id

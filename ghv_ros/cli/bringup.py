@@ -67,7 +67,10 @@ class ForeignGraphError(BringupError):
 
 
 def new_run_id() -> str:
-    return uuid.uuid4().hex[:12]
+    """A run's id: "r" and 12 hex digits. The letter keeps it a string for rcl: the nodes get it
+    as ``-p run_id:=ID``, and bare hex digits can read as an integer (``642388977090``) or a
+    double (``12e4567``), which the string parameter refuses."""
+    return "r" + uuid.uuid4().hex[:12]
 
 
 def _report_qos():
