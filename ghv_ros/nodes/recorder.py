@@ -16,7 +16,9 @@ Loss accounting: every node publishes its per-topic publish counts once at the e
 spinning until every node of ``expected_publishers`` has reported and its queue is drained, for
 at most ``counts_timeout_s`` of wall time, then compares the counts with what it wrote
 (``ghv_ros.recording.loss``), prints the table (naming the nodes that did not report) and stores
-it in the file as the metadata record ``ghv_loss``.
+it in the file as the metadata record ``ghv_loss``. A report is acknowledged (the node may then
+exit) once every sample it counts is written, or after ``ACK_GRACE_S``: until then the node's
+writers live on and can resend a lost sample.
 
 Start: once each recorded stream of a launched node (``expected_publishers``) has matched its
 publisher, the recorder announces it on /ghv/recorder_ready (transient-local); the plant holds
@@ -59,6 +61,9 @@ from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER
 
 #: Reader history of the recorder's subscriptions, samples per topic (10 s of a 100 Hz stream).
 RECORDER_HISTORY_DEPTH = 1000
+#: Longest wall time, s, a node's end-of-run report waits for the acknowledgement while samples
+#: it reports are not written yet (below the nodes' ``COUNTS_ACK_TIMEOUT_S``, 5 s).
+ACK_GRACE_S = 4.0
 #: Simulated s of recorded progress (``recorded_up_to``) between two RECORDER_PROGRESS messages.
 PROGRESS_STEP_S = 0.1
 #: Wall time, s, after which the recorder warns that a launched node's stream has no publisher.
@@ -146,6 +151,7 @@ class RecorderNode(GhvNode):
         self._seen: set[str] = set()
         self.dropped: dict[str, int] = {}
         self.reports: dict[str, dict[str, int]] = {}
+        self._unacked: dict[str, float] = {}  # node -> monotonic s its report came, not acknowledged yet
         self.loss_report: loss.LossReport | None = None
         self._received = 0
         from std_msgs.msg import String
@@ -268,6 +274,7 @@ class RecorderNode(GhvNode):
                 if taken is None:
                     break
                 self._on_message(name, taken[0])
+        self._acknowledge()
         if not self._tracked:
             return
         stream, upto = self.recorded_up_to()
@@ -323,8 +330,31 @@ class RecorderNode(GhvNode):
             return
         self.reports[msg.node] = dict(zip(msg.topics, (int(c) for c in msg.counts)))
         self.node_reports[msg.node] = verdict.report_from_message(msg)
+        self._unacked[msg.node] = time.monotonic()
+        self._acknowledge()
 
-        self._ack_pub.publish(String(data=msg.node))  # the node may exit now
+    def _short_of(self, node: str) -> list[str]:
+        """The recorded topics of ``node``'s report of which fewer samples are written (or dropped
+        by fault injection) than the reporting nodes say they published."""
+        counts = self.writer.counts if self.writer is not None else {}
+        return [topic for topic in self.reports.get(node, {}) if topic in counts and topic != PUBLISH_COUNTS
+                and counts[topic] + self.dropped.get(topic, 0) < sum(r.get(topic, 0) for r in self.reports.values())]
+
+    def _acknowledge(self, all_now: bool = False) -> None:
+        """Acknowledge each report whose node's samples are all written, or that has waited
+        ``ACK_GRACE_S``. The node exits on the acknowledgement, and with it its DDS writers: a
+        sample of its last instant still in flight (a lost packet is resent only by the living
+        writer) would be lost if the report, on another topic, were acknowledged first."""
+        if not self._unacked:
+            return
+        from std_msgs.msg import String
+
+        now = time.monotonic()
+        for node, since in list(self._unacked.items()):
+            if not all_now and now - since < ACK_GRACE_S and self._short_of(node):
+                continue
+            del self._unacked[node]
+            self._ack_pub.publish(String(data=node))  # the node may exit now
 
     def end_of_run(self, executor, reason: str) -> None:
         """After the stop request: spin until every expected node has reported its counts and
@@ -335,7 +365,7 @@ class RecorderNode(GhvNode):
             executor.spin_once(timeout_sec=0.05)
             self._drain()
             idle = self._received == before
-            if idle and not (set(self.expected) - set(self.reports)):
+            if idle and not self._unacked and not (set(self.expected) - set(self.reports)):
                 break
         self._account()
 
@@ -343,6 +373,7 @@ class RecorderNode(GhvNode):
         if self.loss_report is not None or self.writer is None:
             return
         self.loss_report = loss.compare(self.reports, self.writer.counts, self.expected, ignore=(PUBLISH_COUNTS,))
+        self._acknowledge(all_now=True)  # the table is fixed: no node need wait any longer
         self.writer.add_metadata(loss.METADATA_NAME, loss.to_metadata(self.loss_report))
         say(f"[recorder] {loss.format_report(self.loss_report)}", flush=True)
         if self.dropped:
