@@ -221,40 +221,65 @@ class Manager:
         label = {Transition.TRANSITION_CONFIGURE: "configure", Transition.TRANSITION_ACTIVATE: "activate"}[transition]
         sent: dict[str, object] = {}        # node -> its ChangeState future
         probes: dict[str, tuple] = {}       # node -> (GetState future or None, time of the next probe)
+        refused: set[str] = set()           # nodes whose ChangeState failed: one probe decides
         pending = list(nodes)
         while pending:
             alive()
             self.check_domain()
             now = time.monotonic()
+            blocked = self._not_addressable(pending)
             for n in list(pending):
                 if n not in sent:
-                    if self._change[n].service_is_ready():
+                    if n not in blocked and self._change[n].service_is_ready():
                         sent[n] = self._change[n].call_async(
                             ChangeState.Request(transition=Transition(id=transition)))
                         probes[n] = (None, now + TRANSITION_RETRY_S)
                     continue
                 future = sent[n]
-                if future.done():
+                if future.done() and n not in refused:
                     res = future.result()
                     if res is not None and res.success:
                         pending.remove(n)
                         continue
-                    raise BringupError(f"node {n} refused the {label} transition (see its log above)")
+                    # A failure can be another node's answer (one of the same name, of another
+                    # graph, is leaving): the node's own state decides.
+                    refused.add(n)
+                    probes[n] = (None, now)
                 probe, at = probes[n]
                 if probe is not None and probe.done():
                     res = probe.result()
                     if res is not None and res.current_state.id == goal:
                         pending.remove(n)
                         continue
+                    if n in refused:
+                        raise BringupError(f"node {n} refused the {label} transition (see its log above)")
                     probe = None
-                if probe is None and now >= at and self._get[n].service_is_ready():
+                if probe is None and now >= at and n not in blocked and self._get[n].service_is_ready():
                     probe, at = self._get[n].call_async(GetState.Request()), now + TRANSITION_RETRY_S
                 probes[n] = (probe, at)
             if pending and now > deadline:
-                waiting = ", ".join(f"{n} ({'no lifecycle service yet: still starting?' if n not in sent else 'no answer: still constructing?'})"
-                                    for n in sorted(pending))
+                def why(n: str) -> str:
+                    if n in sent:
+                        return "no answer: still constructing?"
+                    return blocked.get(n) or "no lifecycle service yet: still starting?"
+                waiting = ", ".join(f"{n} ({why(n)})" for n in sorted(pending))
                 raise BringupError(f"the {label} transition did not complete for: {waiting}")
             time.sleep(0.02)
+
+    def _not_addressable(self, nodes: list[str]) -> dict[str, str]:
+        """The nodes of ``nodes`` a request to /<node>/change_state could miss, with the reason:
+        no bring-up report of this run from them yet (the service may be another graph's node of
+        the same name), or two nodes of that name on the domain."""
+        names = [n for n, _ns in self.node.get_node_names_and_namespaces()]
+        with self._lock:
+            reported = set(self.bringup)
+        out = {}
+        for n in nodes:
+            if n not in reported:
+                out[n] = "no bring-up report of this run yet: still starting?"
+            elif names.count(n) > 1:
+                out[n] = f"{names.count(n)} nodes named {n} on the domain"
+        return out
 
     def unmatched(self) -> list[str]:
         with self._lock:

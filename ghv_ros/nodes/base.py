@@ -120,7 +120,6 @@ class GhvNode(LifecycleNode):
         self._no_publisher = {t.lstrip("/") for t in self.declare_list(
             "fault.no_publisher_topics", [""], "fault injection: topics whose publisher this node never "
             "creates (its bring-up then cannot complete)") if t}
-        self._bringup_pub = None
         self._bringup_last = ""
         self.clock_mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode", CLOCK_MODES)
         self.stage_periods_ns: dict[str, int] = {}
@@ -143,26 +142,26 @@ class GhvNode(LifecycleNode):
             self._counts_pub = self.create_publisher(PublishCounts, PUBLISH_COUNTS, qos_for(PUBLISH_COUNTS))
             self._ack_sub = self.create_subscription(String, PUBLISH_COUNTS_ACK, self._on_ack,
                                                      qos_for(PUBLISH_COUNTS))
+        # Bring-up reports from the first spin on, before any transition: a lifecycle manager
+        # transitions only the nodes that report its run id (two graphs' nodes of one name share
+        # one /<name>/change_state service).
+        from std_msgs.msg import String
+
+        self._bringup_pub = self.create_publisher(String, BRINGUP, qos_for(PUBLISH_COUNTS))
+        self._bringup_timer = self.create_timer(self.BRINGUP_CHECK_S, plain_callback(self._report_bringup),
+                                                clock=RclClock(clock_type=ClockType.STEADY_TIME))
 
     # -- lifecycle --------------------------------------------------------------------------------
     def on_configure(self, state) -> TransitionCallbackReturn:
-        """Start the bring-up reports (the endpoints exist since construction)."""
-        from std_msgs.msg import String
-
-        if self._bringup_pub is None:
-            self._bringup_pub = self.create_publisher(String, BRINGUP, qos_for(PUBLISH_COUNTS))
-            self._bringup_timer = self.create_timer(
-                self.BRINGUP_CHECK_S, plain_callback(self._report_bringup),
-                clock=RclClock(clock_type=ClockType.STEADY_TIME))
-            self._report_bringup()
+        """Report the endpoints at once (they exist since construction)."""
+        self._report_bringup()
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state) -> TransitionCallbackReturn:
         """Start the run."""
         if not self.active:
             self.active = True
-            if self._bringup_pub is not None:
-                self._bringup_timer.cancel()
+            self._bringup_timer.cancel()
             self.on_run_start()
         return TransitionCallbackReturn.SUCCESS
 
