@@ -37,6 +37,16 @@ class RecordingError(ValueError):
 
 def check_recording(path: str | os.PathLike) -> Path:
     """``path`` as a ``Path`` when it is a finished MCAP file; else ``RecordingError``."""
+    p, size, tail = check_mcap_start(path)
+    if size < 2 * len(MCAP_MAGIC) + FOOTER_BYTES or tail != MCAP_MAGIC:
+        raise RecordingError(f"{p} is an unfinished MCAP file (no footer: its writer was stopped "
+                             "before it closed the file); " + RECOVER_HINT.format(path=p))
+    return p
+
+
+def check_mcap_start(path: str | os.PathLike) -> tuple[Path, int, bytes]:
+    """(path, size in bytes, its last 8 bytes) when ``path`` is a readable, non-empty file that
+    begins with the MCAP magic (finished or not); else ``RecordingError``."""
     p = Path(path)
     if not os.path.lexists(p):
         partial = partial_path(p)
@@ -60,10 +70,7 @@ def check_recording(path: str | os.PathLike) -> Path:
         raise RecordingError(f"{p} is empty (0 bytes): not a recording")
     if head != MCAP_MAGIC:
         raise RecordingError(f"{p} is not an MCAP file (it does not begin with the MCAP magic bytes)")
-    if size < 2 * len(MCAP_MAGIC) + FOOTER_BYTES or tail != MCAP_MAGIC:
-        raise RecordingError(f"{p} is an unfinished MCAP file (no footer: its writer was stopped "
-                             "before it closed the file); " + RECOVER_HINT.format(path=p))
-    return p
+    return p, size, tail
 
 
 @contextlib.contextmanager

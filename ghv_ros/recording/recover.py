@@ -22,10 +22,9 @@ from mcap.records import Channel, DataEnd, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
+from ghv_ros.recording.check import check_mcap_start
 from ghv_ros.recording.output_path import (check_writable_path, is_locked, partial_path, publish,
                                            umasked)
-
-MCAP_MAGIC = b"\x89MCAP0\r\n"
 
 
 def source_of(broken: str | os.PathLike) -> Path:
@@ -40,19 +39,7 @@ def source_of(broken: str | os.PathLike) -> Path:
 def _check_source(src: Path) -> None:
     if is_locked(src):
         raise ValueError(f"{src} is being written now by a running recorder")
-    try:
-        with open(src, "rb") as f:
-            head = f.read(len(MCAP_MAGIC))
-    except FileNotFoundError:
-        raise ValueError(f"{src} does not exist") from None
-    except IsADirectoryError:
-        raise ValueError(f"{src} is a folder, not an MCAP file") from None
-    except OSError as exc:
-        raise ValueError(f"{src}: cannot read it: {exc.strerror}") from None
-    if not head:
-        raise ValueError(f"{src} is empty: nothing to recover")
-    if head != MCAP_MAGIC:
-        raise ValueError(f"{src} is not an MCAP file (it does not begin with the MCAP magic)")
+    check_mcap_start(src)  # exists, is a file, not empty, begins as MCAP does
 
 
 def recover(broken: str | os.PathLike, fixed: str | os.PathLike, overwrite: bool = False) -> dict:
