@@ -45,6 +45,14 @@ def _yaml_sections(path: str) -> list[str]:
 BACKGROUND_NICE_LOCKSTEP = 10
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error: what is wrong and where the usage is (the full usage of
+    ``ghv launch`` is seven lines, which bury the one that matters)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (usage: {self.prog} --help)\n")
+
+
 def _number_option(convert, accepted, allowed: str):
     """An argparse type: ``convert(text)`` when ``accepted`` by it, else an error saying what is
     ``allowed``."""
@@ -66,6 +74,15 @@ _finite_seconds = _number_option(float, math.isfinite, "a finite number of secon
 _nonnegative_seconds = _number_option(float, lambda v: 0 <= v < float("inf"), "a finite number of seconds >= 0")
 _rate = _number_option(float, lambda v: v > 0, "a rate factor > 0 (inf: unpaced)")
 _finite = _number_option(float, math.isfinite, "a finite number")
+_positive_int = _number_option(int, lambda v: v >= 1, "a whole number >= 1")
+
+
+def _finite_list(text: str) -> tuple[float, ...]:
+    """An argparse type: comma-separated finite numbers."""
+    values = tuple(_finite(v.strip()) for v in text.split(",") if v.strip())
+    if not values:
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed finite numbers, comma-separated")
+    return values
 
 
 def _duration_layer(seconds: float) -> str:
@@ -92,10 +109,11 @@ def _background_nice(args: argparse.Namespace, plant_params: dict) -> int:
 
 
 def cmd_launch(args: argparse.Namespace) -> int:
-    from ghv_ros.cli.dds_cleanup import clean_shm  # /dev/shm files of killed DDS participants
-    clean_shm()
     from ghv_ros.cli.launcher import Launcher, NodeSpec
 
+    if args.analyze and args.no_record:
+        print("ghv launch: --analyze analyses the recording; it cannot go with --no-record", file=sys.stderr)
+        return 2
     # Experiment files are layered on the graph's base parameters (config/default.yaml).
     params = [_default_params()] + [f for f in (args.params or []) if Path(f).resolve() != Path(_default_params()).resolve()]
     for f in params:
@@ -194,6 +212,16 @@ def cmd_launch(args: argparse.Namespace) -> int:
         for s in specs:  # the loop's nodes; the recorder is not in it and keeps the default
             if s.executable != "recorder":
                 s.rt_priority = args.rt_priority
+    import shutil
+
+    missing = [s.executable for s in specs if shutil.which(s.executable) is None]
+    if missing:
+        print(f"ghv launch: node executable(s) {', '.join(missing)} not on PATH; the venv's bin folder "
+              "holds them (bash tools/bootstrap.sh, then source .venv/setup.bash)", file=sys.stderr)
+        return 2
+    from ghv_ros.cli.dds_cleanup import clean_shm  # /dev/shm files of killed DDS participants
+
+    clean_shm()
     try:
         return _fly(args, specs, params, record, resolved)
     finally:
@@ -455,6 +483,14 @@ def cmd_sim(args: argparse.Namespace) -> int:
         if not Path(f).is_file():
             print(f"ghv sim: parameter file {f} does not exist", file=sys.stderr)
             return 2
+    if args.save:
+        from ghv_ros.recording.output_path import check_output_path
+
+        try:  # before the run: a path that cannot be written is found now, not after it
+            check_output_path(args.save, overwrite=True)
+        except ValueError as exc:
+            print(f"ghv sim: --save: {exc}", file=sys.stderr)
+            return 2
     tuning = None
     if args.tuning_from:
         from ghv_ros.analysis.load import parameter_changes
@@ -498,10 +534,6 @@ def cmd_sim(args: argparse.Namespace) -> int:
     return 0
 
 
-def _floats(text: str) -> tuple[float, ...]:
-    return tuple(float(v) for v in text.split(",") if v.strip())
-
-
 def cmd_montecarlo(args: argparse.Namespace) -> int:
     """Run (or resume) a Monte Carlo study and print its tables (sections 4.7, 5.7)."""
     from ghv_ros.sim.montecarlo import format_tables, run_study, write_table_csvs
@@ -509,10 +541,16 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
 
     try:
         st = study(args.study, episodes=args.episodes, tf_s=args.tf,
-                   rows=_floats(args.rows) if args.rows else None,
-                   cols=_floats(args.cols) if args.cols else None, estimator=args.estimator)
+                   rows=args.rows, cols=args.cols, estimator=args.estimator)
         out = Path(args.out or f"runs/montecarlo_{st.name}.csv")
         if not args.tables_only:
+            from ghv_ros.recording.output_path import check_output_path
+
+            try:  # an existing CSV is resumed, so it may exist; its folder must be writable
+                check_output_path(out, overwrite=True)
+            except ValueError as exc:
+                print(f"ghv montecarlo: --out: {exc}", file=sys.stderr)
+                return 2
             print(f"[montecarlo] {st.name}: {st.n_episodes} episodes of {st.tf_s:g} s "
                   f"({len(st.rows.values)}x{len(st.cols.values)} cells x {st.episodes_per_cell}), "
                   f"engine {args.engine}, {args.workers} worker(s), results in {out}", file=sys.stderr)
@@ -608,7 +646,7 @@ def cmd_trim(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="ghv", description="ghv_ros: SIL runs of NDI adaptive flight control")
+    parser = _Parser(prog="ghv", description="ghv_ros: SIL runs of NDI adaptive flight control")
     sub = parser.add_subparsers(dest="verb", required=True)
 
     p = sub.add_parser("launch", aliases=["run"],
@@ -721,17 +759,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("study", choices=("e6", "e8"), help="e6 (longitudinal) or e8 (6-DOF)")
     p.add_argument("--out", help="result CSV, one row per episode; resumed when it exists "
                                  "(default runs/montecarlo_<study>.csv)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+    p.add_argument("--workers", type=_positive_int, default=os.cpu_count() or 1,
                    help="processes (local) or local Dask workers (default: every core)")
     p.add_argument("--engine", choices=("local", "dask"), default="local",
                    help="local process pool, or Dask distributed (default local)")
     p.add_argument("--scheduler", help="dask: address of a running scheduler, e.g. tcp://host:8786 "
                                        "(default: start a LocalCluster)")
     p.add_argument("--seed", type=int, default=1, help="base seed of the study (default 1)")
-    p.add_argument("--episodes", type=int, help="episodes per cell (default: the dissertation's 30 / 60)")
-    p.add_argument("--tf", type=float, help="simulated seconds per episode (default 40)")
-    p.add_argument("--rows", help="row values, comma-separated, e.g. --rows=-0.25,0.25 (default -0.25,-0.125,0,0.125,0.25)")
-    p.add_argument("--cols", help="column values (Delta L1), comma-separated")
+    p.add_argument("--episodes", type=_positive_int, help="episodes per cell (default: the dissertation's 30 / 60)")
+    p.add_argument("--tf", type=_positive_seconds, help="simulated seconds per episode (default 40)")
+    p.add_argument("--rows", type=_finite_list, help="row values, comma-separated, e.g. --rows=-0.25,0.25 (default -0.25,-0.125,0,0.125,0.25)")
+    p.add_argument("--cols", type=_finite_list, help="column values (Delta L1), comma-separated")
     p.add_argument("--estimator", choices=("observer", "enkf", "truth"),
                    help="estimator in the loop (default: the nonlinear observer)")
     p.add_argument("--tables-only", action="store_true", help="print the tables of an existing CSV")
