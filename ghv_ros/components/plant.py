@@ -27,8 +27,7 @@ from ghv_ros.models.disturbances import DisturbanceSchedule
 from ghv_ros.models.ghv.six_dof import Ghv6Dof
 from ghv_ros.models.ghv.trim import trim_level
 from ghv_ros.models.ghv.unstart import InletUnstartModel
-
-SURFACE_NAMES = ("delta_f_r", "delta_f_l", "delta_t_r", "delta_t_l")
+from ghv_ros.models.ghv.vehicle import SURFACE_NAMES
 
 
 #: GHV surface actuator models (the plant node's ``actuators`` parameter, ``PlantConfig``

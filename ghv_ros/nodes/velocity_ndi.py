@@ -42,8 +42,8 @@ from ghv_msgs.msg import (AdaptiveDiagnostics, BodyRateCommand, Measurement, Ref
                           SurfaceCommand)
 
 from ghv_ros.components.input_guard import BODY_RATES, reference_checker
-from ghv_ros.components.plant import SURFACE_NAMES
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
+from ghv_ros.models.ghv.vehicle import SURFACE_NAMES
 from ghv_ros.nodes.ndi_common import (declare_assumed_model, declare_command_limits, declare_flight_condition,
                                       declare_observer_based_law, diagnostics_msg, state_vector)
 from ghv_ros.nodes.runtime import ConfigurationError, run

@@ -66,6 +66,10 @@ import numpy as np
 
 from ghv_ros.models.ghv.aero import B_REF_FT, C_REF_FT, S_REF_FT2, X_MRC_FT
 
+#: The four control surfaces (right and left flaps, right and left tails), in the order of the
+#: input vector and of every surface command on the graph.
+SURFACE_NAMES = ("delta_f_r", "delta_f_l", "delta_t_r", "delta_t_l")
+
 G0_FPS2 = 32.174049
 """Standard gravity, ft/s²."""
 EARTH_RADIUS_FT = 20_925_646.3
