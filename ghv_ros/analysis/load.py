@@ -41,6 +41,7 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
+from ghv_ros.models.ghv.state import STATE_FIELDS
 from ghv_ros.recording.cdr import cdr_stamp
 
 
@@ -336,9 +337,6 @@ def load_run(path: str, topics: Iterable[str] | None = None,
     return Run(path, data, metadata)
 
 
-#: Fields of the state vector x of ``ghv sim``'s truth/state and estimate/state rows, in order
-#: (the Ghv6Dof layout; the names are the VehicleState / StateEstimate fields).
-_STATE_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
 #: ``ghv sim`` array name -> recorded message field, where they differ
 _RENAMED = {"truth/state": {"qbar": "dynamic_pressure"}}
 
@@ -381,8 +379,8 @@ def run_from_sim(result, path: str = "<ghv sim>") -> Run:
             if name == "t":
                 continue
             values = np.asarray(values)
-            if name == "x" and values.ndim == 2 and values.shape[1] == len(_STATE_FIELDS):
-                fields.update({f: values[:, i] for i, f in enumerate(_STATE_FIELDS)})
+            if name == "x" and values.ndim == 2 and values.shape[1] == len(STATE_FIELDS):
+                fields.update({f: values[:, i] for i, f in enumerate(STATE_FIELDS)})
             else:
                 fields[_RENAMED.get(stream, {}).get(name, name)] = values
         t = _stamps_as_loaded(arrays["t"])

@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+from ghv_ros.models.ghv.state import ALPHA, BETA, P, Q, R, VT
 from ghv_ros.recording.output_path import check_output_path, default_output_path
 
 NODES = ["plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor", "reference"]
@@ -517,14 +518,14 @@ def cmd_sim(args: argparse.Namespace) -> int:
     t = res.streams["truth/state"]["t"]
     d = 180.0 / math.pi
     print(f"\n[ghv sim] {t[-1]:.2f} s simulated in {wall:.2f} s wall ({t[-1] / wall:.1f}x real time)")
-    print(f"  alpha {np.min(x[:, 5]) * d:+.3f} .. {np.max(x[:, 5]) * d:+.3f} deg, "
-          f"beta {np.min(x[:, 4]) * d:+.3f} .. {np.max(x[:, 4]) * d:+.3f} deg, "
-          f"VT {np.min(x[:, 0]):.1f} .. {np.max(x[:, 0]):.1f} ft/s")
+    print(f"  alpha {np.min(x[:, ALPHA]) * d:+.3f} .. {np.max(x[:, ALPHA]) * d:+.3f} deg, "
+          f"beta {np.min(x[:, BETA]) * d:+.3f} .. {np.max(x[:, BETA]) * d:+.3f} deg, "
+          f"VT {np.min(x[:, VT]):.1f} .. {np.max(x[:, VT]):.1f} ft/s")
     if "p" in res.streams.get("reference/command", {}):  # the chapter-7 rate-tracking files
         print("  body rates, deg/s: " + ", ".join(
-            f"{n} {np.min(x[:, i]) * d:+.2f} .. {np.max(x[:, i]) * d:+.2f}" for n, i in (("p", 6), ("q", 7), ("r", 8))))
+            f"{n} {np.min(x[:, i]) * d:+.2f} .. {np.max(x[:, i]) * d:+.2f}" for n, i in (("p", P), ("q", Q), ("r", R))))
     est = res.streams.get("estimate/state")
-    e = (est["x"][:, 5] - x[:, 5]) * d if est is not None else np.zeros(1)
+    e = (est["x"][:, ALPHA] - x[:, ALPHA]) * d if est is not None else np.zeros(1)
     if np.any(e != 0.0):  # an estimator other than truth (observer-based experiments)
         print(f"  alpha_hat - alpha: max |.| {np.max(np.abs(e)):.3f} deg, RMS over the last quarter "
               f"{np.sqrt(np.mean(e[3 * e.size // 4:] ** 2)):.3f} deg")

@@ -37,6 +37,7 @@ import numpy as np
 from ghv_ros.estimation.enkf import EnkfConfig, EnsembleKalmanFilter, experiment_noise
 from ghv_ros.estimation.longitudinal_observer import LongitudinalObserver, LongitudinalObserverConfig
 from ghv_ros.estimation.six_dof_observer import SixDofObserver, SixDofObserverConfig
+from ghv_ros.models.ghv.state import ALPHA, BETA, BODY_RATES, FLIGHT_STATES, Q, STATE_FIELDS, THETA, VT
 
 DEG = math.pi / 180.0
 ESTIMATORS = ("truth", "observer", "enkf", "standin")
@@ -46,9 +47,9 @@ NU_CHOICES = ("nu", "nu1", "none")
 STANDIN_ERR0 = np.array([0.1, 0.5]) * DEG
 STANDIN_SIGMA = np.array([0.02, 0.05]) * DEG
 #: Ghv6Dof indices of the filter state: longitudinal [VT, θ, α, q], 6-DOF [VT, Φ, β, α, p, q, r]
-FILTER_INDEX = {"longitudinal": (0, 2, 5, 7), "six_dof": tuple(range(9))}
-STATE_NAMES = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east",
-               "altitude")
+FILTER_INDEX = {"longitudinal": (VT, THETA, ALPHA, Q),
+                "six_dof": tuple(range(FLIGHT_STATES.start, FLIGHT_STATES.stop))}
+STATE_NAMES = STATE_FIELDS
 
 
 @dataclass(frozen=True)
@@ -164,7 +165,7 @@ class EstimatorComponent:
         self.idx = list(FILTER_INDEX[c.model])
         cfgc = law.config
         x0 = np.asarray(x0, float)
-        xa0 = np.array([x0[4], x0[5]]) + np.asarray(cfgc.xa_hat0_offset)  # [β̂(0), α̂(0)]
+        xa0 = np.array([x0[BETA], x0[ALPHA]]) + np.asarray(cfgc.xa_hat0_offset)  # [β̂(0), α̂(0)]
         self.xa0 = xa0
         gamma = cfgc.gamma_tv if c.gamma < 0.0 else float(c.gamma)
         sv, sw = c.sigma_vt_fps, c.sigma_rate_dps * DEG
@@ -226,8 +227,8 @@ class EstimatorComponent:
             x = np.asarray(truth_x, float).copy()
             if self.kind == "standin":
                 err = STANDIN_ERR0 * math.exp(-t / 1.0) + self.rng.standard_normal(2) * STANDIN_SIGMA
-                x[4] += err[0] if self.six else 0.0
-                x[5] += err[1]
+                x[BETA] += err[0] if self.six else 0.0
+                x[ALPHA] += err[1]
             return EstimatorOutput(x, None, None)
         u_applied = (np.asarray(surfaces_applied, float), float(throttle_applied))
         use = self.config.use_nu
@@ -237,8 +238,8 @@ class EstimatorComponent:
         if self.kind == "observer":
             kw = {} if use == "none" else {"nu": nu, "nu2": nu2}
             out = self.est.step(t, measurement, u_applied, **kw)
-            rates = out.x_hat[6:9] if self.six else float(out.x_hat[7])
+            rates = out.x_hat[BODY_RATES] if self.six else float(out.x_hat[Q])
             return EstimatorOutput(out.x_hat, rates, None)
         out = self.est.step(t, measurement, u_applied, nu=None if use == "none" else nu)
-        rates = out.x_hat[6:9] if self.six else float(out.x_hat[7])
+        rates = out.x_hat[BODY_RATES] if self.six else float(out.x_hat[Q])
         return EstimatorOutput(out.x_hat, rates, self.est.covariance())

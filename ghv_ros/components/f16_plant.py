@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ghv_ros.models.f16.state import ALPHA, BETA, H, P, POW, Q, R, VT
+
 DEG = math.pi / 180.0
 SURFACE_NAMES = ("elevator", "aileron", "rudder")
 
@@ -128,8 +130,8 @@ class F16LoopPlant:
         x = self._x
         if not all(math.isfinite(v) for v in x):
             return True
-        return (max(abs(x[6]), abs(x[7]), abs(x[8])) > 5.0 or not (-20 * DEG < x[1] < 50 * DEG)
-                or abs(x[2]) > 30 * DEG or x[0] < 200.0)
+        return (max(abs(x[P]), abs(x[Q]), abs(x[R])) > 5.0 or not (-20 * DEG < x[ALPHA] < 50 * DEG)
+                or abs(x[BETA]) > 30 * DEG or x[VT] < 200.0)
 
 
 class F16PlantComponent:
@@ -175,10 +177,10 @@ class F16PlantComponent:
 
     def truth_fields(self) -> dict[str, float]:
         x = self.x
-        mach, qbar = self._atm.adc(float(x[0]), float(x[11]))
+        mach, qbar = self._atm.adc(float(x[VT]), float(x[H]))
         names = ("airspeed", "alpha", "beta", "phi", "theta", "psi", "p", "q", "r", "north", "east", "altitude")
-        out = dict(zip(names, (float(v) for v in x[:12])))
-        out.update(mach=mach, dynamic_pressure=qbar, engine_power=float(x[12]), throttle=self.throttle)
+        out = dict(zip(names, (float(v) for v in x[:H + 1])))
+        out.update(mach=mach, dynamic_pressure=qbar, engine_power=float(x[POW]), throttle=self.throttle)
         return out
 
     def actuator_state(self):

@@ -32,6 +32,7 @@ from ghv_ros.control.observer_based_ndi_longitudinal import ObserverBasedNDILong
 from ghv_ros.control.reference_model import ReferenceModel
 from ghv_ros.models.ghv.assumed_model import (TABLE_4_1, TABLE_5_1, assumed_models_at_trim,
                                               perturbed)
+from ghv_ros.models.ghv.state import ALPHA, BETA, LON_H, LON_Q, LON_THETA, LON_VT, PHI, PSI, THETA, VT
 from ghv_ros.models.ghv.vt_pid import ghv_vt_pid
 from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Step
 
@@ -297,7 +298,7 @@ class ObserverBasedNdiComponent:
         tr, m6, ml, _ = (assumed_models_at_trim(c.mach, c.altitude_ft)
                          if trim_and_models is None else trim_and_models)
         self.trim = tr
-        self.vt_cmd_fps = float(tr.x[0])
+        self.vt_cmd_fps = float(tr.x[VT])
         base = ml if c.experiment == "E5" else m6
         self.uncertainty = dict(c.uncertainty)
         if "Cm_delta_bar" in self.uncertainty and c.cm_delta_bar_rule == "20_percent_of_trim":
@@ -307,7 +308,7 @@ class ObserverBasedNdiComponent:
         self.pid = ghv_vt_pid(float(tr.u[4]), c.period_s)
         self.throttle = float(tr.u[4])
         T = c.period_s
-        alpha_t, beta_t = float(tr.x[5]), float(tr.x[4])
+        alpha_t, beta_t = float(tr.x[ALPHA]), float(tr.x[BETA])
         if c.experiment == "E5":
             self.law = ObserverBasedNDILongitudinal(
                 self.assumed, self.uncertainty, c.a_q, c.b_q, c.k_q, c.k_theta, c.q_limit_rps,
@@ -346,17 +347,17 @@ class ObserverBasedNdiComponent:
 
         if c.experiment == "E5":
             v, r = value_rate(c.theta_profile)
-            return float(x0[2]) + v, r
+            return float(x0[THETA]) + v, r
         if c.experiment == "E7":
             ph, th = value_rate(c.roll_profile), value_rate(c.pitch_profile)
             ps = value_rate(c.yaw_profile)
-            return (np.array([x0[1] + ph[0], x0[2] + th[0], x0[3] + ps[0]]),
+            return (np.array([x0[PHI] + ph[0], x0[THETA] + th[0], x0[PSI] + ps[0]]),
                     np.array([ph[1], th[1], ps[1]]))
         a = c.alpha_doublet(t) if c.alpha_doublet else 0.0
         b = c.beta_doublet(t) if c.beta_doublet else 0.0
         if c.doublet_reference == "zero":
-            return np.array([a if a != 0.0 else x0[5], b if b != 0.0 else x0[4]])
-        return np.array([x0[5] + a, x0[4] + b])
+            return np.array([a if a != 0.0 else x0[ALPHA], b if b != 0.0 else x0[BETA]])
+        return np.array([x0[ALPHA] + a, x0[BETA] + b])
 
     def step(self, t: float, x_meas, alpha_hat: float, beta_hat: float = 0.0,
              rates_hat=None, command=None) -> ObserverBasedOutput:
@@ -377,10 +378,10 @@ class ObserverBasedNdiComponent:
         x = np.asarray(x_meas, dtype=float)
         cmd = self.command(t) if command is None else command
         # VT PID first: the law's known thrust uses the throttle held over this sample
-        self.throttle = throttle = self.pid.step(self.vt_cmd_fps, float(x[0]))
+        self.throttle = throttle = self.pid.step(self.vt_cmd_fps, float(x[VT]))
         c = self.config
         if c.experiment == "E5":
-            u = self.law.step(cmd[0], cmd[1], x[0], x[1], x[3], x[4], alpha_hat, throttle,
+            u = self.law.step(cmd[0], cmd[1], x[LON_VT], x[LON_THETA], x[LON_Q], x[LON_H], alpha_hat, throttle,
                               None if rates_hat is None else float(rates_hat))
         elif c.experiment == "E7":
             u = self.law.step(cmd[0], cmd[1], x, beta_hat, alpha_hat, throttle, rates_hat)

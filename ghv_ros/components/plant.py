@@ -25,6 +25,7 @@ from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.models.delay import InputDelay
 from ghv_ros.models.disturbances import DisturbanceSchedule
 from ghv_ros.models.ghv.six_dof import Ghv6Dof
+from ghv_ros.models.ghv.state import ALPHA, BETA, H, VT
 from ghv_ros.models.ghv.trim import trim_level
 from ghv_ros.models.ghv.unstart import InletUnstartModel
 from ghv_ros.models.ghv.vehicle import SURFACE_NAMES
@@ -118,13 +119,13 @@ class PlantComponent:
     @property
     def mach(self) -> float:
         """Mach number of the current state (US76 speed of sound at the current altitude)."""
-        return float(self.x[0] / us76(float(self.x[11])).a)
+        return float(self.x[VT] / us76(float(self.x[H])).a)
 
     def truth_fields(self) -> dict[str, float]:
         """The VehicleState fields of the current state (ft/s, rad, rad/s, ft, lbf/ft^2)."""
         names = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
         out = dict(zip(names, (float(v) for v in self.x)))
-        out.update(mach=self.mach, dynamic_pressure=dynamic_pressure(us76(float(self.x[11])).rho, float(self.x[0])),
+        out.update(mach=self.mach, dynamic_pressure=dynamic_pressure(us76(float(self.x[H])).rho, float(self.x[VT])),
                    engine_power=float("nan"), throttle=self.throttle)
         return out
 
@@ -176,7 +177,7 @@ class PlantComponent:
         self.delayed_command = self.delay.push(self.command)
         u = self._input()  # actuator positions at the start of the step, held over it
         if self.inlet is not None:
-            self.model.inlet_unstarted = self.inlet.update(self.mach, self.x[5], self.x[4])
+            self.model.inlet_unstarted = self.inlet.update(self.mach, self.x[ALPHA], self.x[BETA])
         self.x = self.model.rk4_steps(self.t, self.x, u, dt)
         self.actuators.step(self.delayed_command, dt)
         self.step_count += 1

@@ -70,6 +70,7 @@ from ghv_ros.control.bounding_function import BoundingFunctionSet
 from ghv_ros.control.reference_model import ReferenceModel
 from ghv_ros.control.smsc import SMSC
 from ghv_ros.control.tracking_ndi import TrackingNDI
+from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof
 
 LAWS = ("tracking", "smsc", "bfsc")
@@ -79,7 +80,7 @@ C_POSITION = np.array([[0.0, 0.0, 0.0, 0.0, 1.0],
                        [0.0, 0.0, 0.0, 1.0, 0.0]])
 
 # Ghv6Dof state indices used here
-_VT, _PHI, _THETA, _PSI, _BETA, _ALPHA, _H = 0, 1, 2, 3, 4, 5, 11
+_VT, _PHI, _THETA, _PSI, _BETA, _ALPHA, _H = sx.VT, sx.PHI, sx.THETA, sx.PSI, sx.BETA, sx.ALPHA, sx.H
 
 
 def _check_len(name: str, value, n: int) -> tuple:

@@ -52,6 +52,8 @@ from ghv_ros.control.linear_multistep import method
 from ghv_ros.control.reference_model import ReferenceModel
 from ghv_ros.control.sampled_data_ndi import SampledDataNDI
 from ghv_ros.control.tracking_ndi import TrackingNDI
+from ghv_ros.models.f16 import state as f16x
+from ghv_ros.models.ghv import state as sx
 from ghv_ros.scenarios.profiles import Doublet, Step
 
 LAWS = ("sampled_data", "continuous_zoh")
@@ -334,7 +336,7 @@ class F16RateAdapter:
 
     def outputs(self, x) -> np.ndarray:
         """y = [p, q, r], rad/s."""
-        return np.array([x[6], x[7], x[8]], dtype=float)
+        return np.array([x[f16x.P], x[f16x.Q], x[f16x.R]], dtype=float)
 
     def law_inputs(self, x, throttle: float):
         """(C f̂(x) (3,), C g(x) (3, 3) per [δa, δe, δr], b(x) (16,))."""
@@ -352,7 +354,7 @@ class F16RateAdapter:
 
     @staticmethod
     def vt(x) -> float:
-        return float(x[0])
+        return float(x[f16x.VT])
 
 
 class GhvRateAdapter:
@@ -373,15 +375,15 @@ class GhvRateAdapter:
         self.n_basis = VELOCITY_BASIS_SIZE
 
     def outputs(self, x) -> np.ndarray:
-        return np.array([x[6], x[7], x[8]], dtype=float)
+        return np.array([x[sx.P], x[sx.Q], x[sx.R]], dtype=float)
 
     def law_inputs(self, x, throttle: float):
         """(fv (3,), gv (3, 4), bv (17,)) at x with the (known) throttle."""
         x = np.asarray(x, dtype=float)
         fv, gv = self.assumed.velocity_level(x, throttle)
-        qbar, _ = self.assumed.known.condition(x[0], x[11])
+        qbar, _ = self.assumed.known.condition(x[sx.VT], x[sx.H])
         _, mt = self.assumed.known.thrust(throttle, qbar)
-        b = velocity_level_basis(mt, qbar, x[0], x[6], x[7], x[8], x[5], x[4])
+        b = velocity_level_basis(mt, qbar, x[sx.VT], x[sx.P], x[sx.Q], x[sx.R], x[sx.ALPHA], x[sx.BETA])
         return fv, gv, b
 
     @staticmethod
@@ -394,7 +396,7 @@ class GhvRateAdapter:
 
     @staticmethod
     def vt(x) -> float:
-        return float(x[0])
+        return float(x[sx.VT])
 
 
 def make_f16_adapter(model=None, inertia_errors=(10.0, 20.0, 20.0, 5.0)) -> F16RateAdapter:

@@ -78,10 +78,11 @@ from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import VELOCITY_BASIS_SIZE, velocity_level_basis
 from ghv_ros.control.reference_model import ReferenceModel
 from ghv_ros.control.tracking_ndi import TrackingNDI
+from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof
 from ghv_ros.models.ghv.vt_pid import ghv_vt_pid
 
-_VT, _BETA, _ALPHA, _P, _Q, _R, _H = 0, 4, 5, 6, 7, 8, 11
+_VT, _BETA, _ALPHA, _P, _Q, _R, _H = sx.VT, sx.BETA, sx.ALPHA, sx.P, sx.Q, sx.R, sx.H
 
 
 @dataclass(frozen=True)

@@ -45,14 +45,15 @@ import numpy as np
 from ghv_ros.estimation.batch_model import LongitudinalBatch, SixDofBatch
 from ghv_ros.estimation.interface import (EstimateOutput, altitude_for_qbar, fill_full_state,
                                           measured_vector, split_input)
+from ghv_ros.models.ghv.state import ALPHA, BETA, P, PHI, PSI, Q, R, THETA, VT
 
 __all__ = ["EnkfConfig", "EnsembleKalmanFilter", "experiment_noise", "MODEL_LAYOUT",
            "QF_VARIANTS", "HIGH_NOISE_RATE_QF_DPS2"]
 
 #: Per model: (filter state -> Ghv6Dof index, measured channels, filter-state index of each).
 MODEL_LAYOUT = {
-    "longitudinal": ((0, 2, 5, 7), ("airspeed", "theta", "q"), (0, 1, 3)),
-    "six_dof": ((0, 1, 2, 3, 4, 5, 6, 7, 8),
+    "longitudinal": ((VT, THETA, ALPHA, Q), ("airspeed", "theta", "q"), (0, 1, 3)),
+    "six_dof": ((VT, PHI, THETA, PSI, BETA, ALPHA, P, Q, R),
                 ("airspeed", "phi", "theta", "psi", "p", "q", "r"), (0, 1, 2, 3, 6, 7, 8)),
 }
 

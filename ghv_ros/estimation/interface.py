@@ -26,6 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ghv_ros.models.ghv.six_dof import STATE_NAMES
+from ghv_ros.models.ghv.state import H
 
 __all__ = ["EstimateOutput", "STATE_NAMES", "STATE_CHANNEL", "split_input",
            "measured_vector", "altitude_for_qbar", "fill_full_state"]
@@ -105,7 +106,7 @@ def fill_full_state(estimated: dict[int, float], measurement: dict, h_ft: float
             v = float(measurement.get(ch, math.nan))
             if math.isfinite(v):
                 x[i] = v
-    x[11] = h_ft
+    x[H] = h_ft
     for i, v in estimated.items():
         x[i] = v
         mask[i] = 0.0

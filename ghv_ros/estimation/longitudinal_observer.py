@@ -61,6 +61,7 @@ from ghv_ros.estimation.observer_gains import (D1_GAINS, adapt_coupling_signs, v
                                                hurwitz_diagnostics, n_rk4_substeps as _n_substeps)
 from ghv_ros.models.ghv.assumed_model import (TABLE_4_1, AssumedModelLongitudinal,
                                               perturbation_bounds)
+from ghv_ros.models.ghv.state import ALPHA, Q, THETA, VT
 
 __all__ = ["LongitudinalObserverConfig", "LongitudinalObserver", "PitchControllerTerms"]
 
@@ -326,8 +327,8 @@ class LongitudinalObserver:
         diag = hurwitz_diagnostics(self.error_matrix(vt_for_ho, h))
         diag.update(hurwitz_diagnostics(self.error_matrix(vt_for_ho, h, (h_vt1, h_q1)),
                                         "HO_with_tv"))
-        x12, mask = fill_full_state({0: self.x_hat[0], 2: self.x_hat[1], 5: self.x_hat[2],
-                                     7: self.x_hat[3]}, measurement, h)
+        x12, mask = fill_full_state({VT: self.x_hat[0], THETA: self.x_hat[1], ALPHA: self.x_hat[2],
+                                     Q: self.x_hat[3]}, measurement, h)
         diag.update({"rk4_substeps": float(self.n_substeps_used),
                      "alpha_bound_a_rad": self.a, "eta_bar_vt": eta_vt, "eta_bar_q": eta_q,
                      "H_vt1": h_vt1, "H_q1": h_q1, "K_q1": k_q1,

@@ -50,6 +50,7 @@ from ghv_ros.estimation.interface import (EstimateOutput, altitude_for_qbar, fil
 from ghv_ros.estimation.observer_gains import (adapt_coupling_signs_6dof, d2_gains, validate_gain_choice,
                                                hurwitz_diagnostics, n_rk4_substeps as _n_substeps)
 from ghv_ros.models.ghv.assumed_model import TABLE_5_1, AssumedModel6Dof, perturbation_bounds
+from ghv_ros.models.ghv.state import BETA, H, VT
 
 __all__ = ["SixDofObserverConfig", "SixDofObserver", "RateControllerTerms"]
 
@@ -245,9 +246,9 @@ class SixDofObserver:
         """HO of (5.92) at xc (12-state layout), (9, 9) 1/s; ``extra_diag`` = (H_VT1, h_r1)
         adds the time-varying gains (h_r1 on the three rate rows)."""
         c = self.assumed.coeffs
-        qbar, _ = self.assumed.known.condition(xc12[0], xc12[11])
+        qbar, _ = self.assumed.known.condition(xc12[VT], xc12[H])
         qs = qbar * self._s
-        vt, beta = xc12[0], xc12[4]
+        vt, beta = xc12[VT], xc12[BETA]
         ho = -self.gains @ _C
         ho[0, 4:6] = qs / self._m * np.array([0.0, -c.CD[1]])  # HO(1, 3)
         gp = self.assumed.kinematics(xc12)

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from ghv_msgs.msg import VehicleState
 
-TRUTH_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
+from ghv_ros.models.ghv.state import STATE_FIELDS
+
+TRUTH_FIELDS = STATE_FIELDS
 
 
 def truth_dict(msg: VehicleState) -> dict[str, float]:

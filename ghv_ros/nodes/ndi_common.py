@@ -13,9 +13,10 @@ import math
 import numpy as np
 from ghv_msgs.msg import AdaptiveDiagnostics, StateEstimate
 
+from ghv_ros.models.ghv import state as sx
 from ghv_ros.nodes.runtime import ConfigurationError
 
-STATE_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r")
+STATE_FIELDS = sx.STATE_FIELDS[sx.FLIGHT_STATES]
 
 
 def declare_flight_condition(node) -> tuple[float, float]:
@@ -73,7 +74,7 @@ def state_vector(est: StateEstimate) -> np.ndarray:
     x = np.zeros(12)
     for i, f in enumerate(STATE_FIELDS):
         x[i] = getattr(est, f)
-    x[11] = est.altitude
+    x[sx.H] = est.altitude
     if not np.all(np.isfinite(x)):
         raise ValueError(f"state estimate has non-finite fields: {dict(zip(STATE_FIELDS, x))}")
     return x

@@ -16,6 +16,7 @@ import math
 
 from ghv_msgs.msg import ReferenceCommand
 
+from ghv_ros.models.ghv.state import ALPHA
 from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.runtime import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
@@ -33,7 +34,7 @@ ALL_CHANNELS = ("alpha", "beta", "phi", "theta", "psi", "p", "q", "r")
 def trim_alpha(mach: float, altitude_ft: float) -> float:
     from ghv_ros.models.ghv.trim import trim_level
 
-    return float(trim_level(mach, altitude_ft).x[5])
+    return float(trim_level(mach, altitude_ft).x[ALPHA])
 
 
 class ReferenceNode(StageNode):

@@ -43,6 +43,7 @@ from ghv_msgs.msg import (AdaptiveDiagnostics, BodyRateCommand, Measurement, Ref
 
 from ghv_ros.components.input_guard import BODY_RATES, reference_checker
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
+from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.vehicle import SURFACE_NAMES
 from ghv_ros.nodes.ndi_common import (declare_assumed_model, declare_command_limits, declare_flight_condition,
                                       declare_observer_based_law, diagnostics_msg, state_vector)
@@ -72,7 +73,7 @@ class VelocityNdiNode(StageNode):
         trim, assumed = declare_assumed_model(self)
         self.config = self.declare_config(
             VelocityNdiConfig, skip=("period_s", "vt_cmd_fps", "throttle_trim"),
-            fixed={"period_s": self.period_ns * 1e-9, "vt_cmd_fps": float(trim.x[0]),
+            fixed={"period_s": self.period_ns * 1e-9, "vt_cmd_fps": float(trim.x[sx.VT]),
                    "throttle_trim": float(trim.u[4])})
         self.component = VelocityNdiComponent(self.config, assumed)
         self.add_input("estimate/state", StateEstimate)
@@ -170,7 +171,7 @@ class VelocityNdiNode(StageNode):
             rates_hat = np.array([est.p, est.q, est.r]) if self.six else float(est.q)
         mode = law_rates_mode(self.law_rates, est.estimator)
         if mode == "estimated" and rates_hat is not None:
-            x_meas[6:9] = rates_hat if self.six else (0.0, rates_hat, 0.0)
+            x_meas[sx.BODY_RATES] = rates_hat if self.six else (0.0, rates_hat, 0.0)
         # k·T as the in-process loop computes it (t_ns·1e-9 differs from it in the last bit)
         t = (t_ns // self.period_ns) * self.component.period_s
         if self.six:

@@ -45,6 +45,7 @@ from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiCon
 from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.models.disturbances import DisturbancePulse, DisturbanceSchedule
 from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof
+from ghv_ros.models.ghv.state import ALPHA, BETA, PHI, VT
 from ghv_ros.scenarios.profiles import Constant, Doublet, RampHoldReturn
 
 D2R = math.pi / 180.0
@@ -133,11 +134,11 @@ class ClosedLoopResult:
 
     @property
     def alpha_deg(self) -> np.ndarray:
-        return np.degrees(self.x[:, 5])
+        return np.degrees(self.x[:, ALPHA])
 
     @property
     def beta_deg(self) -> np.ndarray:
-        return np.degrees(self.x[:, 4])
+        return np.degrees(self.x[:, BETA])
 
     def ise(self, against: str = "reference_model") -> np.ndarray:
         """ISE ∫ e² dt of [α β], deg²·s (rectangle rule at T); e = ym − y (the tracking error of
@@ -145,7 +146,7 @@ class ClosedLoopResult:
         if against == "reference_model":
             e = np.degrees(self.diagnostics["position/tracking_error"])
         elif against == "command":
-            e = np.degrees(self.reference - self.x[:, [5, 4]])
+            e = np.degrees(self.reference - self.x[:, [ALPHA, BETA]])
         else:
             raise ValueError(f"against = {against!r} must be 'reference_model' or 'command'")
         dt = self.t[1] - self.t[0] if self.t.size > 1 else 0.0
@@ -173,10 +174,10 @@ class ClosedLoopResult:
             "ise_command_deg2s": self.ise("command").tolist(),
             "surface_cmd_peak_deg": float(np.degrees(np.abs(self.surfaces_cmd).max())),
             "actuator_peak_deg": float(np.degrees(np.abs(self.actuator_position).max())),
-            "vt_min_fps": float(self.x[:, 0].min()), "vt_max_fps": float(self.x[:, 0].max()),
-            "vt_drop_fps": float(self.x[0, 0] - self.x[:, 0].min()),
+            "vt_min_fps": float(self.x[:, VT].min()), "vt_max_fps": float(self.x[:, VT].max()),
+            "vt_drop_fps": float(self.x[0, VT] - self.x[:, VT].min()),
             "surface_total_variation_deg": tv, "actuator_rate_rms_dps": rate_rms,
-            "phi_peak_deg": float(np.degrees(np.abs(self.x[:, 1]).max())),
+            "phi_peak_deg": float(np.degrees(np.abs(self.x[:, PHI]).max())),
             "unstart_time_s": None, "restart_time_s": None, "time_unstarted_s": 0.0,
         }
         if uns.any():
@@ -199,8 +200,8 @@ def run(config: ExperimentConfig) -> ClosedLoopResult:
     """Run one experiment (see the module docstring for the sample order)."""
     tr, assumed = build_assumed(config)
     plant = PlantComponent(config.plant)
-    alpha_trim = float(plant.x[5])
-    vel_cfg = replace(config.velocity, vt_cmd_fps=float(plant.x[0]),
+    alpha_trim = float(plant.x[ALPHA])
+    vel_cfg = replace(config.velocity, vt_cmd_fps=float(plant.x[VT]),
                       throttle_trim=float(plant.throttle))
     pos_cfg = replace(config.position, throttle_default=float(plant.throttle))
     pos = PositionNdiComponent(pos_cfg, assumed)

@@ -65,6 +65,7 @@ from ghv_ros.estimation.observer_gains import MAX_RK4_SUBSTEPS
 from ghv_ros.models._jit import njit
 from ghv_ros.models.atmosphere import us76_kernel
 from ghv_ros.models.ghv.plant_loop import plant_loop_kernel
+from ghv_ros.models.ghv.state import ALPHA, BETA, H, P, PHI, PSI, Q, R, THETA, VT
 from ghv_ros.models.ghv.vehicle import EARTH_RADIUS_FT, G0_FPS2
 from ghv_ros.scenarios.profiles import Doublet
 from ghv_ros.sim import observer_loops as ol
@@ -77,7 +78,7 @@ SUMMARY_KEYS = ("n_samples", "diverged", "diverged_at_s", "alpha_rms", "ise_alph
                 "ise_theta", "ise_q", "ise_q_meas")
 #: sensor channels of the E5 loop, in the sensor model's order
 SENSOR_CHANNELS = ("airspeed", "phi", "theta", "psi", "p", "q", "r", "altitude")
-_STATE_OF_CHANNEL = (0, 1, 2, 3, 6, 7, 8, 11)
+_STATE_OF_CHANNEL = (VT, PHI, THETA, PSI, P, Q, R, H)
 
 #: exponents of the reference's ``x ** k``, read at run time (module docstring)
 _POW = np.array([1.0, 2.0, 3.0])
@@ -294,8 +295,8 @@ def _loop_kernel(c, gains, gamma_w, h1, tp, vp, pw, noise, std, bias, surf0,
         finite = True
         for i in range(12):
             finite = finite and math.isfinite(x[i])
-        if not (finite and 1000.0 < x[0] < 20000.0 and -10_000.0 < x[11] < 250_000.0
-                and not (abs(x[5]) > lim or abs(x[4]) > lim)):
+        if not (finite and 1000.0 < x[VT] < 20000.0 and -10_000.0 < x[H] < 250_000.0
+                and not (abs(x[ALPHA]) > lim or abs(x[BETA]) > lim)):
             progress[_P_STOPPED] = 1
             return
         # SensorModel.measure: x + bias + σ n
@@ -441,9 +442,9 @@ def _loop_kernel(c, gains, gamma_w, h1, tp, vp, pw, noise, std, bias, surf0,
             yw[j] = b[j] * (e_q + obs)
         _project_w(w, yw, gamma_w, c, c.l_dt)
         # -- simulate: the rows of the E6 metrics, the history, the plant --------------------
-        sig[0, k] = al_hat - x[5]      # α̂ − α
-        sig[1, k] = theta_d - x[2]     # eθ = θd − θ (4.34)
-        sig[2, k] = qm - x[7]          # eq = qm − q (4.33)
+        sig[0, k] = al_hat - x[ALPHA]  # α̂ − α
+        sig[1, k] = theta_d - x[THETA]  # eθ = θd − θ (4.34)
+        sig[2, k] = qm - x[Q]          # eq = qm − q (4.33)
         sig[3, k] = e_q                # the law's eq
         for i in range(nd):
             h_s[i, :] = h_s[i + 1, :]
@@ -506,7 +507,7 @@ def _settings(p, comp, est, n: int, n_plant: int):
         "period_s": comp.period_s, "lim45": 45 * DEG,
         "prof_ramped": 1.0 if isinstance(prof, RampedDoublet) else 0.0,
         "amp": prof.amplitude, "start": prof.start, "width": prof.width,
-        "ramp": getattr(prof, "ramp", 0.0), "theta_trim": float(comp.trim.x[2]),
+        "ramp": getattr(prof, "ramp", 0.0), "theta_trim": float(comp.trim.x[THETA]),
         "S": v.S_ft2, "cbar": v.c_ft, "mass": v.mass_slug, "ct_max": v.ct_max_ft2,
         "thrust_max": v.thrust_max_lbf, "xt": v.thrust_point_ft[0],
         "zt": float(v.thrust_point_ft[2]),

@@ -60,6 +60,8 @@ from ghv_ros.models import _jit
 from ghv_ros.models._jit import njit
 from ghv_ros.models.atmosphere import us76_kernel
 from ghv_ros.models.ghv.plant_loop import plant_loop_kernel
+from ghv_ros.models.ghv.state import ALPHA, BETA, EULER, P, PHI, VT
+from ghv_ros.models.ghv.state import H as X_H  # the kernel's H is the assumed model's matrix
 from ghv_ros.scenarios.profiles import Doublet
 from ghv_ros.sim import observer_loops as ol
 from ghv_ros.sim.observer_loop_kernel import (_NU_MODES, _POW, SENSOR_CHANNELS, _STATE_OF_CHANNEL,
@@ -363,8 +365,8 @@ def _loop_kernel(c, pw, gains, oih, oii, oilow, ih, ii, H, lih, lii, llow, mii, 
         finite = True
         for i in range(12):
             finite = finite and math.isfinite(x[i])
-        if not (finite and 1000.0 < x[0] < 20000.0 and -10_000.0 < x[11] < 250_000.0
-                and not (abs(x[5]) > lim or abs(x[4]) > lim)):
+        if not (finite and 1000.0 < x[VT] < 20000.0 and -10_000.0 < x[X_H] < 250_000.0
+                and not (abs(x[ALPHA]) > lim or abs(x[BETA]) > lim)):
             progress[_P_STOPPED] = 1
             return
         for j in range(std.size):
@@ -618,11 +620,11 @@ def _loop_kernel(c, pw, gains, oih, oii, oilow, ih, ii, H, lih, lii, llow, mii, 
                         w_new[i, j] *= f
             w = w_new
         # -- simulate: the rows of the E8 metrics, the history, the plant --------------------
-        sig[0, k] = alpha_h - x[5]
-        sig[1, k] = beta_h - x[4]
+        sig[0, k] = alpha_h - x[ALPHA]
+        sig[1, k] = beta_h - x[BETA]
         for j in range(3):
-            sig[2 + j, k] = phi_d[j] - x[1 + j]    # eΦ (5.26)
-            sig[5 + j, k] = xm[j] - x[6 + j]       # er (5.25), truth rates
+            sig[2 + j, k] = phi_d[j] - x[PHI + j]  # eΦ (5.26)
+            sig[5 + j, k] = xm[j] - x[P + j]       # er (5.25), truth rates
             sig[8 + j, k] = e_r[j]                 # the law's er
         for i in range(nd):
             h_s[i, :] = h_s[i + 1, :]
@@ -791,7 +793,7 @@ def run_signals(p) -> tuple[np.ndarray, float, float | None]:
                      _c(rl.Kr), _c(ref.Am), _c(ref.Bm), _c(ref.Phi), _c(ref.Gamma_d),
                      _c(ref.ym), _c(rl.estimates.gamma_w),
                      np.array([b.theta_max for b in rl.estimates.w_bounds]),
-                     _c(rl.angle_bound.rate_map), _c(tr.x[1:4]), profs, tps, vps, noise,
+                     _c(rl.angle_bound.rate_map), _c(tr.x[EULER]), profs, tps, vps, noise,
                      _c(sensors._std), _c(sensors._bias), _c(tr.u[:4]), *mdl._tables,
                      mdl._prm, fp._lp, fp._phi, fp._gam, fp._n_sub, fp.x, mdl._exo, fp._pulses,
                      act.position, act.rate, fp._fifo, fp._ints, fp._flags, sig, progress)

@@ -90,6 +90,7 @@ from ghv_ros.models.actuators import SecondOrderActuators
 from ghv_ros.models.delay import InputDelay
 from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
 from ghv_ros.models.ghv.plant_loop import FusedGhvPlant
+from ghv_ros.models.ghv.state import ALPHA, BETA, BODY_RATES, EULER, H, Q, THETA, VT
 from ghv_ros.models.integrators import rk4_step
 from ghv_ros.models.sensors import SensorConfig, SensorModel
 
@@ -151,10 +152,10 @@ class _SixDofPlant:
 def _check_state(t: float, x: np.ndarray) -> None:
     if not np.all(np.isfinite(x)):
         raise DivergedError(t, "non-finite truth state")
-    if not (1000.0 < x[0] < 20000.0 and -10_000.0 < x[11] < 250_000.0):
-        raise DivergedError(t, f"VT = {x[0]:.0f} ft/s, h = {x[11]:.0f} ft out of range")
-    if abs(x[5]) > 45 * DEG or abs(x[4]) > 45 * DEG:
-        raise DivergedError(t, f"alpha {x[5] / DEG:.1f} deg, beta {x[4] / DEG:.1f} deg")
+    if not (1000.0 < x[VT] < 20000.0 and -10_000.0 < x[H] < 250_000.0):
+        raise DivergedError(t, f"VT = {x[VT]:.0f} ft/s, h = {x[H]:.0f} ft out of range")
+    if abs(x[ALPHA]) > 45 * DEG or abs(x[BETA]) > 45 * DEG:
+        raise DivergedError(t, f"alpha {x[ALPHA] / DEG:.1f} deg, beta {x[BETA] / DEG:.1f} deg")
 
 
 def _sensor_model(p: LoopParams, six: bool) -> SensorModel:
@@ -235,17 +236,17 @@ def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "Lo
             meas = sensors.measure(truth)
             surf_a, thr_a, nu_a, nu2_a = hist.applied()
             x_hat, rates_hat, cov = est.step(t, meas, surf_a, thr_a, nu_a, nu2_a, x)
-            if not (np.all(np.isfinite(x_hat)) and abs(x_hat[5]) < 45 * DEG
-                    and abs(x_hat[4]) < 45 * DEG):
+            if not (np.all(np.isfinite(x_hat)) and abs(x_hat[ALPHA]) < 45 * DEG
+                    and abs(x_hat[BETA]) < 45 * DEG):
                 raise DivergedError(t, "estimate left |alpha|, |beta| < 45 deg")
             x_meas = np.array([meas[c] if c else 0.0 for c in _CHANNEL_OF_STATE])
             if p.law_rates == "estimated" and rates_hat is not None:
-                x_meas[6:9] = x_hat[6:9] if six else (0.0, float(rates_hat), 0.0)
+                x_meas[BODY_RATES] = x_hat[BODY_RATES] if six else (0.0, float(rates_hat), 0.0)
             if six:
-                out = comp.step(t, x_meas, float(x_hat[5]), float(x_hat[4]), rates_hat)
+                out = comp.step(t, x_meas, float(x_hat[ALPHA]), float(x_hat[BETA]), rates_hat)
             else:
                 out = comp.step(t, GhvLongitudinal.from_six_dof_state(x_meas),
-                                float(x_hat[5]), 0.0, rates_hat)
+                                float(x_hat[ALPHA]), 0.0, rates_hat)
             d = out.diagnostics
             nu = np.atleast_1d(np.asarray(d.get("nu1" if p.estimator_nu == "nu1" else "nu",
                                                 np.zeros(n_w)), float))
@@ -283,16 +284,16 @@ def _record_experiment(rows, k, comp, t, x, d) -> None:
         cmd = comp.command(t)[0]
         rows["cmd"][k] = cmd
         rows["ref"][k] = d["theta_d"]
-        rows["err_ref"][k] = d["theta_d"] - x[2]                    # eθ = θd − θ (4.34)
-        rows["rate_err"][k] = d["q_m"] - x[7]                         # eq = qm − q (4.33)
+        rows["err_ref"][k] = d["theta_d"] - x[THETA]                # eθ = θd − θ (4.34)
+        rows["rate_err"][k] = d["q_m"] - x[Q]                         # eq = qm − q (4.33)
         rows["rate_err_meas"][k] = d["e_q"]                           # with the measured q
         rows["k_1"][k] = d["k_q1"]
         rows["xa_bound"][k] = (math.nan, d["alpha_bound"])
     elif exp == "E7":
         rows["cmd"][k] = comp.command(t)[0]
         rows["ref"][k] = d["phi_d"]
-        rows["err_ref"][k] = d["phi_d"] - x[1:4]                      # eΦ = Φd − Φ (5.26)
-        rows["rate_err"][k] = d["x_rm"] - x[6:9]                      # er = xr,m − xr (5.25)
+        rows["err_ref"][k] = d["phi_d"] - x[EULER]                    # eΦ = Φd − Φ (5.26)
+        rows["rate_err"][k] = d["x_rm"] - x[BODY_RATES]               # er = xr,m − xr (5.25)
         rows["rate_err_meas"][k] = d["e_r"]
         rows["k_1"][k] = d["k_r1"]
         rows["xa_bound"][k] = d["xa_bound"]
@@ -300,8 +301,8 @@ def _record_experiment(rows, k, comp, t, x, d) -> None:
         cmd = comp.command(t)
         rows["cmd"][k, :2] = cmd
         rows["ref"][k, :2] = d["yp_m"]
-        rows["err_ref"][k, :2] = d["yp_m"] - x[[5, 4]]                # yp,m − yp, [α, β]
-        rows["rate_err"][k] = d["x_rm"] - x[6:9]
+        rows["err_ref"][k, :2] = d["yp_m"] - x[[ALPHA, BETA]]         # yp,m − yp, [α, β]
+        rows["rate_err"][k] = d["x_rm"] - x[BODY_RATES]
         rows["rate_err_meas"][k] = d["e_r"]
         rows["k_1"][k] = d["k_r1"]
         rows["f_prime"][k] = d["f_prime"]
@@ -346,10 +347,10 @@ class LoopResult:
 
     def alpha_error_deg(self) -> np.ndarray:
         """α̂ − α, deg, per sample."""
-        return (self.rows["x_hat"][:, 5] - self.rows["x"][:, 5]) / DEG
+        return (self.rows["x_hat"][:, ALPHA] - self.rows["x"][:, ALPHA]) / DEG
 
     def beta_error_deg(self) -> np.ndarray:
-        return (self.rows["x_hat"][:, 4] - self.rows["x"][:, 4]) / DEG
+        return (self.rows["x_hat"][:, BETA] - self.rows["x"][:, BETA]) / DEG
 
     def settled_mask(self, after_s: float = 3.0) -> np.ndarray:
         """Samples at which the experiment's command has been constant for ``after_s``
@@ -407,9 +408,9 @@ class LoopResult:
             out["nees_aero_mean"] = float(np.nanmean(self.rows["nees_aero"][:, 0]))
             out["nees_aero_dim"] = 2 if p.experiment != "E5" else 1
         x = self.rows["x"]
-        out["alpha_min_deg"] = float(x[:, 5].min() / DEG)
-        out["alpha_max_deg"] = float(x[:, 5].max() / DEG)
-        out["beta_peak_deg"] = _peak(x[:, 4] / DEG)
+        out["alpha_min_deg"] = float(x[:, ALPHA].min() / DEG)
+        out["alpha_max_deg"] = float(x[:, ALPHA].max() / DEG)
+        out["beta_peak_deg"] = _peak(x[:, BETA] / DEG)
         out["surface_peak_deg"] = _peak(self.rows["surfaces"] / DEG)
         return out
 

@@ -39,6 +39,8 @@ from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiCon
 from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.models.disturbances import parse_pulses
+from ghv_ros.models.ghv import state as sx
+from ghv_ros.models.ghv.state import STATE_FIELDS
 from ghv_ros.models.ghv.unstart import InletUnstartModel
 from ghv_ros.models.sensors import SensorConfig, SensorModel
 from ghv_ros.scenarios.profiles import channel_commands
@@ -46,7 +48,7 @@ from ghv_ros.scenarios.profiles import channel_commands
 # Parameters of the graph's transport and reliability (README, "Faults"): ``ghv sim`` has no
 # transport, so it ignores them.
 GRAPH_KEYS = ("use_sim_time", "stale_timeout_s", "max_stamp_ahead_s", "lost_sample_policy")
-TRUTH_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
+TRUTH_FIELDS = STATE_FIELDS
 
 
 def _strip(params: dict, prefixes=("graph.", "flight.", "assumed.", "fault.", "reference_limits.")) -> dict:
@@ -163,7 +165,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     rp = _strip(p_all["reference"])
     if rp.get("command_type", "angles_aero") != "angles_aero":
         raise ValueError("ghv sim's two-loop graph needs command_type angles_aero")
-    offsets = {"alpha": plant.trim.x[5]} if rp.get("add_trim_alpha", False) else None
+    offsets = {"alpha": plant.trim.x[sx.ALPHA]} if rp.get("add_trim_alpha", False) else None
     commands = channel_commands(rp, ("alpha", "beta"), offsets)
 
     pn, vn = p_all["position_ndi"], p_all["velocity_ndi"]
@@ -175,7 +177,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
         {"period_s": periods["position_ndi"] * 1e-9, "throttle_default": float(trim.u[4])}), assumed)
     vel = VelocityNdiComponent(config_from_params(
         VelocityNdiConfig, _strip(vn), " (velocity_ndi)",
-        {"period_s": periods["velocity_ndi"] * 1e-9, "vt_cmd_fps": float(trim.x[0]),
+        {"period_s": periods["velocity_ndi"] * 1e-9, "vt_cmd_fps": float(trim.x[sx.VT]),
          "throttle_trim": float(trim.u[4])}), assumed)
 
     out = SimResult()
@@ -190,7 +192,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
             truth["mach"] = plant.mach
             last["truth"] = (t_ns, truth)
             out.add("truth/state", t, x=x, mach=truth["mach"],
-                    qbar=dynamic_pressure(us76(float(x[11])).rho, float(x[0])), throttle=plant.throttle)
+                    qbar=dynamic_pressure(us76(float(x[sx.H])).rho, float(x[sx.VT])), throttle=plant.throttle)
             position, rate, commanded, pos_lim, rate_lim = plant.actuator_state()  # as the plant node publishes
             out.add("truth/actuators", t, position=position, rate=rate, commanded=commanded,
                     position_limited=pos_lim, rate_limited=rate_lim, throttle=plant.throttle)
@@ -199,7 +201,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
             out.add("sensors/measurement", t, **sensors.measure(truth))
         if is_due(t_ns, periods["estimator"]):
             x_hat = np.array([truth[f] for f in TRUTH_FIELDS])
-            x_hat[9] = x_hat[10] = 0.0  # north, east are not part of the estimate
+            x_hat[sx.NORTH] = x_hat[sx.EAST] = 0.0  # north, east are not part of the estimate
             last["estimate"] = x_hat
             out.add("estimate/state", t, x=x_hat)
         if is_due(t_ns, periods["unstart_monitor"]):
@@ -335,11 +337,11 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
         x_meas = np.array([y["airspeed"], y["phi"], y["theta"], y["psi"], math.nan, math.nan,
                            y["p"], y["q"], y["r"], 0.0, 0.0, y["altitude"]])
         if law_rates == "estimated" and rates_hat is not None:
-            x_meas[6:9] = rates_hat if six else (0.0, float(rates_hat), 0.0)
+            x_meas[sx.BODY_RATES] = rates_hat if six else (0.0, float(rates_hat), 0.0)
         if six:
-            lo = law.step(tk, x_meas, float(x_hat[5]), float(x_hat[4]), rates_hat)
+            lo = law.step(tk, x_meas, float(x_hat[sx.ALPHA]), float(x_hat[sx.BETA]), rates_hat)
         else:
-            lo = law.step(tk, GhvLongitudinal.from_six_dof_state(x_meas), float(x_hat[5]), 0.0, rates_hat)
+            lo = law.step(tk, GhvLongitudinal.from_six_dof_state(x_meas), float(x_hat[sx.ALPHA]), 0.0, rates_hat)
         last_out = lo
         out.add("control/surface_command", t, deflection=lo.surfaces_rad.copy(), throttle=lo.throttle)
         if t_ns >= duration_ns:
@@ -380,6 +382,7 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
     period, flying the reference node's body-rate profile (``reference: command_type:
     body_rates``, channels p, q, r), for the plant's ``duration_s``. A parameter the loop cannot
     honour is refused, naming it (``ghv launch`` runs the graph with any of them)."""
+    from ghv_ros.models.f16 import state as f16x  # here: the F-16 package loads scipy.optimize
     from ghv_ros.sim.sampled_data_loop import run_e10, run_e11
 
     vp, pp, rp = _strip(p_all["velocity_ndi"]), _strip(p_all["plant"]), _strip(p_all["reference"])
@@ -417,8 +420,10 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
     out = SimResult()
     # The plant's outputs on its own period (the loop records every 1 ms plant step).
     every = int(round(periods["plant"] * 1e-9 / float(np.median(np.diff(res.t)))))
-    names = ("airspeed", "alpha", "beta", "phi", "theta", "psi", "p", "q", "r", "north", "east", "altitude")
-    order = [names.index(f) for f in TRUTH_FIELDS] if preset == "e10" else list(range(12))
+    # the F-16 index of each truth/state field (TRUTH_FIELDS: the GHV 6-DOF order)
+    f16_of_field = (f16x.VT, f16x.PHI, f16x.THETA, f16x.PSI, f16x.BETA, f16x.ALPHA, f16x.P, f16x.Q, f16x.R,
+                    f16x.NORTH, f16x.EAST, f16x.H)
+    order = list(f16_of_field) if preset == "e10" else list(range(12))
     for k in range(0, res.t.size, every):
         out.add("truth/state", float(res.t[k]), x=res.x[k, order].copy())
     for k, t in enumerate(res.t_samples):

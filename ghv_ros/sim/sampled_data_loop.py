@@ -42,6 +42,7 @@ from ghv_ros.components.sampled_data_velocity_ndi import (  # noqa: F401 (re-exp
     E11_TRAJECTORY, GhvContext, RateTrajectory, SampledDataVelocityNdi, e10_config,
     e11_config, e11_controller, ghv_context, make_f16_adapter, make_ghv_adapter)
 from ghv_ros.control.reference_model import ReferenceModel
+from ghv_ros.models.ghv.state import ALPHA, BETA, BODY_RATES
 
 DEG = math.pi / 180.0
 
@@ -109,7 +110,7 @@ class GhvLoopPlant:
         x = self.fused.x
         if not np.all(np.isfinite(x)):
             return True
-        return bool(np.max(np.abs(x[6:9])) > 2.0 or abs(x[5]) > 30 * DEG or abs(x[4]) > 30 * DEG)
+        return bool(np.max(np.abs(x[BODY_RATES])) > 2.0 or abs(x[ALPHA]) > 30 * DEG or abs(x[BETA]) > 30 * DEG)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -149,7 +150,7 @@ class LoopResult:
     @property
     def y(self) -> np.ndarray:
         """Body rates [p, q, r] at the plant steps, rad/s."""
-        return self.x[:, 6:9]
+        return self.x[:, BODY_RATES]  # GHV and F-16 alike: the F-16's BODY_RATES is the same slice
 
     @property
     def error(self) -> np.ndarray:

@@ -3,16 +3,23 @@
 Modules: ``tables`` (aerodynamic data lookups), ``atmosphere`` (``ADC``), ``engine``
 (throttle gearing, power lag, thrust), ``model`` (``F16Model``), ``actuators``
 (``F16Actuators``, ``F16WithActuators``), ``trim`` (wings-level, coordinated-turn and pull-up
-trims), ``assumed_model`` (``F16AssumedModel``: C f_hat(x) and C g(x) for the sampled-data law).
+trims; the general ``trim.trim``), ``assumed_model`` (``F16AssumedModel``: C f_hat(x) and C g(x) for the sampled-data law).
 """
 
-from .actuators import F16Actuators, F16WithActuators
-from .assumed_model import F16AssumedModel, fit_assumed_coefficients
-from .model import F16Model, controls_from_deg
-from .trim import TrimResult, trim, trim_coordinated_turn, trim_pull_up, trim_wings_level
+import importlib
 
-__all__ = [
-    "F16Model", "controls_from_deg", "F16Actuators", "F16WithActuators", "F16AssumedModel",
-    "fit_assumed_coefficients", "TrimResult", "trim", "trim_wings_level",
-    "trim_coordinated_turn", "trim_pull_up",
-]
+#: Public name -> the module that defines it. Imported on first use, so that a module needing
+#: only the state layout (``f16.state``) does not load the model and its tables.
+_EXPORTS = {
+    "F16Model": "model", "controls_from_deg": "model", "F16Actuators": "actuators",
+    "F16WithActuators": "actuators", "F16AssumedModel": "assumed_model",
+    "fit_assumed_coefficients": "assumed_model", "TrimResult": "trim",
+    "trim_wings_level": "trim", "trim_coordinated_turn": "trim", "trim_pull_up": "trim",
+}
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)

@@ -39,6 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ghv_ros.models.f16.state import ALPHA, BETA, H, P, Q, R, VT
+
 from .model import DEG2RAD, F16Model, moment_constants_from_inertia
 
 #: E10 inertia-estimate errors (Ix, Iy, Iz, Ixz), slug ft^2 (section 7.5.1).
@@ -219,7 +221,7 @@ class F16AssumedModel:
 
     # ------------------------------------------------------------------ pieces
     def _air(self, x):
-        vt, h = float(x[0]), float(x[11])
+        vt, h = float(x[VT]), float(x[H])
         if not vt > 0.0:
             raise ValueError(f"VT must be > 0 ft/s, got {vt}")
         _, qbar = self.model.atmosphere.adc(vt, h)
@@ -229,8 +231,8 @@ class F16AssumedModel:
         """Polynomial ``[Cl_hat, Cm_hat, Cn_hat]`` at state x (13,) and surfaces
         ``[da, de, dr]`` (rad)."""
         m = self.model
-        vt = float(x[0])
-        args = (float(x[1]), float(x[2]), float(x[6]), float(x[7]), float(x[8]), vt,
+        vt = float(x[VT])
+        args = (float(x[ALPHA]), float(x[BETA]), float(x[P]), float(x[Q]), float(x[R]), vt,
                 float(u_surfaces[1]), float(u_surfaces[0]), float(u_surfaces[2]), m.b_ft, m.cbar_ft)
         return np.array([cl_regressors(*args) @ self.theta_l, cm_regressors(*args) @ self.theta_m,
                          cn_regressors(*args) @ self.theta_n])
@@ -257,7 +259,7 @@ class F16AssumedModel:
         m = self.model
         cl, cm, cn = self.moment_coefficients_hat(x)
         qs = qbar * m.S_ft2
-        return self._rates_from_moments(float(x[6]), float(x[7]), float(x[8]),
+        return self._rates_from_moments(float(x[P]), float(x[Q]), float(x[R]),
                                         qs * m.b_ft * cl, qs * m.cbar_ft * cm, qs * m.b_ft * cn,
                                         with_gyro=True)
 
@@ -268,7 +270,7 @@ class F16AssumedModel:
         """
         vt, qbar = self._air(x)
         m = self.model
-        alpha = float(x[1])
+        alpha = float(x[ALPHA])
         tl, tm, tn = self.theta_l, self.theta_m, self.theta_n
         qs = qbar * m.S_ft2
         qsb, qsc = qs * m.b_ft, qs * m.cbar_ft
@@ -280,8 +282,8 @@ class F16AssumedModel:
 
     def basis(self, x) -> np.ndarray:
         """Basis ``b(x)`` of eq. (7.15) listed in section 7.5.1, shape (16,) (``BASIS_NAMES``)."""
-        vt = float(x[0])
-        alpha, beta, p, q, r = (float(x[i]) for i in (1, 2, 6, 7, 8))
+        vt = float(x[VT])
+        alpha, beta, p, q, r = (float(x[i]) for i in (ALPHA, BETA, P, Q, R))
         kb = self.model.b_ft / (2.0 * vt)
         cq = self.model.cbar_ft / (2.0 * vt) * q
         return np.array([beta, kb * p, kb * r, 1.0, alpha, cq, cq * alpha, cq * alpha ** 2,

@@ -44,15 +44,13 @@ import math
 
 import numpy as np
 
+from ghv_ros.models.f16.state import H, POW, STATE_NAMES, VT
+
 from .._jit import NUMBA_AVAILABLE
 from .atmosphere import Atmosphere
 from .engine import Engine
 from .tables import AeroTables, bilinear_cells, linear_cells, load_json
 
-STATE_NAMES = (
-    "VT_ft_s", "alpha_rad", "beta_rad", "phi_rad", "theta_rad", "psi_rad",
-    "p_rad_s", "q_rad_s", "r_rad_s", "north_ft", "east_ft", "h_ft", "power_pct",
-)
 INPUT_NAMES = ("throttle", "elevator_rad", "aileron_rad", "rudder_rad")
 
 RAD2DEG_BOOK = 57.29578  # the textbook's conversion for alpha and beta
@@ -224,8 +222,8 @@ class F16Model:
 
     def thrust_lbf(self, x) -> float:
         """Engine thrust (lbf) at state ``x`` (uses VT, h and the power state)."""
-        mach, _ = self.atmosphere.adc(float(x[0]), float(x[11]))
-        return self.engine.thrust(float(x[12]), float(x[11]), mach)
+        mach, _ = self.atmosphere.adc(float(x[VT]), float(x[H]))
+        return self.engine.thrust(float(x[POW]), float(x[H]), mach)
 
     def step_rk4(self, x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         """One RK4 step of ``dt`` s with ``u`` held; the arithmetic of

@@ -41,10 +41,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
+from ghv_ros.models.f16.state import ALPHA, BETA, H, P, POW, Q, R, VT
+
 from .model import DEG2RAD, RAD2DEG, F16Model
 
 TRIM_KINDS = ("wings_level", "coordinated_turn", "pull_up")
-ACCEL_INDEX = (0, 1, 2, 6, 7, 8)  # VTdot, alphadot, betadot, Pdot, Qdot, Rdot
+ACCEL_INDEX = (VT, ALPHA, BETA, P, Q, R)  # VTdot, alphadot, betadot, Pdot, Qdot, Rdot
 
 
 @dataclass
@@ -107,11 +109,11 @@ def model_limits() -> dict[str, tuple[float, float]]:
 def limit_violations(model: F16Model, x, u) -> list[str]:
     """What of the trim state ``x`` (13,) and input ``u`` (4,) lies outside ``model_limits()``,
     one phrase each (e.g. "throttle 1.437 above its limit 1"); empty when nothing does."""
-    mach, _ = model.atmosphere.adc(float(x[0]), float(x[11]))
+    mach, _ = model.atmosphere.adc(float(x[VT]), float(x[H]))
     values = {"throttle": float(u[0]), "elevator_deg": float(u[1]) * RAD2DEG,
               "aileron_deg": float(u[2]) * RAD2DEG, "rudder_deg": float(u[3]) * RAD2DEG,
-              "alpha_deg": float(x[1]) * RAD2DEG, "beta_deg": float(x[2]) * RAD2DEG,
-              "mach": float(mach), "altitude_ft": float(x[11]), "power_pct": float(x[12])}
+              "alpha_deg": float(x[ALPHA]) * RAD2DEG, "beta_deg": float(x[BETA]) * RAD2DEG,
+              "mach": float(mach), "altitude_ft": float(x[H]), "power_pct": float(x[POW])}
     out = []
     for name, (lo, hi) in model_limits().items():
         v = values[name]

@@ -79,6 +79,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ghv_ros.models.atmosphere import us76
+from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.aero import GhvAero
 from ghv_ros.models.ghv.vehicle import EARTH_RADIUS_FT, G0_FPS2, GhvVehicle
 
@@ -426,17 +427,17 @@ class AssumedModel6Dof:
         x = np.asarray(x, dtype=float)
         if x.shape != (12,):
             raise ValueError(f"x must have shape (12,) (Ghv6Dof state), got {x.shape}")
-        if not x[0] > 0:
-            raise ValueError(f"VT = {x[0]!r} ft/s must be > 0")
+        if not x[sx.VT] > 0:
+            raise ValueError(f"VT = {x[sx.VT]!r} ft/s must be > 0")
         return x
 
     def aero_forces(self, x: np.ndarray) -> tuple[float, float, float, float]:
         """Assumed (L, D, Y) lbf and q̄ lbf/ft² at x from (5.4)-(5.6)."""
         x = self._check(x)
         c = self.coeffs
-        qbar, _ = self.known.condition(x[0], x[11])
+        qbar, _ = self.known.condition(x[sx.VT], x[sx.H])
         qs = qbar * self.known.vehicle.S_ft2
-        beta, alpha = x[4], x[5]
+        beta, alpha = x[sx.BETA], x[sx.ALPHA]
         return qs * c.CL_of(alpha), qs * c.CD_of(alpha), qs * c.CY_of(beta), qbar
 
     def moment_vector(self, x: np.ndarray) -> np.ndarray:
@@ -444,7 +445,7 @@ class AssumedModel6Dof:
         x = self._check(x)
         c = self.coeffs
         v = self.known.vehicle
-        vt, beta, alpha, p, q, r = x[0], x[4], x[5], x[6], x[7], x[8]
+        vt, beta, alpha, p, q, r = x[sx.VT], x[sx.BETA], x[sx.ALPHA], x[sx.P], x[sx.Q], x[sx.R]
         return np.array([
             v.b_ft * (c.Cl_prime(beta) + v.b_ft / (2 * vt) * c.Clp * p),
             v.c_ft * (c.Cm_prime(alpha) + v.c_ft / (2 * vt) * c.Cmq * q + c.Cm_delta_bar),
@@ -455,10 +456,10 @@ class AssumedModel6Dof:
         """Force parts of β̇ and α̇ (first bracket of (1.32) = last two rows of (1.50)), (2,)."""
         x = self._check(x)
         lift, drag, side, qbar = self.aero_forces(x)
-        _, g = self.known.condition(x[0], x[11])
+        _, g = self.known.condition(x[sx.VT], x[sx.H])
         ft, _ = self.known.thrust(throttle, qbar)
         m = self.known.vehicle.mass_slug
-        vt, phi, theta, beta, alpha = x[0], x[1], x[2], x[4], x[5]
+        vt, phi, theta, beta, alpha = x[sx.VT], x[sx.PHI], x[sx.THETA], x[sx.BETA], x[sx.ALPHA]
         sa, ca, sb, cb = math.sin(alpha), math.cos(alpha), math.sin(beta), math.cos(beta)
         sp, cp, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
         g2 = g * (ca * sb * st + cb * sp * ct - sa * sb * cp * ct)  # (1.35)
@@ -474,8 +475,8 @@ class AssumedModel6Dof:
         CY1 β and CL1 α parts, so that (5.80)
         ẋa = q̄S·diag(ĈY1 cos β/(m VT), −ĈL1/(m VT cos β))·xa + f̂′a + (rows 4-5 of gp)·xr."""
         x = self._check(x)
-        vt, beta, alpha = x[0], x[4], x[5]
-        qbar, _ = self.known.condition(vt, x[11])
+        vt, beta, alpha = x[sx.VT], x[sx.BETA], x[sx.ALPHA]
+        qbar, _ = self.known.condition(vt, x[sx.H])
         qs = qbar * self.known.vehicle.S_ft2
         m = self.known.vehicle.mass_slug
         lin = qs * np.array([self.coeffs.CY[1] * math.cos(beta) / (m * vt) * beta,
@@ -485,7 +486,7 @@ class AssumedModel6Dof:
     @staticmethod
     def kinematics(x: np.ndarray) -> np.ndarray:
         """gp(x) of (1.51), shape (5, 3): rows [φ̇, θ̇, ψ̇, β̇, α̇] per unit [p, q, r]."""
-        phi, theta, beta, alpha = x[1], x[2], x[4], x[5]
+        phi, theta, beta, alpha = x[sx.PHI], x[sx.THETA], x[sx.BETA], x[sx.ALPHA]
         sp, cp, tt, sec = math.sin(phi), math.cos(phi), math.tan(theta), 1 / math.cos(theta)
         sa, ca, tb = math.sin(alpha), math.cos(alpha), math.tan(beta)
         return np.array([
@@ -501,10 +502,10 @@ class AssumedModel6Dof:
         """f̂VT(x) of (1.30)/(1.44), ft/s² (with the Y sin β projection, see below)."""
         x = self._check(x)
         lift, drag, side, qbar = self.aero_forces(x)
-        _, g = self.known.condition(x[0], x[11])
+        _, g = self.known.condition(x[sx.VT], x[sx.H])
         ft, _ = self.known.thrust(throttle, qbar)
         m = self.known.vehicle.mass_slug
-        phi, theta, beta, alpha = x[1], x[2], x[4], x[5]
+        phi, theta, beta, alpha = x[sx.PHI], x[sx.THETA], x[sx.BETA], x[sx.ALPHA]
         sa, ca, sb, cb = math.sin(alpha), math.cos(alpha), math.sin(beta), math.cos(beta)
         sp, cp, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
         g1 = g * (-ca * cb * st + sb * sp * ct + sa * cb * cp * ct)  # (1.34)
@@ -515,9 +516,9 @@ class AssumedModel6Dof:
     def f_v(self, x: np.ndarray, throttle: float) -> np.ndarray:
         """fv(x) = f̂r(x) (1.52), (5.42): Î⁻¹(−ω×Îω + MT + q̄S Ĝ), shape (3,), rad/s²."""
         x = self._check(x)
-        qbar, _ = self.known.condition(x[0], x[11])
+        qbar, _ = self.known.condition(x[sx.VT], x[sx.H])
         _, mt = self.known.thrust(throttle, qbar)
-        omega = x[6:9]
+        omega = x[sx.BODY_RATES]
         i_hat = self.coeffs.inertia_matrix
         gyro = cross3(omega, i_hat @ omega)  # the bracket of (1.33) = Î_M frr of (5.38)
         return self._i_inv @ (-gyro + mt
@@ -526,7 +527,7 @@ class AssumedModel6Dof:
     def g_v(self, x: np.ndarray) -> np.ndarray:
         """gv(x) = ĝr(x) = Î⁻¹ q̄ S H (1.45), (1.53), shape (3, 4), rad/s² per rad."""
         x = self._check(x)
-        qbar, _ = self.known.condition(x[0], x[11])
+        qbar, _ = self.known.condition(x[sx.VT], x[sx.H])
         return self._i_inv @ (qbar * self.known.vehicle.S_ft2 * self.coeffs.H)
 
     def position_level(self, x: np.ndarray, throttle: float) -> tuple[np.ndarray, np.ndarray]:
@@ -543,7 +544,7 @@ class AssumedModel6Dof:
         """f̂(x) of (1.43)-(1.44), shape (9,): [f̂VT, f̂Φ, f̂a, f̂r] (f̂Φ = AΦ xr, (1.31))."""
         x = self._check(x)
         fp, gp = self.position_level(x, throttle)
-        kin = gp @ x[6:9]
+        kin = gp @ x[sx.BODY_RATES]
         return np.concatenate([[self.f_vt(x, throttle)], fp + kin, self.f_v(x, throttle)])
 
     def g_hat(self, x: np.ndarray) -> np.ndarray:
@@ -576,8 +577,8 @@ class AssumedModelLongitudinal:
         x = np.asarray(x, dtype=float)
         if x.shape != (5,):
             raise ValueError(f"x must have shape (5,) ([VT, θ, α, q, h]), got {x.shape}")
-        if not x[0] > 0:
-            raise ValueError(f"VT = {x[0]!r} ft/s must be > 0")
+        if not x[sx.LON_VT] > 0:
+            raise ValueError(f"VT = {x[sx.LON_VT]!r} ft/s must be > 0")
         return x
 
     def f_q(self, x: np.ndarray, throttle: float) -> float:
@@ -585,8 +586,8 @@ class AssumedModelLongitudinal:
         x = self._check(x)
         c = self.coeffs
         v = self.known.vehicle
-        vt, alpha, q = x[0], x[2], x[3]
-        qbar, _ = self.known.condition(vt, x[4])
+        vt, alpha, q = x[sx.LON_VT], x[sx.LON_ALPHA], x[sx.LON_Q]
+        qbar, _ = self.known.condition(vt, x[sx.LON_H])
         _, mt = self.known.thrust(throttle, qbar)
         cq0 = (mt[1] + qbar * v.S_ft2 * v.c_ft * (c.Cm[0] + c.Cm_delta_bar)) / c.Iy  # (4.46)
         rest = c.Cm_prime(alpha) - c.Cm[0] + v.c_ft / (2 * vt) * c.Cmq * q
@@ -595,15 +596,15 @@ class AssumedModelLongitudinal:
     def g_q(self, x: np.ndarray) -> np.ndarray:
         """ĝq(x) = q̄ S c̄ Ĥ / Îy (4.14), shape (4,), rad/s² per rad."""
         x = self._check(x)
-        qbar, _ = self.known.condition(x[0], x[4])
+        qbar, _ = self.known.condition(x[sx.LON_VT], x[sx.LON_H])
         # H of (4.11) is ∂Cm/∂δ; the 6-DOF H row already carries c̄.
         return qbar * self.known.vehicle.S_ft2 * self.coeffs.H[1] / self.coeffs.Iy
 
     def f_alpha_prime(self, x: np.ndarray, throttle: float) -> float:
         """f̂′α(x) of (4.80): α̇ = −ĈL1 q̄S/(m VT) α + f̂′α + q, rad/s."""
         x = self._check(x)
-        vt, theta, alpha = x[0], x[1], x[2]
-        qbar, g = self.known.condition(vt, x[4])
+        vt, theta, alpha = x[sx.LON_VT], x[sx.LON_THETA], x[sx.LON_ALPHA]
+        qbar, g = self.known.condition(vt, x[sx.LON_H])
         ft, _ = self.known.thrust(throttle, qbar)
         m = self.known.vehicle.mass_slug
         gam = theta - alpha
@@ -614,8 +615,8 @@ class AssumedModelLongitudinal:
         """f̂(x) of (4.13), shape (4,): [f̂VT, q, f̂α + q, f̂q]."""
         x = self._check(x)
         c = self.coeffs
-        vt, theta, alpha, q = x[0], x[1], x[2], x[3]
-        qbar, g = self.known.condition(vt, x[4])
+        vt, theta, alpha, q = x[sx.LON_VT], x[sx.LON_THETA], x[sx.LON_ALPHA], x[sx.LON_Q]
+        qbar, g = self.known.condition(vt, x[sx.LON_H])
         ft, _ = self.known.thrust(throttle, qbar)
         m = self.known.vehicle.mass_slug
         s = self.known.vehicle.S_ft2
@@ -758,7 +759,7 @@ def assumed_models_at_trim(mach: float = 6.0, h_ft: float = 80_000.0, model=None
     model = Ghv6Dof() if model is None else model
     tr = trim_level(mach, h_ft, model)
     coeffs, report = fit_assumed_coefficients(
-        tr.mach, tr.x[0], tr.h_ft, tr.x[5], tr.u[:4], vehicle=model.vehicle, aero=model.aero,
+        tr.mach, tr.x[sx.VT], tr.h_ft, tr.x[sx.ALPHA], tr.u[:4], vehicle=model.vehicle, aero=model.aero,
         **fit_kw)
     return (tr, AssumedModel6Dof(coeffs, model.vehicle),
             AssumedModelLongitudinal(coeffs, model.vehicle), report)

@@ -37,6 +37,8 @@ import numpy as np
 
 from ghv_ros.models.atmosphere import us76
 from ghv_ros.models.ghv.aero import GhvAero
+from ghv_ros.models.ghv.state import (ALPHA, H, LON_ALPHA, LON_Q, LON_STATE_NAMES, LON_THETA,
+                                      LON_VT, Q, THETA, VT)
 from ghv_ros.models.ghv.vehicle import EARTH_RADIUS_FT, G0_FPS2, GhvVehicle
 
 __all__ = ["GhvLongitudinal", "gravity_fps2"]
@@ -61,7 +63,7 @@ class GhvLongitudinal:
         Aero database variant when ``aero`` is not given.
     """
 
-    state_names = ("VT_fps", "theta_rad", "alpha_rad", "q_rps", "h_ft")
+    state_names = LON_STATE_NAMES
     input_names = ("delta_fr_rad", "delta_fl_rad", "delta_tr_rad", "delta_tl_rad",
                    "throttle")
 
@@ -107,13 +109,13 @@ class GhvLongitudinal:
         s = self.vehicle.S_ft2
         return {"mach": mach, "qbar": qbar, "L": c.CL * qbar * s, "D": c.CD * qbar * s,
                 "CL": c.CL, "CD": c.CD, "Cm": c.Cm, "FTx": ftx, "FTz": ftz, "MT": mt,
-                "g": gravity_fps2(h), "gamma": float(x[1]) - alpha}
+                "g": gravity_fps2(h), "gamma": float(x[LON_THETA]) - alpha}
 
     # -- plant interface ------------------------------------------------------------------
     def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """ẋ of eqs. (4.3)-(4.6) and ḣ, shape (5,); units as ``state_names`` per second."""
         f = self.forces(x, u)
-        vt, alpha, q = float(x[0]), float(x[2]), float(x[3])
+        vt, alpha, q = float(x[LON_VT]), float(x[LON_ALPHA]), float(x[LON_Q])
         m = self.vehicle.mass_slug
         sa, ca = math.sin(alpha), math.cos(alpha)
         g, gam = f["g"], f["gamma"]
@@ -140,7 +142,7 @@ class GhvLongitudinal:
         vt, alpha, q, _, a, qbar = self._condition(x)
         jac = self.aero.control_derivatives(vt / a, alpha, 0.0, 0.0, q, 0.0, vt, u[:4])
         g = np.zeros((5, 4))
-        g[3] = qbar * self.vehicle.S_ft2 * self.vehicle.c_ft * jac[4] / self.vehicle.Iyy
+        g[LON_Q] = qbar * self.vehicle.S_ft2 * self.vehicle.c_ft * jac[4] / self.vehicle.Iyy
         f = self.derivatives(0.0, x, u) - g @ u[:4]
         return f, g
 
@@ -148,11 +150,11 @@ class GhvLongitudinal:
     def from_six_dof_state(x12: np.ndarray) -> np.ndarray:
         """Longitudinal state [VT, θ, α, q, h] (5,) from a 6-DOF state (12,)."""
         x12 = np.asarray(x12, dtype=float)
-        return np.array([x12[0], x12[2], x12[5], x12[7], x12[11]])
+        return np.array([x12[VT], x12[THETA], x12[ALPHA], x12[Q], x12[H]])
 
     @staticmethod
     def to_six_dof_state(x5: np.ndarray) -> np.ndarray:
         """6-DOF state (12,) with β = φ = ψ = p = r = 0, north = east = 0 from [VT, θ, α, q, h]."""
         x = np.zeros(12)
-        x[0], x[2], x[5], x[7], x[11] = (float(v) for v in x5)
+        x[VT], x[THETA], x[ALPHA], x[Q], x[H] = (float(v) for v in x5)
         return x

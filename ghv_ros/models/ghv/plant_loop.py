@@ -34,6 +34,7 @@ from ghv_ros.models.atmosphere import us76, us76_kernel
 from ghv_ros.models.delay import InputDelay
 from ghv_ros.models.disturbances import DisturbanceSchedule, pulses_at
 from ghv_ros.models.ghv.six_dof import N_BUF, N_DIAG, Ghv6Dof, ghv_rk4_generated, rk4_step_into
+from ghv_ros.models.ghv.state import ALPHA, BETA, H, VT
 from ghv_ros.models.ghv.unstart import InletUnstartModel, ellipse_value_kernel
 
 # Layout of the float parameter vector of the loop kernel.
@@ -92,14 +93,14 @@ def plant_loop_kernel(coef, slot, p_alpha, p_mach, p_clbv, bounds, prm, lp, phi,
         _delay_and_hold(cmd, fifo, ints, delayed, act_pos, throttle, u)
         # 3. unstart hysteresis from the state at the start of the step
         if lp[_L_US_ON] > 0.5:
-            _, _, _, a_snd = us76_kernel(x[11])
-            k = (x[0] / a_snd) / lp[_L_REFM]
+            _, _, _, a_snd = us76_kernel(x[H])
+            k = (x[VT] / a_snd) / lp[_L_REFM]
             if flags[0] > 0.5:
                 ki = k * lp[_L_INNER]
-                if ellipse_value_kernel(x[5], x[4], lp[_L_AMAX] * ki, lp[_L_AMIN] * ki,
+                if ellipse_value_kernel(x[ALPHA], x[BETA], lp[_L_AMAX] * ki, lp[_L_AMIN] * ki,
                                         lp[_L_BMAX] * ki, lp[_L_SPLIT] > 0.5) <= 1.0:
                     flags[0] = 0.0
-            elif ellipse_value_kernel(x[5], x[4], lp[_L_AMAX] * k, lp[_L_AMIN] * k,
+            elif ellipse_value_kernel(x[ALPHA], x[BETA], lp[_L_AMAX] * k, lp[_L_AMIN] * k,
                                       lp[_L_BMAX] * k, lp[_L_SPLIT] > 0.5) > 1.0:
                 flags[0] = 1.0
         # 4. RK4 step with the disturbance at mid-step
@@ -223,7 +224,7 @@ class FusedGhvPlant:
     @property
     def mach(self) -> float:
         """Mach number of the current state."""
-        return float(self.x[0] / us76(float(self.x[11])).a)
+        return float(self.x[VT] / us76(float(self.x[H])).a)
 
     def set_command(self, surfaces_rad, throttle: float | None = None) -> None:
         """Hold a new surface command (rad, (4,)) and throttle (0..1; None keeps it)."""

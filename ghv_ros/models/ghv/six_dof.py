@@ -63,10 +63,10 @@ import numpy as np
 from ghv_ros.models._jit import njit
 from ghv_ros.models.atmosphere import us76, us76_kernel
 from ghv_ros.models.ghv.aero import N_SLOTS, N_WORK, GhvAero, aero_kernel
+from ghv_ros.models.ghv.state import (ALPHA, BETA, EAST, H, NORTH, P, PHI, PSI, Q, R, STATE_NAMES,
+                                      THETA, VT)
 from ghv_ros.models.ghv.vehicle import EARTH_RADIUS_FT, G0_FPS2, GhvVehicle
 
-STATE_NAMES = ("VT_fps", "phi_rad", "theta_rad", "psi_rad", "beta_rad", "alpha_rad", "p_rps",
-               "q_rps", "r_rps", "north_ft", "east_ft", "h_ft")
 INPUT_NAMES = ("delta_fr_rad", "delta_fl_rad", "delta_tr_rad", "delta_tl_rad", "throttle")
 
 # Layout of the parameter vector passed to the kernels.
@@ -100,16 +100,16 @@ def ghv_rhs(coef, slot, p_alpha, p_mach, p_clbv, bounds, prm, x, u, f_ext, m_ext
     ``unstarted`` 1.0 when the inlet is unstarted, 0.0 otherwise; ``buf`` (N_BUF,) is
     scratch space (kept by the caller so the inner loop does not allocate).
     """
-    vt = x[0]
-    phi = x[1]
-    theta = x[2]
-    psi = x[3]
-    beta = x[4]
-    alpha = x[5]
-    p = x[6]
-    q = x[7]
-    r = x[8]
-    h = x[11]
+    vt = x[VT]
+    phi = x[PHI]
+    theta = x[THETA]
+    psi = x[PSI]
+    beta = x[BETA]
+    alpha = x[ALPHA]
+    p = x[P]
+    q = x[Q]
+    r = x[R]
+    h = x[H]
     rho, _, _, a_snd = us76_kernel(h)
     mach = vt / a_snd
     qbar = 0.5 * rho * vt * vt
@@ -155,13 +155,13 @@ def ghv_rhs(coef, slot, p_alpha, p_mach, p_clbv, bounds, prm, x, u, f_ext, m_ext
     xw = -drag + side * sb + fx * ca * cb + fy * sb + fz * sa * cb
     yw = side * cb - fx * ca * sb + fy * cb - fz * sa * sb
     zw = -lift - fx * sa + fz * ca
-    xdot[0] = xw / m + g1  # (1.30)
+    xdot[VT] = xw / m + g1  # (1.30)
     tt = st / ct
-    xdot[1] = p + tt * (sp * q + cp * r)  # (1.31)
-    xdot[2] = cp * q - sp * r
-    xdot[3] = (sp * q + cp * r) / ct
-    xdot[4] = (yw / m + g2) / vt + p * sa - r * ca  # (1.32)
-    xdot[5] = (zw / m + g3) / (vt * cb) + q - (sb / cb) * (p * ca + r * sa)
+    xdot[PHI] = p + tt * (sp * q + cp * r)  # (1.31)
+    xdot[THETA] = cp * q - sp * r
+    xdot[PSI] = (sp * q + cp * r) / ct
+    xdot[BETA] = (yw / m + g2) / vt + p * sa - r * ca  # (1.32)
+    xdot[ALPHA] = (zw / m + g3) / (vt * cb) + q - (sb / cb) * (p * ca + r * sa)
     # Moment equations (1.33): I ω̇ = M − ω × Iω.
     ixx = prm[_P_IXX]
     iyy = prm[_P_IYY]
@@ -177,16 +177,16 @@ def ghv_rhs(coef, slot, p_alpha, p_mach, p_clbv, bounds, prm, x, u, f_ext, m_ext
     ry = my - cy
     rz = mz - cz
     det = ixx * izz - ixz * ixz
-    xdot[6] = (izz * rx + ixz * rz) / det
-    xdot[7] = ry / iyy
-    xdot[8] = (ixz * rx + ixx * rz) / det
+    xdot[P] = (izz * rx + ixz * rz) / det
+    xdot[Q] = ry / iyy
+    xdot[R] = (ixz * rx + ixx * rz) / det
     # Navigation: body velocity rotated to NED (3-2-1 Euler angles), h = −down.
     ub = vt * ca * cb
     vb = vt * sb
     wb = vt * sa * cb
-    xdot[9] = (ct * cs * ub + (sp * st * cs - cp * ss) * vb + (cp * st * cs + sp * ss) * wb)
-    xdot[10] = (ct * ss * ub + (sp * st * ss + cp * cs) * vb + (cp * st * ss - sp * cs) * wb)
-    xdot[11] = st * ub - sp * ct * vb - cp * ct * wb
+    xdot[NORTH] = (ct * cs * ub + (sp * st * cs - cp * ss) * vb + (cp * st * cs + sp * ss) * wb)
+    xdot[EAST] = (ct * ss * ub + (sp * st * ss + cp * cs) * vb + (cp * st * ss - sp * cs) * wb)
+    xdot[H] = st * ub - sp * ct * vb - cp * ct * wb
     # Diagnostics (cheap, filled every call).
     diag[0] = mach
     diag[1] = qbar
@@ -467,6 +467,6 @@ class Ghv6Dof:
 
     def update_unstart(self, x: np.ndarray) -> bool:
         """Advance ``unstart_model`` with state x (Mach from US76 at h) and set the flag."""
-        mach = x[0] / us76(float(x[11])).a
-        self.inlet_unstarted = self.unstart_model.update(mach, float(x[5]), float(x[4]))
+        mach = x[VT] / us76(float(x[H])).a
+        self.inlet_unstarted = self.unstart_model.update(mach, float(x[ALPHA]), float(x[BETA]))
         return self.inlet_unstarted

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from ghv_ros.models.ghv.state import ALPHA, BETA, EAST, H, NORTH, P, PHI, PSI, Q, R, THETA, VT
+
 __all__ = [
     "GhvTrim",
     "trim_level",
@@ -42,11 +44,11 @@ __all__ = [
 ]
 
 #: Positions in the 6-DOF state vector (Ghv6Dof.state_names order).
-STATE_INDEX = {"VT": 0, "phi": 1, "theta": 2, "psi": 3, "beta": 4, "alpha": 5, "p": 6,
-               "q": 7, "r": 8, "north": 9, "east": 10, "h": 11}
+STATE_INDEX = {"VT": VT, "phi": PHI, "theta": THETA, "psi": PSI, "beta": BETA, "alpha": ALPHA,
+               "p": P, "q": Q, "r": R, "north": NORTH, "east": EAST, "h": H}
 #: The accelerations that trim zeroes: V̇T (ft/s²), β̇, α̇ (rad/s), ṗ, q̇, ṙ (rad/s²).
-ACCEL_INDICES = (0, 4, 5, 6, 7, 8)
-_MOMENT_ROWS = (6, 7, 8)
+ACCEL_INDICES = (VT, BETA, ALPHA, P, Q, R)
+_MOMENT_ROWS = (P, Q, R)
 
 MACH_RANGE = (5.0, 8.0)
 TRIM_TOLERANCE = 1e-9
@@ -359,7 +361,7 @@ def trim_report(mach: float, h_ft: float, model=None) -> str:
     s = tr.surfaces_deg
     lines = [
         f"GHV level trim at Mach {mach:g}, {h_ft:,.0f} ft",
-        f"  VT                 = {tr.x[0]:.3f} ft/s",
+        f"  VT                 = {tr.x[VT]:.3f} ft/s",
         f"  alpha = theta      = {tr.alpha_deg:.5f} deg",
         f"  throttle           = {tr.throttle:.6f}",
         f"  delta_f,r  delta_f,l = {s[0]:+.5f}  {s[1]:+.5f} deg (elevons)",
@@ -374,7 +376,7 @@ def trim_report(mach: float, h_ft: float, model=None) -> str:
     drift = held_trim_drift(tr, model, 10.0, 0.01)
     names = ("phi", "theta", "psi", "beta", "alpha", "p", "q", "r")
     k = max(names, key=lambda n: abs(drift[STATE_INDEX[n]]))
-    lines.append(f"  drift over 10 s held (RK4, 10 ms): VT {drift[0]:+.2e} ft/s, "
+    lines.append(f"  drift over 10 s held (RK4, 10 ms): VT {drift[VT]:+.2e} ft/s, "
                  f"h {drift[STATE_INDEX['h']]:+.2e} ft, east {drift[STATE_INDEX['east']]:+.2e}"
                  f" ft, largest angle/rate: {k} {drift[STATE_INDEX[k]]:+.2e} rad(/s)")
     return "\n".join(lines)
