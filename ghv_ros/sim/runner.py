@@ -39,6 +39,7 @@ from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiCon
 from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.models.disturbances import parse_pulses
+from ghv_ros.models.f16 import state as f16x
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.state import STATE_FIELDS
 from ghv_ros.models.ghv.unstart import InletUnstartModel
@@ -382,7 +383,6 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
     period, flying the reference node's body-rate profile (``reference: command_type:
     body_rates``, channels p, q, r), for the plant's ``duration_s``. A parameter the loop cannot
     honour is refused, naming it (``ghv launch`` runs the graph with any of them)."""
-    from ghv_ros.models.f16 import state as f16x  # here: the F-16 package loads scipy.optimize
     from ghv_ros.sim.sampled_data_loop import run_e10, run_e11
 
     vp, pp, rp = _strip(p_all["velocity_ndi"]), _strip(p_all["plant"]), _strip(p_all["reference"])
