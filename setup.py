@@ -14,7 +14,8 @@ from setuptools import find_packages, setup
 
 PACKAGE = "ghv_ros"
 
-# Node executables: `ros2 run ghv_ros <name>`; each is ghv_ros.nodes.<name>:main.
+# Node executables: `ros2 run ghv_ros <name>`; each runs ghv_ros.nodes.<name>:main through
+# ghv_ros.nodes.entry, which takes SIGINT/SIGTERM from the first line (a quiet stop while importing).
 NODES = [
     "plant",
     "sensors",
@@ -68,7 +69,7 @@ setup(
     license="Apache-2.0",
     python_requires="==3.11.*",
     entry_points={
-        "console_scripts": [f"{n} = {PACKAGE}.nodes.{n}:main" for n in NODES]
+        "console_scripts": [f"{n} = {PACKAGE}.nodes.entry:{n}" for n in NODES]
         + ["ghv = ghv_ros.cli.main:main"],
     },
 )

@@ -219,6 +219,28 @@ class ClockProbe:
         self._thread.join(timeout=5.0)
 
 
+@pytest.fixture
+def read_only_dir(tmp_path):
+    """A folder nobody can create files in: mode 0555, or, for root (who ignores modes), the
+    immutable attribute (chattr +i)."""
+    d = tmp_path / "ro"
+    d.mkdir()
+    if os.geteuid() != 0:
+        d.chmod(0o555)
+        try:
+            yield d
+        finally:
+            d.chmod(0o755)
+        return
+    r = subprocess.run(["chattr", "+i", str(d)], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip(f"chattr +i not possible here: {r.stderr.strip()}")
+    try:
+        yield d
+    finally:
+        subprocess.run(["chattr", "-i", str(d)], check=True)
+
+
 @pytest.hookimpl(tryfirst=True)  # before `-m` deselects by marker
 def pytest_collection_modifyitems(config, items):
     """Mark every test that starts ROS 2 node processes (it takes ``ros_env``) as ``graph``:

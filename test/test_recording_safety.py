@@ -92,27 +92,6 @@ def killed_writer(path, n: int = 3000, overwrite: bool = False) -> Path:
     return partial_path(path)
 
 
-@pytest.fixture
-def read_only_dir(tmp_path):
-    """A folder nobody can create files in: mode 0555, or, for root (who ignores modes), the
-    immutable attribute (chattr +i)."""
-    d = tmp_path / "ro"
-    d.mkdir()
-    if os.geteuid() != 0:
-        d.chmod(0o555)
-        try:
-            yield d
-        finally:
-            d.chmod(0o755)
-        return
-    r = subprocess.run(["chattr", "+i", str(d)], capture_output=True, text=True)
-    if r.returncode != 0:
-        pytest.skip(f"chattr +i not possible here: {r.stderr.strip()}")
-    try:
-        yield d
-    finally:
-        subprocess.run(["chattr", "-i", str(d)], check=True)
-
 
 # -- the output path (ROS-free) -------------------------------------------------------------------
 def test_an_existing_file_is_refused_unless_overwrite(tmp_path):
@@ -362,25 +341,6 @@ def test_launch_onto_an_existing_file_is_refused_before_any_node_starts(ros_env,
     assert digest(existing) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["duration.yaml", "old.mcap"]
 
-
-def test_launch_refuses_every_output_path_it_cannot_write(ros_env, tmp_path, read_only_dir):
-    a_file = tmp_path / "README.md"
-    a_file.write_text("not a folder")
-    partial_path(tmp_path / "killed.mcap").write_bytes(b"left by a killed recorder")
-    short = duration_layer(tmp_path, 1.0)  # (every command line then names tmp_path)
-    cases = [
-        (a_file / "x.mcap", (f"{a_file} is a file, not a folder",)),
-        (Path("/proc/x/y.mcap"), ("/proc/x/y.mcap", "cannot create the folder /proc/x")),
-        (read_only_dir / "y.mcap", (f"cannot write in the folder {read_only_dir}",)),
-        (tmp_path, (f"{tmp_path} is a folder",)),
-        (tmp_path / "killed.mcap", (f"ghv recover {tmp_path / 'killed.mcap'}",
-                                    "--overwrite discards it")),
-    ]
-    for path, words in cases:
-        r = subprocess.run(launch_argv([E1, short], path), env=ros_env, capture_output=True,
-                           text=True, timeout=120)
-        assert_refused_before_any_node(r, str(tmp_path), str(path), *words)
-    assert not list(read_only_dir.iterdir())
 
 
 def test_the_recorder_node_refuses_an_existing_output_unless_overwrite(ros_env, tmp_path):
