@@ -163,6 +163,16 @@ def processes_matching(marker: str) -> list[str]:
     return [line for line in r.stdout.splitlines() if "pgrep" not in line]
 
 
+def spin_until_shutdown(ctx, executor, period_s: float = 0.05) -> None:
+    """Spin ``executor`` until its rclpy context ``ctx`` is shut down (a test participant's
+    background thread)."""
+    try:
+        while ctx.ok():
+            executor.spin_once(timeout_sec=period_s)
+    except Exception:  # noqa: BLE001 - the context was shut down under the spin
+        pass
+
+
 class ClockProbe:
     """The graph's simulated time as seen from the test process: /clock on a private rclpy
     context, spun in a background thread. Use it as a context manager."""
@@ -191,11 +201,7 @@ class ClockProbe:
         self.t = max(self.t, msg.clock.sec + 1e-9 * msg.clock.nanosec)
 
     def _spin(self) -> None:
-        try:
-            while self._ctx.ok():
-                self._executor.spin_once(timeout_sec=0.1)
-        except Exception:  # noqa: BLE001 - the context was shut down under the spin
-            pass
+        spin_until_shutdown(self._ctx, self._executor, 0.1)
 
     def wait_until(self, t_s: float, timeout: float, proc=None) -> float:
         """Wait until simulated time reaches t_s (s); fail after ``timeout`` wall s or if ``proc``

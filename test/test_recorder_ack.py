@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from conftest import wait_for
+from conftest import spin_until_shutdown, wait_for
 from ghv_ros.analysis.load import load_run
 from ghv_ros.nodes.recorder import ACK_GRACE_S
 from ghv_ros.recording import loss
@@ -46,11 +46,7 @@ class _Peer:
         self._thread.start()
 
     def _spin(self) -> None:
-        try:
-            while self._ctx.ok():
-                self._executor.spin_once(timeout_sec=0.05)
-        except Exception:  # noqa: BLE001 - the context was shut down under the spin
-            pass
+        spin_until_shutdown(self._ctx, self._executor)
 
     def _on_ack(self, msg) -> None:
         self.acks.setdefault(msg.data, time.monotonic())
