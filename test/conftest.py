@@ -129,7 +129,7 @@ def duration_layer(tmp_path, seconds: float):
 
 def launch_argv(files, record=None, extra: list[str] | None = None) -> list[str]:
     """`ghv launch` of the parameter files (layered on config/default.yaml), recorded to ``record``."""
-    argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch"]
+    argv = [sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch"]
     for f in files:
         argv += ["--params", str(f)]
     if record is not None:

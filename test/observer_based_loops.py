@@ -68,7 +68,7 @@ def plain_python_episode(episode: str, params: dict, keys: tuple[str, ...]):
         f"p, keys = {params!r}, {keys!r}\n"
         f"a, b = {episode}(dict(p), fast=True), {episode}(dict(p), fast=False)\n"
         "print(json.dumps([[a[k] for k in keys], [b[k] for k in keys]]))\n")
-    res = subprocess.run([sys.executable, "-c", script], env=dict(os.environ, GHV_ROS_NO_NUMBA="1"),
+    res = subprocess.run([sys.executable, "-P", "-c", script], env=dict(os.environ, GHV_ROS_NO_NUMBA="1"),
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr[-2000:]
     fast, ref = json.loads(res.stdout.splitlines()[-1])

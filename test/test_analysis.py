@@ -41,7 +41,7 @@ def test_analyze_a_recorded_run(ros_env, tmp_path):
     run = tmp_path / "run.mcap"
     extra = tmp_path / "short.yaml"
     extra.write_text("plant:\n  ros__parameters:\n    duration_s: 2.0\n")
-    r = subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", "launch", "--params", str(REPO / "config/default.yaml"),
+    r = subprocess.run([sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--params", str(REPO / "config/default.yaml"),
                         "--params", str(extra), "--record", str(run), "--analyze"],
                        env=ros_env, capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stdout + r.stderr

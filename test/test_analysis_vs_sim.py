@@ -46,7 +46,7 @@ def test_metrics_of_the_graph_run_equal_those_of_the_in_process_arrays(ros_env, 
     r = subprocess.run(launch_argv(e4_files[1:], mcap), env=ros_env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     out = tmp_path / "report"
-    a = subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", "analyze", str(mcap), "--out", str(out)],
+    a = subprocess.run([sys.executable, "-P", "-m", "ghv_ros.cli.main", "analyze", str(mcap), "--out", str(out)],
                        env=ros_env, capture_output=True, text=True, timeout=300)
     assert a.returncode == 0, a.stdout[-3000:] + a.stderr[-3000:]
     from_cli = json.loads((out / "metrics.json").read_text())

@@ -89,7 +89,7 @@ def _bystander(env: dict, name: str, node_processes):
     (a live peer that sends to a dead one re-creates the dead one's port file, without a lock
     file, until the dead one's lease expires: a leftover that is not the dead process's)."""
     env = dict(env, ROS_DOMAIN_ID=str(_next_domain()))
-    proc = node_processes([sys.executable, "-c", BYSTANDER.format(name=name)], env, name)
+    proc = node_processes([sys.executable, "-P", "-c", BYSTANDER.format(name=name)], env, name)
     wait_for(lambda: owned_shm_files(proc.proc.pid), 60.0,
              what=f"{name} (pid {proc.proc.pid}) to own Fast DDS shared-memory files "
                   "(is the shared-memory transport off?)")

@@ -342,7 +342,7 @@ def test_plain_python_fallback_gives_the_same_numbers(plant, trimmed):
         "print(json.dumps([m.derivatives(0.0, x, u).tolist(),"
         " m.rk4_steps(0.0, x, u, 1e-3, 5).tolist()]))\n")
     env = dict(os.environ, GHV_ROS_NO_NUMBA="1")
-    res = subprocess.run([sys.executable, "-c", script, json.dumps([x.tolist(), u.tolist()])],
+    res = subprocess.run([sys.executable, "-P", "-c", script, json.dumps([x.tolist(), u.tolist()])],
                          env=env, capture_output=True, text=True, check=True)
     xd_py, x5_py = (np.array(v) for v in json.loads(res.stdout))
     assert np.allclose(xd_py, plant.derivatives(0.0, x, u), rtol=1e-12, atol=1e-15)

@@ -12,7 +12,7 @@ from ghv_ros.analysis.load import load_run
 
 def _run(ros_env, tmp_path, name):
     mcap = tmp_path / f"{name}.mcap"
-    r = subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", "launch", "--params",
+    r = subprocess.run([sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--params",
                         str(REPO / "config/experiments" / f"{name}.yaml"), "--record", str(mcap)],
                        env=ros_env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]

@@ -29,7 +29,7 @@ def launch(ros_env, tmp_path, name, overrides: str):
     extra.write_text(overrides)
     result = subprocess.run(
         # --allow-degraded: the realtime run's late instants on a loaded machine are not its subject
-        [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--wall-limit", "180", "--allow-degraded",
+        [sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--wall-limit", "180", "--allow-degraded",
          "--params", str(REPO / "config" / "default.yaml"), "--params", str(extra), "--record", str(run)],
         env=ros_env, capture_output=True, text=True, timeout=240)
     assert result.returncode == 0, result.stdout + result.stderr

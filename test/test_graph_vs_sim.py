@@ -28,7 +28,7 @@ def test_lockstep_e3_graph_equals_in_process_oracle_twice_in_a_row(ros_env, tmp_
     runs = []
     for k in range(2):
         mcap = tmp_path / f"e3_{k}.mcap"
-        argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--record", str(mcap)]
+        argv = [sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--record", str(mcap)]
         for f in files:
             argv += ["--params", f]
         r = subprocess.run(argv, env=ros_env, capture_output=True, text=True, timeout=300)
@@ -64,7 +64,7 @@ def test_realtime_graph_equals_oracle_until_its_first_late_instant(ros_env, tmp_
     oracle = sim_run(files + [str(duration_layer(tmp_path, 4.0))])
     mcap = tmp_path / "rt.mcap"
     # late instants on a loaded machine make the run degraded; the comparison below bounds them
-    argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--record", str(mcap), "--allow-degraded"]
+    argv = [sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--record", str(mcap), "--allow-degraded"]
     for f in files + [str(layer)]:
         argv += ["--params", f]
     r = subprocess.run(argv, env=ros_env, capture_output=True, text=True, timeout=300)

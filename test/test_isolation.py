@@ -26,7 +26,7 @@ def test_two_runs_at_once_on_two_domains_do_not_cross_talk(ros_env, tmp_path):
     for name, seed in (("a", 1), ("b", 2)):
         files = _files(tmp_path, name, seed)
         env = dict(ros_env, ROS_DOMAIN_ID=str(_next_domain()))
-        argv = [sys.executable, "-m", "ghv_ros.cli.main", "launch", "--record", str(tmp_path / f"{name}.mcap")]
+        argv = [sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--record", str(tmp_path / f"{name}.mcap")]
         for f in files:
             argv += ["--params", f]
         runs[name] = (files, subprocess.Popen(argv, env=env, stdout=subprocess.PIPE,
@@ -48,7 +48,7 @@ def test_launch_defaults_to_localhost_discovery(ros_env, tmp_path):
     env = {k: v for k, v in ros_env.items() if k != "ROS_AUTOMATIC_DISCOVERY_RANGE"}
     probe = tmp_path / "probe.yaml"
     probe.write_text("plant:\n  ros__parameters:\n    duration_s: 0.05\n")
-    r = subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", "launch", "--no-record", "--params",
+    r = subprocess.run([sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--no-record", "--params",
                         str(probe), "--print-env"], env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST" in r.stdout

@@ -127,7 +127,7 @@ def test_e6_study_runs_real_episodes_resumes_and_gives_the_same_numbers_on_dask(
     import subprocess
     import sys
 
-    base = [sys.executable, "-m", "ghv_ros.cli.main", "montecarlo", "e6", "--episodes", "2",
+    base = [sys.executable, "-P", "-m", "ghv_ros.cli.main", "montecarlo", "e6", "--episodes", "2",
             "--tf", "6", "--rows=0", "--cols=-0.25,0.25", "--seed", "3", "--workers", "2"]
     local = tmp_path / "local.csv"
     r = subprocess.run(base + ["--out", str(local)], capture_output=True, text=True, timeout=600)

@@ -58,7 +58,7 @@ def _launch(env, tmp_path, name, extra_args):
     short = tmp_path / "short.yaml"
     short.write_text("plant:\n  ros__parameters:\n    duration_s: 3.0\n")
     mcap = tmp_path / f"{name}.mcap"
-    r = subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", "launch",
+    r = subprocess.run([sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch",
                         "--params", str(REPO / "config/experiments/e01_tracking.yaml"),
                         "--params", str(short), "--record", str(mcap), "--wall-limit", "200",
                         *extra_args], env=env, capture_output=True, text=True, timeout=260)
@@ -88,7 +88,7 @@ def test_graph_split_over_two_network_namespaces_equals_one_host(ros_env, tmp_pa
 
 
 def test_netns_option_names_a_missing_namespace(ros_env):
-    r = subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", "launch", "--no-record",
+    r = subprocess.run([sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--no-record",
                         "--netns", "plant=ghv_no_such_ns"], env=ros_env, capture_output=True,
                        text=True, timeout=60)
     assert r.returncode == 2 and "ghv_no_such_ns" in r.stderr and "ip netns add" in r.stderr

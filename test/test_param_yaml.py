@@ -52,7 +52,7 @@ def _enc(v):
 def _rcl(path):
     import json
 
-    r = subprocess.run([sys.executable, "-c", READ_WITH_RCL, str(path)], capture_output=True, text=True, timeout=60)
+    r = subprocess.run([sys.executable, "-P", "-c", READ_WITH_RCL, str(path)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout.strip().splitlines()[-1])
 

@@ -40,14 +40,14 @@ def test_run_decodes_completely_without_ros_and_with_rosbags(ros_env, tmp_path):
     run = tmp_path / "run.mcap"
     extra = tmp_path / "short.yaml"
     extra.write_text("plant:\n  ros__parameters:\n    duration_s: 2.0\n")
-    r = subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", "launch", "--params",
+    r = subprocess.run([sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--params",
                         str(REPO / "config/experiments/e01_tracking.yaml"), "--params", str(extra),
                         "--record", str(run)], env=ros_env, capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     bag = tmp_path / "bag"
     r = subprocess.run(["ghv", "bag", str(run), str(bag)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
-    r = subprocess.run([sys.executable, "-c", READ, str(run), str(bag)], capture_output=True, text=True, timeout=120)
+    r = subprocess.run([sys.executable, "-P", "-c", READ, str(run), str(bag)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert out["counts"] == out["rb_counts"]

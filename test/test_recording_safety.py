@@ -27,7 +27,7 @@ TOPIC = "/reference/command"
 
 
 def ghv(*args, env=None, timeout=120):
-    return subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", *map(str, args)], env=env,
+    return subprocess.run([sys.executable, "-P", "-m", "ghv_ros.cli.main", *map(str, args)], env=env,
                           capture_output=True, text=True, timeout=timeout)
 
 
@@ -85,7 +85,7 @@ def killed_writer(path, n: int = 3000, overwrite: bool = False) -> Path:
     """A real writer process killed (SIGKILL) in the middle of a run of ``n`` messages to
     ``path``; returns the temporary file it leaves."""
     before = Path(path).read_bytes() if Path(path).exists() else None
-    r = subprocess.run([sys.executable, "-c", KILLED_WRITER, str(path), str(n),
+    r = subprocess.run([sys.executable, "-P", "-c", KILLED_WRITER, str(path), str(n),
                         "overwrite" if overwrite else "-"], timeout=60)
     assert r.returncode == -signal.SIGKILL
     assert (Path(path).read_bytes() if Path(path).exists() else None) == before

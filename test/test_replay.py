@@ -17,7 +17,7 @@ def test_replay_window_of_selected_topics_arrives_byte_for_byte(ros_env, tmp_pat
     original = tmp_path / "original.mcap"
     extra = tmp_path / "short.yaml"
     extra.write_text("plant:\n  ros__parameters:\n    duration_s: 3.0\n")
-    r = subprocess.run([sys.executable, "-m", "ghv_ros.cli.main", "launch", "--params", str(REPO / "config/default.yaml"),
+    r = subprocess.run([sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--params", str(REPO / "config/default.yaml"),
                         "--params", str(extra), "--record", str(original)],
                        env=ros_env, capture_output=True, text=True, timeout=240)
     assert r.returncode == 0, r.stdout + r.stderr
