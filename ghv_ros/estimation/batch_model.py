@@ -22,6 +22,8 @@ import numpy as np
 
 from ghv_ros.models.atmosphere import us76
 from ghv_ros.models.ghv.assumed_model import AssumedCoefficients
+from ghv_ros.models.ghv.state import (ALPHA, BETA, LON_ALPHA, LON_Q, LON_THETA, LON_VT,
+                                      N_FLIGHT_STATES, P, PHI, PSI, Q, R, THETA, VT)
 from ghv_ros.models.ghv.vehicle import EARTH_RADIUS_FT, G0_FPS2, GhvVehicle
 
 __all__ = ["LongitudinalBatch", "SixDofBatch", "gravity_fps2"]
@@ -104,7 +106,7 @@ class LongitudinalBatch(_Common):
         """
         c = self.coeffs
         v = self.vehicle
-        vt, theta, alpha, q = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
+        vt, theta, alpha, q = x[:, LON_VT], x[:, LON_THETA], x[:, LON_ALPHA], x[:, LON_Q]
         rho, g = self.condition(h_ft)
         qbar = 0.5 * rho * vt * vt
         qs = qbar * self.S
@@ -115,13 +117,13 @@ class LongitudinalBatch(_Common):
         out = np.empty_like(x)
         a2 = alpha * alpha
         a3 = a2 * alpha
-        out[:, 0] = t * ca / m - _poly(c.CD, alpha, a2) * qs / m - g * np.sin(gam)  # (4.3)
-        out[:, 1] = q  # (4.4)
+        out[:, LON_VT] = t * ca / m - _poly(c.CD, alpha, a2) * qs / m - g * np.sin(gam)  # (4.3)
+        out[:, LON_THETA] = q  # (4.4)
         # (4.5)
-        out[:, 2] = (-_poly(c.CL, alpha) * qs + m * g * np.cos(gam) - t * sa) / (m * vt) + q
+        out[:, LON_ALPHA] = (-_poly(c.CL, alpha) * qs + m * g * np.cos(gam) - t * sa) / (m * vt) + q
         # (4.44)-(4.46), (4.49): Cq0 + q̄Sc̄/Iy (Σ_{k>=1} Cmk α^k + c̄/(2VT) Cmq q) + gq u
         cm = _poly(c.Cm, alpha, a2, a3) + c.Cm_delta_bar + v.c_ft / (2.0 * vt) * c.Cmq * q
-        out[:, 3] = (self._zt * t + qs * v.c_ft * cm + qs * float(c.H[1] @ surfaces)) / c.Iy
+        out[:, LON_Q] = (self._zt * t + qs * v.c_ft * cm + qs * float(c.H[1] @ surfaces)) / c.Iy
         return out
 
 
@@ -178,20 +180,20 @@ class SixDofBatch(_Common):
         side = qs * _poly(c.CY, beta)
         inv_mv = 1.0 / (m * vt)
         cpct = cp * ct
-        out = np.empty((9, x.shape[0]))
+        out = np.empty((N_FLIGHT_STATES, x.shape[0]))
         # (1.30) with g1 of (1.34)
-        out[0] = (t * ca * cb + side * sb - qs * _poly(c.CD, alpha, a2)) / m + g * (
+        out[VT] = (t * ca * cb + side * sb - qs * _poly(c.CD, alpha, a2)) / m + g * (
             -ca * cb * st + sb * sp * ct + sa * cb * cpct)
         # (1.31) Φ̇ = AΦ xr
         sq_cr = sp * q + cp * r
-        out[1] = p + (st / ct) * sq_cr
-        out[2] = cp * q - sp * r
-        out[3] = sq_cr / ct
+        out[PHI] = p + (st / ct) * sq_cr
+        out[THETA] = cp * q - sp * r
+        out[PSI] = sq_cr / ct
         # (1.32) with g2, g3 of (1.35)-(1.36) and the projections of
         # AssumedModel6Dof.force_terms (thrust along body x)
-        out[4] = (side * cb + (m * g) * (ca * sb * st + cb * sp * ct - sa * sb * cpct)
+        out[BETA] = (side * cb + (m * g) * (ca * sb * st + cb * sp * ct - sa * sb * cpct)
                   - t * ca * sb) * inv_mv + sa * p - ca * r
-        out[5] = ((-qs * _poly(c.CL, alpha) + (m * g) * (sa * st + ca * cpct) - t * sa)
+        out[ALPHA] = ((-qs * _poly(c.CL, alpha) + (m * g) * (sa * st + ca * cpct) - t * sa)
                   * inv_mv / cb + q - (sb / cb) * (ca * p + sa * r))
         # (1.33), (1.40)-(1.42): ẋr = Î⁻¹(−ω×Îω + M_T + q̄S(Ĝ + H δ))
         ih = self._i_hat
@@ -212,7 +214,7 @@ class SixDofBatch(_Common):
         if self._rt[1] != 0.0:
             m_n = m_n - self._rt[1] * t
         ii = self._i_inv
-        out[6] = ii[0, 0] * m_l + ii[0, 2] * m_n
-        out[7] = ii[1, 1] * m_m
-        out[8] = ii[2, 0] * m_l + ii[2, 2] * m_n
+        out[P] = ii[0, 0] * m_l + ii[0, 2] * m_n
+        out[Q] = ii[1, 1] * m_m
+        out[R] = ii[2, 0] * m_l + ii[2, 2] * m_n
         return out.T

@@ -135,7 +135,7 @@ class EnkfConfig:
                              "non-singular Rf (section 4.6)") from None
         if np.asarray(self.x0, float).shape != (n,):
             raise ValueError(f"x0 must have shape ({n},) for model {self.model!r}")
-        if not np.all(np.isfinite(self.x0)) or not float(self.x0[0]) > 0:
+        if not np.all(np.isfinite(self.x0)) or not float(self.x0[VT]) > 0:  # VT == LON_VT
             raise ValueError(f"x0 = {self.x0!r} must be finite with VT > 0")
         p0 = np.asarray(self.p0_std, float)
         if p0.shape != (n,) or not np.all(p0 >= 0) or not np.all(np.isfinite(p0)):

@@ -61,7 +61,11 @@ from ghv_ros.estimation.observer_gains import (D1_GAINS, adapt_coupling_signs, v
                                                hurwitz_diagnostics, n_rk4_substeps as _n_substeps)
 from ghv_ros.models.ghv.assumed_model import (TABLE_4_1, AssumedModelLongitudinal,
                                               perturbation_bounds)
-from ghv_ros.models.ghv.state import ALPHA, Q, THETA, VT
+from ghv_ros.models.ghv.state import (ALPHA, LON_ALPHA, LON_FLIGHT_STATES, LON_Q, LON_THETA,
+                                      LON_VT, Q, THETA, VT)
+
+#: where the bound a(t) of Lemma 4.5.1 ((4.97)-(4.99)) sits in the integrated vector [x̂, a]
+_BOUND = LON_Q + 1
 
 __all__ = ["LongitudinalObserverConfig", "LongitudinalObserver", "PitchControllerTerms"]
 
@@ -179,7 +183,7 @@ class LongitudinalObserver:
         if not self._dIy < c.Iy:
             raise ValueError("the Iy bound must be smaller than Îy")
         self._batch = LongitudinalBatch(c, v)
-        self._rows = np.zeros((3, 4))
+        self._rows = np.zeros((3, LON_Q + 1))
         self.x_hat = None  # [V̂T, θ̂, α̂, q̂]
         self.a = None  # a(t) of Lemma 4.5.1, rad
         self.n_substeps_used = 0
@@ -257,21 +261,21 @@ class LongitudinalObserver:
         # γ̂ = θ̂ − α̂); row 1 at [VT, θ, α̂, q̂] gives −ĈL1 q̄S/(m VT) α̂ + f̂′α(xc) + q̂ of
         # (4.81); row 2 at xc = [VT, θ, α̂, q] (4.29) gives f̂q(xc) + ĝq(xc) u.
         rows = self._rows
-        rows[:, 0] = vt
-        rows[:, 2] = al_hat
-        rows[0, 1] = th_hat
-        rows[1:3, 1] = th
-        rows[0:2, 3] = q_hat
-        rows[2, 3] = q
+        rows[:, LON_VT] = vt
+        rows[:, LON_ALPHA] = al_hat
+        rows[0, LON_THETA] = th_hat
+        rows[1:3, LON_THETA] = th
+        rows[0:2, LON_Q] = q_hat
+        rows[2, LON_Q] = q
         d = self._batch.xdot(rows, surf, thr, h)
-        vt_dot = d[0, 0] + corr[0] + h_vt1 * (vt_hat - vt)
-        th_dot = q_hat + corr[1]  # (4.77)
-        al_dot = d[1, 2] + corr[2]  # (4.81)
+        vt_dot = d[0, LON_VT] + corr[LON_VT] + h_vt1 * (vt_hat - vt)
+        th_dot = q_hat + corr[LON_THETA]  # (4.77)
+        al_dot = d[1, LON_ALPHA] + corr[LON_ALPHA]  # (4.81)
         if ctrl is not None:  # (4.86)
             pred = ctrl.qm_dot + (ctrl.k_q + k_q1) * ctrl.e_q + ctrl.e_theta
         else:  # the same prediction through the assumed model, u applied
-            pred = d[2, 3] - nu
-        q_dot = pred + corr[3] + h_q1 * (q_hat - q)
+            pred = d[2, LON_Q] - nu
+        q_dot = pred + corr[LON_Q] + h_q1 * (q_hat - q)
         a_dot = self._a_dot(max(a, 0.0), vt, q, qbar, h, thr)
         return np.array([vt_dot, th_dot, al_dot, q_dot, a_dot]), (eta_vt, eta_q, h_vt1,
                                                                     h_q1, k_q1, innov)
@@ -318,17 +322,18 @@ class LongitudinalObserver:
                 k3, _ = self._rhs(z + 0.5 * dt * k2, y, surf, thr, h, controller, nu, nu2)
                 k4, _ = self._rhs(z + dt * k3, y, surf, thr, h, controller, nu, nu2)
                 z = z + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            self.x_hat, self.a = z[:4], float(z[4])
+            self.x_hat, self.a = z[LON_FLIGHT_STATES], float(z[_BOUND])
         self._t = float(t)
         _, (eta_vt, eta_q, h_vt1, h_q1, k_q1, _) = self._rhs(
             np.append(self.x_hat, self.a), y, surf, thr, h, controller, nu, nu2)
         innov = y - self.x_hat[[0, 1, 3]]
-        vt_for_ho = y[0] if math.isfinite(y[0]) else self.x_hat[0]
+        vt_for_ho = y[0] if math.isfinite(y[0]) else self.x_hat[LON_VT]
         diag = hurwitz_diagnostics(self.error_matrix(vt_for_ho, h))
         diag.update(hurwitz_diagnostics(self.error_matrix(vt_for_ho, h, (h_vt1, h_q1)),
                                         "HO_with_tv"))
-        x12, mask = fill_full_state({VT: self.x_hat[0], THETA: self.x_hat[1], ALPHA: self.x_hat[2],
-                                     Q: self.x_hat[3]}, measurement, h)
+        x12, mask = fill_full_state({VT: self.x_hat[LON_VT], THETA: self.x_hat[LON_THETA],
+                                     ALPHA: self.x_hat[LON_ALPHA], Q: self.x_hat[LON_Q]},
+                                    measurement, h)
         diag.update({"rk4_substeps": float(self.n_substeps_used),
                      "alpha_bound_a_rad": self.a, "eta_bar_vt": eta_vt, "eta_bar_q": eta_q,
                      "H_vt1": h_vt1, "H_q1": h_q1, "K_q1": k_q1,

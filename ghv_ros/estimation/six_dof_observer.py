@@ -50,7 +50,11 @@ from ghv_ros.estimation.interface import (EstimateOutput, altitude_for_qbar, fil
 from ghv_ros.estimation.observer_gains import (adapt_coupling_signs_6dof, d2_gains, validate_gain_choice,
                                                hurwitz_diagnostics, n_rk4_substeps as _n_substeps)
 from ghv_ros.models.ghv.assumed_model import TABLE_5_1, AssumedModel6Dof, perturbation_bounds
-from ghv_ros.models.ghv.state import BETA, H, VT
+from ghv_ros.models.ghv.state import (AERO_ANGLES, BETA, BODY_RATES, EULER, FLIGHT_STATES, H,
+                                      N_FLIGHT_STATES, VT)
+
+#: where the bound Xa(t) of Lemma 5.5.1 ((5.101)-(5.105)) sits in the integrated vector [x̂, Xa]
+_XA_BOUND = slice(N_FLIGHT_STATES, N_FLIGHT_STATES + 2)
 
 __all__ = ["SixDofObserverConfig", "SixDofObserver", "RateControllerTerms"]
 
@@ -189,7 +193,7 @@ class SixDofObserver:
             raise ValueError("Î − ΔĪ must be positive definite (inertia bounds too large)")
         self._i_low_inv = np.linalg.inv(i_low)
         self._batch = SixDofBatch(c, v)
-        self._rows = np.zeros((3, 9))
+        self._rows = np.zeros((3, N_FLIGHT_STATES))
         self.x_hat = None  # (9,) [V̂T, Φ̂, x̂a, x̂r]
         self.xa_bound = None  # Xa(t) of Lemma 5.5.1, (2,) rad
         self.n_substeps_used = 0
@@ -266,7 +270,7 @@ class SixDofObserver:
     # -- dynamics -----------------------------------------------------------------------------
     def _rhs(self, z, y, surf, thr, h, ctrl, nu, nu2):
         """d/dt [x̂ (9,), Xa (2,)] with y (7,) held (a NaN channel gets no correction)."""
-        xh, xb = z[:9], np.maximum(z[9:11], 0.0)
+        xh, xb = z[FLIGHT_STATES], np.maximum(z[_XA_BOUND], 0.0)
         ok = np.isfinite(y)
         yh = _C @ xh
         y_used = np.where(ok, y, yh)
@@ -275,7 +279,7 @@ class SixDofObserver:
         vt, phi_m, xr_m = y_used[0], y_used[1:4], y_used[4:7]
         rho, _ = self._batch.condition(h)
         qbar = 0.5 * rho * vt * vt
-        eta_vt, eta_r = self._eta_bars(xh[4:6], xb, xr_m, qbar, nu2)
+        eta_vt, eta_r = self._eta_bars(xh[AERO_ANGLES], xb, xr_m, qbar, nu2)
         gam = self.config.gamma
         h_vt1 = -gam * eta_vt * eta_vt  # (5.123)
         er2 = float(eta_r @ eta_r)
@@ -287,25 +291,25 @@ class SixDofObserver:
         # projections and ĝ1); row 1 at [VT, Φ, x̂a, x̂r] for AΦ(Φ) x̂r of (5.78) and
         # f̂′a(xc) + q̄S diag(..) x̂a + B(x̂a) x̂r of (5.82); row 2 at xc (5.19) for f̂r + ĝr u.
         rows = self._rows
-        rows[0, 0] = rows[1, 0] = rows[2, 0] = vt
-        rows[0, 1:4] = xh[1:4]
-        rows[1:3, 1:4] = phi_m
-        rows[:, 4:6] = xh[4:6]
-        rows[0:2, 6:9] = xh[6:9]
-        rows[2, 6:9] = xr_m
+        rows[:, VT] = vt
+        rows[0, EULER] = xh[EULER]
+        rows[1:3, EULER] = phi_m
+        rows[:, AERO_ANGLES] = xh[AERO_ANGLES]
+        rows[0:2, BODY_RATES] = xh[BODY_RATES]
+        rows[2, BODY_RATES] = xr_m
         d = self._batch.xdot(rows, surf, thr, h)
-        out[0] = d[0, 0] + corr[0] + h_vt1 * (xh[0] - vt)
-        out[1:4] = d[1, 1:4] + corr[1:4]
-        out[4:6] = d[1, 4:6] + corr[4:6]
+        out[VT] = d[0, VT] + corr[VT] + h_vt1 * (xh[VT] - vt)
+        out[EULER] = d[1, EULER] + corr[EULER]
+        out[AERO_ANGLES] = d[1, AERO_ANGLES] + corr[AERO_ANGLES]
         xc = np.concatenate([rows[2], [0.0, 0.0, h]])
         if ctrl is not None:  # (5.87)
             pred = (np.asarray(ctrl.xr_m_dot, float)
                     + (np.asarray(ctrl.k_r, float) + k_r1 * np.eye(3)) @ np.asarray(ctrl.e_r, float)
                     + np.asarray(ctrl.e_phi, float))
         else:
-            pred = d[2, 6:9] - nu
-        out[6:9] = pred + corr[6:9] + h_r1 * (xh[6:9] - xr_m)
-        out[9:11] = self._xa_bound_dot(xb, vt, xr_m, qbar, h, thr)
+            pred = d[2, BODY_RATES] - nu
+        out[BODY_RATES] = pred + corr[BODY_RATES] + h_r1 * (xh[BODY_RATES] - xr_m)
+        out[_XA_BOUND] = self._xa_bound_dot(xb, vt, xr_m, qbar, h, thr)
         return out, (eta_vt, eta_r, h_vt1, h_r1, k_r1, xc)
 
     def step(self, t: float, measurement: dict, u_applied,
@@ -353,7 +357,7 @@ class SixDofObserver:
                 k3, _ = self._rhs(z + 0.5 * dt * k2, *args)
                 k4, _ = self._rhs(z + dt * k3, *args)
                 z = z + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            self.x_hat, self.xa_bound = z[:9], z[9:11]
+            self.x_hat, self.xa_bound = z[FLIGHT_STATES], z[_XA_BOUND]
         self._t = float(t)
         _, (eta_vt, eta_r, h_vt1, h_r1, k_r1, xc) = self._rhs(
             np.concatenate([self.x_hat, self.xa_bound]), y, surf, thr, h, controller, nu, nu2)

@@ -8,7 +8,8 @@
     unit   ft/s  rad ...      rad/s     ft    ft    ft (altitude, positive up)
 
 Longitudinal (``longitudinal.GhvLongitudinal``), x shape (5,): eq. (4.1)'s [VT, θ, α, q] in its
-order, plus the altitude h (ft).
+order, plus the altitude h (ft). The longitudinal observer's and EnKF's state x̂ = [V̂T, θ̂, α̂,
+q̂] (4.68) is its first four (``LON_FLIGHT_STATES``), same indices.
 
 Use the names, never the numbers: ``x[ALPHA]``, ``xs[:, BETA]``, ``x[BODY_RATES]``. The numba
 kernels read them as compile-time constants, so named and literal indices compile alike.
@@ -23,8 +24,10 @@ EULER = slice(PHI, PSI + 1)
 AERO_ANGLES = slice(BETA, ALPHA + 1)
 #: xr = [p, q, r] (eq. (1.27)), rad/s
 BODY_RATES = slice(P, R + 1)
-#: The states an NDI stage reads from an estimate: VT through r
+#: The states an NDI stage reads from an estimate: VT through r. The 6-DOF observer's and
+#: EnKF's state x̂ = [VT, Φ, xa, xr] (5.69) is this part of the layout, same indices.
 FLIGHT_STATES = slice(VT, R + 1)
+N_FLIGHT_STATES = R + 1
 
 #: Name and unit of each state (model vocabulary).
 STATE_NAMES = ("VT_fps", "phi_rad", "theta_rad", "psi_rad", "beta_rad", "alpha_rad", "p_rps",
@@ -36,6 +39,7 @@ STATE_FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r
 # -- longitudinal -----------------------------------------------------------------------------
 LON_VT, LON_THETA, LON_ALPHA, LON_Q, LON_H = range(5)
 LON_N_STATES = 5
+LON_FLIGHT_STATES = slice(LON_VT, LON_Q + 1)
 LON_STATE_NAMES = ("VT_fps", "theta_rad", "alpha_rad", "q_rps", "h_ft")
 #: The 6-DOF index of each longitudinal state (the longitudinal plant reports a 6-DOF vector).
 LON_IN_SIX_DOF = (VT, THETA, ALPHA, Q, H)
