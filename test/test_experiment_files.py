@@ -97,7 +97,8 @@ def test_e3_bfsc_limit_cycles_in_its_transition_band_on_this_vehicle(beta_double
     SMSC's (measured 4134 / 4184 vs 1022 / 1306 deg, 6 / 10 deg) because it limit-cycles (0.6 deg
     peak to peak, 1.25 Hz) while β sits in its transition band [4, 4.5] deg. There (3.16)
     presents the output gain Kβ + (ẏm + Kβ ym)∂F′*/∂β = 35-41 / 35-68 1/s (Kβ = 2, ρβ = 3,
-    δβ = 0.5 deg), above what this β loop carries (test_ghv_closed_loop: the tracking law with
+    δβ = 0.5 deg), above what this β loop carries (test_ghv_closed_loop.py::
+    test_bfsc_beta_limit_cycle_is_the_loop_gain_of_its_transition_band: the tracking law with
     Kβ = 40 cycles the same way, with 16 it does not). Asserted so that a change shows up."""
     for amp in (6, 10):
         tv_smsc = surface_activity_deg(beta_doublets[("smsc", amp)])
@@ -130,7 +131,7 @@ def disturbance_cases():
 
 
 def test_e2_e3_disturbance_cases(disturbance_cases):
-    """Section 2.5.2 / 3.6.2 with the equivalent force pulses (sim/closed_loop.py), measured:
+    """Section 2.5.2 / 3.6.2 with the files' equivalent force pulses, measured:
     α case (+z at 17 s, positive half): tracking 13.86 deg > αmax + δ; BFSC 13.46 deg, inside;
     SMSC 14.00 deg: as printed, once y passes ymax + δ its mode M = I tracks yth = 13.5 deg
     instead of ym = 7.4 deg with K2 = K1, which pulls back less than the tracking law (no
@@ -375,7 +376,7 @@ def test_background_nodes_of_each_experiment_are_the_nodes_no_stage_reads():
     """``ghv launch`` lowers the priority of the nodes no stage waits for (``graph.background_nodes``):
     the recorder always; the sensors in the full-state-feedback experiments (E1-E4, E10, E11),
     not in the observer-based ones (E5, E7, E9), whose estimator or law reads the measurements."""
-    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.runtime.config_io import node_parameters
     from ghv_ros.graph import NODES, background_nodes
 
     seen = set()

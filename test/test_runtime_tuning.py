@@ -18,9 +18,9 @@ import pytest
 
 from conftest import REPO, ClockProbe, duration_layer, launch_argv
 from ghv_ros.analysis.load import load_run
-from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
-from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
-from ghv_ros.sim.closed_loop import controller_assumed_model
+from ghv_ros.stages.assumed_model import controller_assumed_model
+from ghv_ros.stages.position_ndi import PositionNdiComponent, PositionNdiConfig
+from ghv_ros.stages.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.sim.runner import run as sim_run
 
 NOT_TUNABLE = "not tunable in flight: restart the node with the new value"

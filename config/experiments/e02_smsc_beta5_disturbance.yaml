@@ -2,7 +2,7 @@
 # timing our choice) with a -y force pulse at 20 s for 1 s on the negative half. The text's
 # 2000 lbf changes beta-dot by 5.5e-5 rad/s on this 200,000 lb vehicle; the equivalent used
 # here, 1.1e6 lbf (beta-dot -0.03 rad/s), is sized so that the tracking law passes the HIFiRE
-# unstart value -5.4 deg (sim/closed_loop.py E2_BETA_DISTURBANCE_LBF).
+# unstart value -5.4 deg.
 # Outer law: the SMSC position-level law (K1 = K2 = diag(1, 4), eps_th = 0.05 deg, eps_m = 0.2). Seed 1.
 # Measured (ghv sim): beta min -4.94 deg; total variation of the surface commands 861 deg.
 # Mechanism: K2,beta eth = 4 eth against the pulse's beta-dot of -1.72 deg/s leaves beta 0.43 deg

@@ -1,6 +1,6 @@
 # E02 variant (NOT the text's (2.52)): layer on an E02 SMSC beta file, e.g.
 #   ghv sim config/experiments/e02_smsc_beta5_disturbance.yaml config/experiments/e02_smsc_beta_disturbance_margin.yaml
-# Mechanism of the beta disturbance case (measured, sim/closed_loop.py): the -y pulse gives
+# Mechanism of the beta disturbance case (measured, ghv sim): the -y pulse gives
 # beta-dot d = F/(m VT) = -1.72 deg/s for 1 s. SMSC is then in its constraining mode (m = 1) with
 # a still reference (ym = -5 deg, ym-dot = 0), where the sliding gain KSC (2.17) = -|ym-dot| is 0
 # and only K2,beta eth acts: beta settles where K2 eth = |d|, i.e. |d| / K2 = 1.72 / 4 = 0.43 deg

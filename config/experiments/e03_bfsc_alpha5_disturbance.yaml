@@ -2,7 +2,7 @@
 # 30 s; timing our choice) with a +z force pulse at 17 s for 1 s on the positive half (+z raises
 # alpha, eq. (1.32)). The text's 1250 lbf changes alpha-dot by 3.4e-5 rad/s on this 200,000 lb
 # vehicle; the equivalent used here, 6.5e6 lbf (alpha-dot +0.18 rad/s), is sized so that the
-# tracking law leaves the set (alpha > 13.5 deg; sim/closed_loop.py E2_ALPHA_DISTURBANCE_LBF).
+# tracking law leaves the set (alpha > 13.5 deg).
 # Outer law: the BFSC position-level law (Kp = diag(1, 2), rho_alpha = 2, rho_beta = 3). Seed 1.
 # Measured (ghv sim): alpha max 13.46 deg (inside).
 /**:

@@ -2,7 +2,7 @@
 # timing our choice) with a -y force pulse at 20 s for 1 s on the negative half. The text's
 # 2000 lbf changes beta-dot by 5.5e-5 rad/s on this 200,000 lb vehicle; the equivalent used
 # here, 1.1e6 lbf (beta-dot -0.03 rad/s), is sized so that the tracking law passes the HIFiRE
-# unstart value -5.4 deg (sim/closed_loop.py E2_BETA_DISTURBANCE_LBF).
+# unstart value -5.4 deg.
 # Outer law: the BFSC position-level law (Kp = diag(1, 2), rho_alpha = 2, rho_beta = 3). Seed 1.
 # Measured (ghv sim): beta min -4.61 deg (0.11 deg past -4.5); total variation 4971 deg (SMSC 861): the band's limit cycle.
 /**:

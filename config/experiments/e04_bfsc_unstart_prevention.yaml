@@ -5,7 +5,7 @@
 # from trim to alpha_trim - 5.8 deg (~ -3.4 deg) and beta = 2.5 deg over 3 s from t = 2 s, hold 12 s,
 # ramp back (our design: Fig. 3.13 is not readable; at alpha = -3.4 deg the outer ellipse ends at
 # |beta| = 3.4 deg, and beyond beta ~ 2.6 deg the BFSC box corner alpha = -4.5 deg is outside it).
-# Seed 1. See sim/closed_loop.py (E4_*) for the measured numbers.
+# Seed 1. Measured numbers: docs/results.md, E4.
 # Measured (ghv sim): alpha >= -4.22 deg, outer-ellipse value <= 0.94, no unstart.
 /**:
   ros__parameters:

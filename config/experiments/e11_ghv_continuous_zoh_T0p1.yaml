@@ -3,7 +3,7 @@
 # at T = 0.1 s (the velocity stage's rate), the plant holding each command for T
 # (zero-order hold). Mach 6, 80,000 ft trim; VT held by the PID on throttle sampled at T. Plant as the
 # text's E11: no input time delay, no inlet unstart model, "direct" surfaces (the "digital control
-# signal" of 7.6: 250 Hz, +-30 deg, 10,000 deg/s; components/plant.py ACTUATOR_MODELS). Assumed
+# signal" of 7.6: 250 Hz, +-30 deg, 10,000 deg/s; stages/plant.py ACTUATOR_MODELS). Assumed
 # model fitted at trim and perturbed per Table 5.1, seed 1 (as run_e11(seed=1), docs/results.md E11).
 # Command (E11_TRAJECTORY): +-5 deg/s roll-rate doublet on [1, 5) s and a 0.5 deg/s pitch-rate step
 # on [4, 7) s: the E10 shape scaled to the GHV at Mach 6. Command limits +-30 deg and |dt,r - dt,l| <=
