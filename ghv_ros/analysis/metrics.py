@@ -213,7 +213,12 @@ class Timing:
 
 
 def ise(t: np.ndarray, e: np.ndarray) -> float:
-    """Integrated square error ∫ e² dt over the samples (4.138), trapezoidal rule. Units: [e]²·s."""
+    """Integrated square error (4.138), ∫ e² dt from the first sample to the last.
+
+    Quadrature: the trapezoidal rule on the sample instants, Σ (t_k − t_k−1)·(e_k² + e_k−1²)/2
+    over k = 1 … N−1, summed exactly (``Trapezoid``). This is the package's one ISE: ``ghv
+    analyze`` and ``ghv sim`` (through ``RunMetrics``), the in-process loops and the Monte Carlo
+    tables all compute it here. t: (N,) s; e: (N,) any unit; returns [e]²·s."""
     t = np.asarray(t, dtype=float)
     e = np.asarray(e, dtype=float)
     if t.shape != e.shape or t.ndim != 1:

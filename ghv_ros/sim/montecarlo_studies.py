@@ -21,6 +21,7 @@ import dataclasses
 
 import numpy as np
 
+from ghv_ros.sim.divergence import DivergedError
 from ghv_ros.sim.montecarlo import GridAxis, Metric, Study
 
 GRID = (-0.25, -0.125, 0.0, 0.125, 0.25)
@@ -56,19 +57,16 @@ _E8_KEYS = {"ise_alpha_tilde": "ise_alpha", "ise_beta_tilde": "ise_beta", "ise_e
             "ise_e_q": "ise_q", "ise_e_r": "ise_r"}
 
 
-class EpisodeDiverged(FloatingPointError):
-    """The closed loop of an episode diverged; the engine records it as a failed episode."""
-
-
 def _adapt(result: dict, keys: dict) -> dict:
     if result.get("diverged"):
-        raise EpisodeDiverged(f"closed loop diverged at t = {result.get('diverged_at_s')} s")
+        t = result.get("diverged_at_s")
+        raise DivergedError(float("nan") if t is None else float(t), "episode stopped")
     return {k: float(result[v]) for k, v in keys.items()}
 
 
 def e6_episode(params: dict) -> dict:
     """An E6 episode of :func:`ghv_ros.sim.montecarlo_episodes.run_e6_episode`, with the
-    study's metric names; a diverged loop raises :class:`EpisodeDiverged`."""
+    study's metric names; a diverged loop raises :class:`~ghv_ros.sim.divergence.DivergedError`."""
     from ghv_ros.sim.montecarlo_episodes import run_e6_episode
 
     return _adapt(run_e6_episode(params), _E6_KEYS)

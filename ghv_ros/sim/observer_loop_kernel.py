@@ -59,7 +59,8 @@ import math
 
 import numpy as np
 
-from ghv_ros.components.observer_based_ndi import RampedDoublet
+from ghv_ros.analysis.metrics import ise
+from ghv_ros.stages.observer_based_ndi import RampedDoublet
 from ghv_ros.estimation.longitudinal_observer import LongitudinalObserver
 from ghv_ros.estimation.observer_gains import MAX_RK4_SUBSTEPS
 from ghv_ros.models._jit import njit
@@ -628,8 +629,8 @@ def summary_metrics(sig: np.ndarray, T: float, diverged_at_s: float | None) -> d
     theta = sig[1] / DEG
     q = sig[2] / DEG
     out["alpha_rms"] = _rms(alpha)
+    t = np.arange(k) * T  # the sample instants, as LoopResult.t
     for name, e in (("alpha", alpha), ("theta", theta), ("q", q)):
-        out[f"ise_{name}"] = float(np.sum(e * e) * T)
-    meas = sig[3] / DEG
-    out["ise_q_meas"] = float(np.sum(meas ** 2) * T)
+        out[f"ise_{name}"] = ise(t, e)
+    out["ise_q_meas"] = ise(t, sig[3] / DEG)
     return out

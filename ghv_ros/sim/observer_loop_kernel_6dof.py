@@ -53,7 +53,8 @@ import math
 
 import numpy as np
 
-from ghv_ros.components.observer_based_ndi import RampedDoublet
+from ghv_ros.analysis.metrics import ise
+from ghv_ros.stages.observer_based_ndi import RampedDoublet
 from ghv_ros.estimation.observer_gains import MAX_RK4_SUBSTEPS
 from ghv_ros.estimation.six_dof_observer import SixDofObserver, _signed
 from ghv_ros.models import _jit
@@ -812,12 +813,10 @@ def summary_metrics(sig: np.ndarray, T: float, diverged_at_s: float | None) -> d
            "diverged_at_s": diverged_at_s}
     if k == 0:
         return out
-    for i, name in enumerate(_SIG_NAMES[:8]):
+    t = np.arange(k) * T  # the sample instants, as LoopResult.t
+    for i, name in enumerate(_SIG_NAMES):
         e = sig[i] / DEG
         if name == "alpha":
             out["alpha_rms"] = _rms(e)
-        out[f"ise_{name}"] = float(np.sum(e * e) * T)
-    for i, name in enumerate(_SIG_NAMES[8:]):
-        meas = sig[8 + i] / DEG
-        out[f"ise_{name}"] = float(np.sum(meas ** 2) * T)
+        out[f"ise_{name}"] = ise(t, e)
     return out

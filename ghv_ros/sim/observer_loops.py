@@ -5,15 +5,15 @@ ROS-free. One loop per experiment, each a pure function of its parameters (seeds
 * :func:`run_e5` (section 4.6): truth :class:`~ghv_ros.models.ghv.longitudinal.GhvLongitudinal`
   (RK4, 1 ms) behind the 0.01 s input delay and the dissertation's actuators (ζ 0.7, 25 Hz,
   ±30 deg, 100 deg/s); measured VT, θ, q (+ the altitude for q̄); the chapter 4 law
-  (:func:`~ghv_ros.components.observer_based_ndi.e5_config`);
+  (:func:`~ghv_ros.stages.observer_based_ndi.e5_config`);
 * :func:`run_e7` (section 5.6): the fused 6-DOF truth plant (same delay and actuators, RK4
   1 ms, inlet unstart model on); measured VT, Φ = [φ, θ, ψ], p, q, r; the chapter 5 law;
 * :func:`run_e9` (section 6.3): the same plant and sensors; the chapter 6 law (BFSC on the
   estimated α̂, β̂).
 
-A run's parameters (:class:`~ghv_ros.components.observer_based_law.LoopParams`) and the law
+A run's parameters (:class:`~ghv_ros.stages.observer_based_law.LoopParams`) and the law
 component built from them (``law_component``, also built by the graph's estimator and velocity
-nodes) live in ``ghv_ros.components.observer_based_law``; they are re-exported here.
+nodes) live in ``ghv_ros.stages.observer_based_law``; they are re-exported here.
 
 ``LoopParams.estimator`` selects what gives the laws α̂ (and β̂, x̂r):
 
@@ -81,11 +81,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ghv_ros.components.estimator import EstimatorComponent, EstimatorConfig
-from ghv_ros.components.observer_based_law import (  # noqa: F401 (re-exported)
+from ghv_ros.analysis.metrics import ise
+from ghv_ros.stages.estimator import EstimatorComponent, EstimatorConfig
+from ghv_ros.stages.observer_based_law import (  # noqa: F401 (re-exported)
     CASES, DEG, ESTIMATORS, GRAPH_PARAMETERS, NOISE_CASES, OBSERVER_BASED_PARAMETERS, LoopParams,
     _component, law_component, loop_params_from_graph, models_at_trim)
-from ghv_ros.components.observer_based_ndi import ObserverBasedNdiComponent
+from ghv_ros.stages.observer_based_ndi import ObserverBasedNdiComponent
 from ghv_ros.models.actuators import SecondOrderActuators
 from ghv_ros.models.delay import InputDelay
 from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
@@ -93,6 +94,7 @@ from ghv_ros.models.ghv.plant_loop import FusedGhvPlant
 from ghv_ros.models.ghv.state import ALPHA, BETA, BODY_RATES, EULER, H, Q, THETA, VT
 from ghv_ros.models.integrators import rk4_step
 from ghv_ros.models.sensors import SensorConfig, SensorModel
+from ghv_ros.sim.divergence import DivergedError
 
 __all__ = ["LoopParams", "LoopResult", "run_loop", "run_e5", "run_e7", "run_e9",
            "models_at_trim", "simulate", "estimator_config", "law_component", "NOISE_CASES",
@@ -106,14 +108,6 @@ STANDIN_SIGMA = np.array([0.02, 0.05]) * DEG
 #: sensor channel of each Ghv6Dof state (None: not a sensor channel)
 _CHANNEL_OF_STATE = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r",
                      None, None, "altitude")
-
-
-class DivergedError(FloatingPointError):
-    """The loop left the models' domain (non-finite or non-physical state) at time ``t``."""
-
-    def __init__(self, t: float, message: str):
-        super().__init__(f"closed loop diverged at t = {t:.2f} s: {message}")
-        self.t = float(t)
 
 
 # -- plants -------------------------------------------------------------------------------
@@ -174,7 +168,7 @@ _NU_CHOICE = {True: "nu", "nu1": "nu1", False: "none"}
 
 
 def estimator_config(p: LoopParams) -> EstimatorConfig:
-    """The :class:`~ghv_ros.components.estimator.EstimatorConfig` of a loop (the estimator
+    """The :class:`~ghv_ros.stages.estimator.EstimatorConfig` of a loop (the estimator
     node's parameters for the same run)."""
     sv, sw = p.sigmas
     gains = p.observer_gains if isinstance(p.observer_gains, str) else ""
@@ -395,11 +389,11 @@ class LoopResult:
             out[f"{name}_peak"] = _peak(e)
             out[f"{name}_late_rms"] = _rms(e[late])
             out[f"{name}_settled_rms"] = _rms(e[settled])
-            out[f"ise_{name}"] = float(np.sum(e * e) * T)
+            out[f"ise_{name}"] = ise(self.t, e)
         out["settled_fraction"] = float(np.mean(settled))
         meas = self.rows["rate_err_meas"] / DEG
         for j, name in enumerate(("q",) if p.experiment == "E5" else ("p", "q", "r")):
-            out[f"ise_{name}_meas"] = float(np.sum(meas[:, j] ** 2) * T)
+            out[f"ise_{name}_meas"] = ise(self.t, meas[:, j])
         out["alpha_err0_deg"] = float(errs["alpha"][0])
         nees = self.rows["nees"][:, 0]
         if np.any(np.isfinite(nees)):

@@ -1,7 +1,7 @@
 """Deterministic in-process sampled-data loop for E10 (F-16) and E11 (GHV), chapter 7.
 
 The plant is integrated with a fixed step ``dt`` (1 ms, RK4); the controller
-(:class:`~ghv_ros.components.sampled_data_velocity_ndi.SampledDataVelocityNdi`) runs every
+(:class:`~ghv_ros.stages.sampled_data_velocity_ndi.SampledDataVelocityNdi`) runs every
 T = ``controller.period_s`` (a whole number of plant steps) and the plant holds its command
 in between (zero-order hold).
 
@@ -18,7 +18,7 @@ Latency semantics (what "sample n" means here):
   by default (``GHV_ACTUATORS["direct"]``, see there why). The actuators are not part of
   the law's model (they are model error).
 
-F-16 step (``components/f16_plant.F16LoopPlant``, shared with the plant node): the actuator
+F-16 step (``stages/f16_plant.F16LoopPlant``, shared with the plant node): the actuator
 positions are advanced exactly over dt (exponential lag, the change clipped to the rate limit
 times dt, positions clipped to the stops) and the airframe takes one ``F16Model.step_rk4_seq``
 step with the mid-step surface positions held (second-order accurate coupling, the numba fast
@@ -36,9 +36,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ghv_ros.components.f16_plant import F16LoopPlant  # noqa: F401 (re-exported)
-from ghv_ros.components.plant import ACTUATOR_MODELS
-from ghv_ros.components.sampled_data_velocity_ndi import (  # noqa: F401 (re-exported)
+from ghv_ros.analysis.metrics import ise
+from ghv_ros.stages.f16_plant import F16LoopPlant  # noqa: F401 (re-exported)
+from ghv_ros.stages.plant import ACTUATOR_MODELS
+from ghv_ros.stages.sampled_data_velocity_ndi import (  # noqa: F401 (re-exported)
     E11_TRAJECTORY, GhvContext, RateTrajectory, SampledDataVelocityNdi, e10_config,
     e11_config, e11_controller, ghv_context, make_f16_adapter, make_ghv_adapter)
 from ghv_ros.control.reference_model import ReferenceModel
@@ -164,11 +165,10 @@ class LoopResult:
         return np.max(np.abs(self.error), axis=0)
 
     def ise(self) -> np.ndarray:
-        """∫ (y − ym)² dt per axis (trapezoid rule), (rad/s)²·s (inf if diverged)."""
+        """ISE (4.138) ∫ (y − ym)² dt per axis, (rad/s)²·s (inf if diverged)."""
         if self.diverged:
             return np.full(3, np.inf)
-        e2 = self.error ** 2
-        return np.sum(0.5 * (e2[1:] + e2[:-1]) * np.diff(self.t)[:, None], axis=0)
+        return np.array([ise(self.t, e) for e in self.error.T])
 
     def rms_error_after(self, t0: float) -> np.ndarray:
         """RMS of y − ym per axis over t ≥ t0, rad/s (inf if diverged)."""
@@ -301,7 +301,7 @@ def run_e10(period_s: float, law: str = "sampled_data", t_final: float = 10.0,
                                  t_final, vehicle="f16")
 
 
-#: GHV surface models of :func:`run_e11`: the plant's table (``components.plant.
+#: GHV surface models of :func:`run_e11`: the plant's table (``stages.plant.
 #: ACTUATOR_MODELS``, see there why E11 uses "direct"), the plant node's ``actuators`` parameter.
 GHV_ACTUATORS = ACTUATOR_MODELS
 
