@@ -90,7 +90,7 @@ def time_sampled_data(steps, rng):
 
 def time_observer_based(experiment: str, case: str, loop_s: float) -> float:
     """Mean wall time of the observer-based law component's ``step`` in a closed loop."""
-    from ghv_ros.components.observer_based_law import LoopParams, law_component
+    from ghv_ros.stages.observer_based_law import LoopParams, law_component
     from ghv_ros.sim.observer_loops import simulate
 
     p = LoopParams(experiment=experiment, case=case, estimator="truth", tf_s=loop_s)

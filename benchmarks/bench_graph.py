@@ -36,7 +36,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     files = [str(REPO / "config/default.yaml"), str(REPO / "config/experiments" / f"{args.experiment}.yaml")]
 
-    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.runtime.config_io import node_parameters
     from ghv_ros.sim.runner import run
 
     sim_s = float(node_parameters(files, "plant").get("duration_s", 10.0))

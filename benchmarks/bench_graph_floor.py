@@ -60,7 +60,7 @@ def _node(role: str, seconds: float, expected: int) -> int:
     import rclpy
     from rclpy.experimental import EventsExecutor
 
-    from ghv_ros.nodes.runtime import message_class, qos_for
+    from ghv_ros.nodes.executable import message_class, qos_for
     from ghv_ros.topics import BY_NAME
 
     if role in ("recorder", "sensors"):

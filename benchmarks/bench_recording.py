@@ -152,7 +152,7 @@ def publisher_main(mode: str, rates: list[str], step_s: float, drain_s: float) -
     from ghv_msgs.msg import VehicleState
     from rclpy.serialization import serialize_message
 
-    from ghv_ros.nodes.runtime import qos_for
+    from ghv_ros.nodes.executable import qos_for
 
     rclpy.init()
     node = rclpy.create_node("bench_recording_publisher")
@@ -309,7 +309,7 @@ def mix_publisher_main(mode: str, topics: list[str], templates: Path, rates: lis
 
     import rclpy
 
-    from ghv_ros.nodes.runtime import qos_for
+    from ghv_ros.nodes.executable import qos_for
 
     tmpl = pickle.loads(templates.read_bytes())
     rclpy.init()

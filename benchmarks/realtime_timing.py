@@ -66,7 +66,7 @@ class Probe:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
-        from ghv_ros.nodes.runtime import message_class
+        from ghv_ros.nodes.executable import message_class
         from ghv_ros.topics import BY_NAME
 
         self.arrivals: dict[str, dict[int, int]] = {t: {} for t in topics}

@@ -1,7 +1,7 @@
 # Base parameters of the node graph (ROS format: node_name: ros__parameters: ...). Experiment
 # files in config/experiments/ are layered on top of this one (later files win).
 # The /** section is read by every node: clock mode, stage rates (each consumer knows its
-# producers' periods: ghv_ros/components/schedule.py), flight condition, assumed-model seed.
+# producers' periods: ghv_ros/runtime/schedule.py), flight condition, assumed-model seed.
 # Units: rates in Hz, times in s, angles in degrees only where the name says _deg.
 /**:
   ros__parameters:

@@ -3,7 +3,7 @@
 Every node declares the rates of *all* stages (parameters ``graph.<stage>_rate_hz``, normally set
 once for every node by the ``/**:`` section of the experiment's parameter file), so that a
 consumer knows each producer's period and can apply the latency semantics of
-``ghv_ros.components.schedule``. ``graph.clock_mode`` is ``lockstep`` or ``realtime``.
+``ghv_ros.runtime.schedule``. ``graph.clock_mode`` is ``lockstep`` or ``realtime``.
 """
 
 from __future__ import annotations
@@ -43,10 +43,10 @@ GLOBAL_PARAMETERS = frozenset(
     # every stage's input guard and fault injection (nodes/stage.py, nodes/base.py)
     | {"fault.drop_topics", "fault.drop_fraction", "fault.drop_seed", "max_stamp_ahead_s",
        "stale_timeout_s", "lost_sample_policy"}
-    # every stage's rate and latency watch (realtime; nodes/stage.py, components/rate_watch.py)
+    # every stage's rate and latency watch (realtime; nodes/stage.py, runtime/rate_watch.py)
     | {"watch.window_s", "watch.min_rate_fraction", "watch.max_latency_s", "watch.max_late_fraction"}
     # the observer-based law settings, read by the estimator and velocity nodes
-    # (components/observer_based_law.OBSERVER_BASED_PARAMETERS)
+    # (stages/observer_based_law.OBSERVER_BASED_PARAMETERS)
     | {f"observer_based.{k}" for k in ("preset", "case", "amplitude_deg", "doublet_about", "roll_ramp_s",
                                        "model_seed", "gamma_tv", "cm_delta_bar_rule", "doublet_width_s",
                                        "beta_rate_limit_dps", "roll_hold_gain")}

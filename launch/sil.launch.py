@@ -42,7 +42,7 @@ def _nodes(context):
     # stage's inputs have matched their publishers, as `ghv launch` does.
     stages = [n for n in chosen if n != "plant"]
     extra = {"plant": [{"start_when_recorder_ready": True, "start_when_inputs_ready": ",".join(stages)}]}
-    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.runtime.config_io import node_parameters
     from ghv_ros.graph import NODES as ALL_NODES, background_nodes
 
     params = {n: node_parameters(files, n) for n in ALL_NODES}

@@ -230,7 +230,7 @@ def test_one_meaning_for_a_value_in_ghv_sim_and_on_the_graph(tmp_path):
         assert r.returncode == 2 and "duration_s" in r.stderr and "Traceback" not in r.stderr, r.stdout + r.stderr
     layer = tmp_path / "big.yaml"
     layer.write_text("plant:\n  ros__parameters:\n    duration_s: 1.0e12\n")
-    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.runtime.config_io import node_parameters
 
     assert node_parameters([str(layer)], "plant")["duration_s"] == 1.0e12
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from observer_based_loops import DEG, run_six_dof
-from ghv_ros.components.observer_based_ndi import ObserverBasedNdiComponent, e7_config
+from ghv_ros.stages.observer_based_ndi import ObserverBasedNdiComponent, e7_config
 from ghv_ros.control.observer_based_ndi_6dof import (AeroAngleBound, EulerRateCommand,
                                                      attitude_kinematics,
                                                      largest_feasible_scale, rate_basis)

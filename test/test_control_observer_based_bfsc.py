@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 from observer_based_loops import DEG, EST_SIGMA, run_six_dof
-from ghv_ros.components.observer_based_ndi import ObserverBasedNdiComponent, e9_config
+from ghv_ros.stages.observer_based_ndi import ObserverBasedNdiComponent, e9_config
 from ghv_ros.control.inversion import right_inverse
 from ghv_ros.control.observer_based_bfsc import C_P, ObserverBasedBFSC
 from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
@@ -214,7 +214,7 @@ def test_e9_position_level_options_are_validated():
                      (dict(position_rate_limit_dps=(2.0,)), "position_rate_limit_dps")):
         with pytest.raises(ValueError, match=key):
             e9_config(**bad).validate()
-    from ghv_ros.components.observer_based_ndi import e7_config
+    from ghv_ros.stages.observer_based_ndi import e7_config
     with pytest.raises(ValueError, match="E9"):
         e7_config(roll_hold_gain=1.0).validate()
 

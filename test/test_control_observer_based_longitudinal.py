@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from observer_based_loops import DEG, run_longitudinal
-from ghv_ros.components.observer_based_ndi import (ObserverBasedNdiComponent,
+from ghv_ros.stages.observer_based_ndi import (ObserverBasedNdiComponent,
                                                    cm_delta_bar_bound_20_percent, e5_config)
 from ghv_ros.control.observer_based_ndi_longitudinal import (AlphaBound,
                                                              ObserverBasedNDILongitudinal,

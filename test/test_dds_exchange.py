@@ -9,7 +9,7 @@ from ghv_msgs.msg import ReferenceCommand
 from mcap_ros2.reader import read_ros2_messages
 
 from conftest import wait_for
-from ghv_ros.nodes.runtime import qos_for
+from ghv_ros.nodes.executable import qos_for
 
 
 def test_reference_process_to_this_process(ros_env, node_processes):

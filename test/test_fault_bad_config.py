@@ -10,7 +10,7 @@ import time
 import pytest
 
 from conftest import launch_argv, processes_matching
-from ghv_ros.components.config_io import check_parameter_files
+from ghv_ros.runtime.config_io import check_parameter_files
 
 KNOWN = ["plant", "reference", "recorder", "launcher"]
 

@@ -24,7 +24,7 @@ INJECTOR = textwrap.dedent('''
     from rclpy.time import Time
     from ghv_msgs.msg import (BodyRateCommand, InletStatus, ReferenceCommand, StateEstimate,
                               SurfaceCommand, VehicleState)
-    from ghv_ros.nodes.runtime import qos_for
+    from ghv_ros.nodes.executable import qos_for
 
     rclpy.init()
     node = rclpy.create_node("bad_value_injector")

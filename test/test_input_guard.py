@@ -8,10 +8,10 @@ from types import SimpleNamespace
 
 import pytest
 
-from ghv_ros.components.input_guard import (ACCEPT, ANGLES_AERO, BODY_RATES, DEG, DROP, REJECT, CommandLimits,
+from ghv_ros.runtime.input_gate import (ACCEPT, ANGLES_AERO, BODY_RATES, DEG, DROP, REJECT, CommandLimits,
                                             DropInjector, InputGate, StaleMonitor, checker_for, clip_reference,
                                             reference_checker)
-from ghv_ros.components.schedule import InputSpec, TickInputs
+from ghv_ros.runtime.schedule import InputSpec, TickInputs
 
 P = 10_000_000  # 100 Hz, ns
 

@@ -1,12 +1,13 @@
-"""Layering of the package (issue 7), checked on the source with ``ast`` (no import is run).
+"""Layering of the package, checked on the source with ``ast`` (no import is run).
 
-* nodes/, components/, control/, models/, estimation/ never import ``ghv_ros.sim`` or
-  ``ghv_ros.cli``: what a node and the in-process runner share lives in components/;
-* components/, control/, models/, estimation/, sim/, analysis/ never import ``rclpy``: the
+* nodes/, stages/, runtime/, control/, models/, estimation/ never import ``ghv_ros.sim`` or
+  ``ghv_ros.cli``: what a node and the in-process runner share lives in stages/ (the logic
+  behind each node) and runtime/ (sampling schedule, input gate, rate watch, configuration);
+* stages/, runtime/, control/, models/, estimation/, sim/, analysis/ never import ``rclpy``: the
   numerical core, the in-process runner and the analysis run without ROS.
 
 Every import counts, at module level or inside a function (the nodes import lazily), absolute or
-relative (``from ..sim import x`` in ``ghv_ros/components`` is ``ghv_ros.sim``), and so does
+relative (``from ..sim import x`` in ``ghv_ros/stages`` is ``ghv_ros.sim``), and so does
 ``importlib.import_module("...")`` / ``__import__("...")`` with a literal name. The checker itself
 is tested on small sources that break each rule, so that a checker which finds nothing fails.
 """
@@ -20,8 +21,8 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "ghv_ros"
 
-NO_SIM_OR_CLI = ("nodes", "components", "control", "models", "estimation")
-NO_RCLPY = ("components", "control", "models", "estimation", "sim", "analysis")
+NO_SIM_OR_CLI = ("nodes", "stages", "runtime", "control", "models", "estimation")
+NO_RCLPY = ("stages", "runtime", "control", "models", "estimation", "sim", "analysis")
 FORBIDDEN_SIM_CLI = ("ghv_ros.sim", "ghv_ros.cli")
 FORBIDDEN_ROS = ("rclpy",)
 
@@ -91,20 +92,20 @@ def test_nodes_and_core_do_not_import_sim_or_cli():
     found, n = violations(NO_SIM_OR_CLI, FORBIDDEN_SIM_CLI)
     assert n > 50, f"only {n} modules found under {NO_SIM_OR_CLI}"
     assert not found, ("nodes/ and the ROS-free core must not import ghv_ros.sim or ghv_ros.cli "
-                       "(move what they share into ghv_ros/components):\n" + "\n".join(found))
+                       "(move what they share into ghv_ros/stages or ghv_ros/runtime):\n" + "\n".join(found))
 
 
 def test_core_sim_and_analysis_do_not_import_rclpy():
     found, n = violations(NO_RCLPY, FORBIDDEN_ROS)
     assert n > 50, f"only {n} modules found under {NO_RCLPY}"
-    assert not found, ("components/, control/, models/, estimation/, sim/ and analysis/ must run "
+    assert not found, ("stages/, runtime/, control/, models/, estimation/, sim/ and analysis/ must run "
                        "without ROS (no rclpy):\n" + "\n".join(found))
 
 
 @pytest.mark.parametrize("source, module, is_package, forbidden, expected", [
-    ("from ghv_ros.sim.closed_loop import run\n", "ghv_ros.nodes.x", False, FORBIDDEN_SIM_CLI,
-     [(1, "ghv_ros.sim.closed_loop"), (1, "ghv_ros.sim.closed_loop.run")]),
-    ("def f():\n    from ..sim import observer_loops\n", "ghv_ros.components.x", False,
+    ("from ghv_ros.sim.runner import run\n", "ghv_ros.nodes.x", False, FORBIDDEN_SIM_CLI,
+     [(1, "ghv_ros.sim.runner"), (1, "ghv_ros.sim.runner.run")]),
+    ("def f():\n    from ..sim import observer_loops\n", "ghv_ros.stages.x", False,
      FORBIDDEN_SIM_CLI, [(2, "ghv_ros.sim"), (2, "ghv_ros.sim.observer_loops")]),
     ("from .. import cli\n", "ghv_ros.models.x", False, FORBIDDEN_SIM_CLI, [(1, "ghv_ros.cli")]),
     ("from ... import sim\n", "ghv_ros.models.ghv", True, FORBIDDEN_SIM_CLI, [(1, "ghv_ros.sim")]),
@@ -118,9 +119,9 @@ def test_core_sim_and_analysis_do_not_import_rclpy():
     # not violations: similar names, and the allowed direction
     ("from ghv_ros.simulation import a\nimport ghv_ros.client\nimport rclpyx\n", "ghv_ros.nodes.x",
      False, FORBIDDEN_SIM_CLI + FORBIDDEN_ROS, []),
-    ("from .observer_based_law import LoopParams\n", "ghv_ros.components.x", False,
+    ("from .observer_based_law import LoopParams\n", "ghv_ros.stages.x", False,
      FORBIDDEN_SIM_CLI, []),
-    ("from ghv_ros.components.assumed_model import controller_assumed_model\n", "ghv_ros.sim.x",
+    ("from ghv_ros.stages.assumed_model import controller_assumed_model\n", "ghv_ros.sim.x",
      False, FORBIDDEN_SIM_CLI, []),
 ])
 def test_checker_finds_each_kind_of_import(source, module, is_package, forbidden, expected):

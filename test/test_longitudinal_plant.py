@@ -4,8 +4,8 @@ symmetric flight, and what it refuses."""
 import numpy as np
 import pytest
 
-from ghv_ros.components.longitudinal_plant import LongitudinalPlantComponent
-from ghv_ros.components.plant import PlantComponent, PlantConfig
+from ghv_ros.stages.longitudinal_plant import LongitudinalPlantComponent
+from ghv_ros.stages.plant import PlantComponent, PlantConfig
 from ghv_ros.models.disturbances import parse_pulses
 
 

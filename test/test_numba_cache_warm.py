@@ -107,7 +107,7 @@ def test_a_short_in_process_run_of_an_experiment_compiles_nothing(name):
 
 def test_the_f16_plant_node_component_compiles_nothing():
     def work():
-        from ghv_ros.components.f16_plant import F16PlantComponent, F16PlantConfig
+        from ghv_ros.stages.f16_plant import F16PlantComponent, F16PlantConfig
 
         plant = F16PlantComponent(F16PlantConfig(vt_fps=750.0, altitude_ft=20_000.0, xcg=0.25))
         plant.set_command([0.0, 0.0, 0.0])

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from ghv_ros.components import param_yaml
+from ghv_ros.runtime import param_yaml
 
 SCALARS = ["1.0e12", "1e3", "3", "3.0", "-3", "+7", ".inf", "-.inf", "+.INF", ".nan", ".NaN", "~", "null",
            "'3.0'", '"1e3"', "yes", "n", "On", "True", "FALSE", "0x1F", "010", "08", "1_000", "3.", ".5", "inf",
@@ -75,7 +75,7 @@ def test_a_file_rcl_refuses_is_refused_naming_the_file(tmp_path, text):
     path = tmp_path / "bad.yaml"
     path.write_text(f"/**:\n  ros__parameters:\n    v0: {text}\n")
     assert "refused" in _rcl(path)
-    from ghv_ros.components.config_io import check_parameter_files
+    from ghv_ros.runtime.config_io import check_parameter_files
 
     with pytest.raises(ValueError, match=str(path).replace("/", ".")):
         check_parameter_files([str(path)])

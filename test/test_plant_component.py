@@ -2,7 +2,7 @@
 
 The plant node and ``ghv sim`` integrate each output instant with ``advance(n)``; ``step()`` is
 the Python composition of section 1.4.1 (delay -> actuators -> RK4) that the module docstring
-of ``components/plant.py`` specifies. Both must give the same numbers exactly, including with
+of ``stages/plant.py`` specifies. Both must give the same numbers exactly, including with
 commands beyond the surface limits, disturbance pulses, no input delay and the E11 actuators.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ghv_ros.components.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
+from ghv_ros.stages.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
 from ghv_ros.models.disturbances import DisturbancePulse, DisturbanceSchedule
 
 CASES = {

@@ -1,4 +1,4 @@
-"""The rate and latency watch (components/rate_watch.py) on synthetic streams of arrival stamps,
+"""The rate and latency watch (runtime/rate_watch.py) on synthetic streams of arrival stamps,
 and the timer-interval statistics. No ROS: the component alone."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from ghv_ros.components.rate_watch import IntervalStats, RateWatch, WatchConfig
+from ghv_ros.runtime.rate_watch import IntervalStats, RateWatch, WatchConfig
 
 MS = 1_000_000
 P = 10 * MS  # a 100 Hz producer

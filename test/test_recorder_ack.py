@@ -29,7 +29,7 @@ class _Peer:
         from std_msgs.msg import String
 
         from ghv_msgs.msg import PublishCounts
-        from ghv_ros.nodes.runtime import qos_for
+        from ghv_ros.nodes.executable import qos_for
 
         self._ctx = rclpy.Context()
         rclpy.init(context=self._ctx)

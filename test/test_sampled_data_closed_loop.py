@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from ghv_ros.components.sampled_data_velocity_ndi import (
+from ghv_ros.stages.sampled_data_velocity_ndi import (
     E11_TRAJECTORY, RateTrajectory, SampledDataVelocityNdi,
     e10_config, e11_config)
 from ghv_ros.control.linear_multistep import ADAMS_BASHFORTH_2

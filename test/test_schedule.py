@@ -2,7 +2,7 @@
 
 import pytest
 
-from ghv_ros.components.schedule import InputSpec, TickInputs, is_due, latest_sample, period_ns
+from ghv_ros.runtime.schedule import InputSpec, TickInputs, is_due, latest_sample, period_ns
 
 
 def test_periods_are_integer_nanoseconds():

@@ -74,14 +74,14 @@ def new_run_id() -> str:
 
 
 def _report_qos():
-    from ghv_ros.nodes.runtime import qos_for
+    from ghv_ros.nodes.executable import qos_for
 
     return qos_for(PUBLISH_COUNTS)
 
 
 def ghv_nodes_on_domain(domain: int, wait_s: float = 0.5) -> list[str]:
     """Names of the ghv graph nodes (and launchers) discovered on ``domain`` within ``wait_s``."""
-    from ghv_ros.nodes.runtime import use_fastdds_profile
+    from ghv_ros.nodes.executable import use_fastdds_profile
 
     use_fastdds_profile()
     context = rclpy.Context()
@@ -119,7 +119,7 @@ class Manager:
         self.run_id = run_id
         self.launched = list(launched)
         self.domain = domain
-        from ghv_ros.nodes.runtime import use_fastdds_profile
+        from ghv_ros.nodes.executable import use_fastdds_profile
 
         use_fastdds_profile()  # the nodes, started after, inherit it
         self.context = rclpy.Context()

@@ -32,7 +32,7 @@ def _default_params() -> str:
 
 
 def _yaml_sections(path: str) -> list[str]:
-    from ghv_ros.components import param_yaml
+    from ghv_ros.runtime import param_yaml
 
     doc = param_yaml.load(path) or {}
     return list(doc) if isinstance(doc, dict) else []
@@ -123,7 +123,7 @@ def cmd_launch(args: argparse.Namespace) -> int:
             return 2
     if args.duration is not None:
         params.append(_duration_layer(args.duration))
-    from ghv_ros.components.config_io import check_parameter_files, node_parameters
+    from ghv_ros.runtime.config_io import check_parameter_files, node_parameters
 
     try:
         # Before any process starts: structure, value types and /** keys of every file (each
@@ -179,7 +179,7 @@ def cmd_launch(args: argparse.Namespace) -> int:
                                            "-p", f"max_late_fraction:={args.max_late_fraction!r}",
                                            "-p", f"overwrite:={str(args.overwrite).lower()}"],
                               netns=netns.get("recorder")))
-    from ghv_ros.components.config_io import node_parameters
+    from ghv_ros.runtime.config_io import node_parameters
     from ghv_ros.graph import background_nodes
 
     resolved = {n: node_parameters(params, n) for n in NODES}
@@ -504,7 +504,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
                         for t, node, gains in tuning), flush=True)
     t0 = time.monotonic()
     try:
-        from ghv_ros.components.config_io import check_parameter_files
+        from ghv_ros.runtime.config_io import check_parameter_files
 
         check_parameter_files(files)
         res = run(files, tuning=tuning,

@@ -21,7 +21,7 @@ Output-rate limit (optional, our addition; off by default): with
 ẏd = v + C f̂ (v the bracket inverted in (1.9), (2.10), (3.16)), is clipped per output to
 ±limit before the inversion, u = [C g Λ̂]† (sat(ẏd) − C f̂). It keeps the rate that a cascade's
 outer level asks of its inner level within what the inner level can stop (used on the GHV
-β channel, see ``components/position_ndi``); where |ẏd| ≤ limit the law is unchanged.
+β channel, see ``stages/position_ndi``); where |ẏd| ≤ limit the law is unchanged.
 
 Sampling: ``step`` is called once per controller sample T. It returns u computed from the
 current sample, then advances the reference model exactly (ZOH of r) and Ŵ, δΛ̂ by forward

@@ -31,10 +31,10 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
-from ghv_ros.components import param_yaml
-from ghv_ros.components.schedule import period_ns
+from ghv_ros.runtime import param_yaml
+from ghv_ros.runtime.schedule import period_ns
 from ghv_ros.graph import CLOCK_MODES, DEFAULT_RATES_HZ
-from ghv_ros.nodes.runtime import ConfigurationError, qos_for, say
+from ghv_ros.nodes.executable import ConfigurationError, qos_for, say
 from ghv_ros.topics import BRINGUP, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, bringup_endpoint
 
 # Parameters rclpy itself may receive for any node.
@@ -282,7 +282,7 @@ class GhvNode(LifecycleNode):
         """``fault.drop_topics``, ``fault.drop_fraction``, ``fault.drop_seed``: the seeded loss
         of a fraction of the listed topics' samples at this subscriber (README, "Faults");
         returns the ``DropInjector`` (inactive by default)."""
-        from ghv_ros.components.input_guard import DropInjector
+        from ghv_ros.runtime.input_gate import DropInjector
         from ghv_ros.topics import DATA_TOPICS
 
         topics = [t for t in self.declare_list(
@@ -322,7 +322,7 @@ class GhvNode(LifecycleNode):
 
     def declare_config(self, cls, prefix: str = "", skip: tuple[str, ...] = (), fixed: dict | None = None):
         """Declare every field of a component config dataclass as a parameter and build it."""
-        from ghv_ros.components.config_io import config_from_params, field_defaults
+        from ghv_ros.runtime.config_io import config_from_params, field_defaults
 
         values = {}
         for name, default in field_defaults(cls).items():
@@ -350,6 +350,35 @@ class GhvNode(LifecycleNode):
             raise ConfigurationError(
                 f"node '{self.get_name()}' has no parameter {where}; its parameters are: "
                 f"{', '.join(sorted(set(self._parameters) - _ROS_OWN))}")
+
+    def declare_spec(self, spec):
+        """Declare the parameter of a schema entry (``runtime.parameters.ParamSpec``) with its
+        full descriptor (description with unit, range, ``read_only`` unless tunable in flight)
+        and return its checked value; ConfigurationError naming node, parameter and file."""
+        desc = ParameterDescriptor(description=spec.text(), read_only=not spec.tunable)
+        if spec.type is float and spec.low is not None and spec.high is not None and not spec.allow_nan:
+            desc.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                            to_value=float(spec.high), step=0.0)]
+        elif spec.type is int and spec.low is not None and spec.high is not None:
+            desc.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=1)]
+        if spec.choices:
+            desc.additional_constraints = f"one of: {', '.join(spec.choices)}"
+        default = list(spec.default) if spec.type is tuple else spec.default
+        where = f"parameter '{spec.name}' of node '{self.get_name()}'{self._where(spec.name)}"
+        try:
+            value = self.declare_parameter(spec.name, default, desc).value
+        except Exception as exc:  # rclpy raises several types for type/range violations
+            raise ConfigurationError(f"{where}: {exc} (allowed: {spec.allowed()})") from None
+        if spec.type is tuple:
+            value = () if value is None else tuple(value)  # `key: []` in YAML has no ROS type
+        err = spec.problem(value)
+        if err:
+            raise ConfigurationError(f"{where} {err}")
+        return value
+
+    def declare_schema(self, schema) -> dict:
+        """{name: value} of every entry of a schema, declared with :meth:`declare_spec`."""
+        return {s.name: self.declare_spec(s) for s in schema}
 
     def declare_float(self, name: str, default: float, description: str,
                       low: float = -math.inf, high: float = math.inf, allow_nan: bool = False) -> float:

@@ -4,7 +4,7 @@
 E5/E7/E9): at each instant it republishes the latest truth sample as a StateEstimate.
 
 ``estimator: observer | enkf`` (with ``model: longitudinal | six_dof``) — the estimators of the
-observer-based experiments E5, E7, E9 (``components/estimator.py``, the same component the
+observer-based experiments E5, E7, E9 (``stages/estimator.py``, the same component the
 in-process loops ``sim/observer_loops.py`` run): the nonlinear observer of section 4.4 / 5.4 or
 the EnKF of (4.133)-(4.137), built on the law's assumed model and bounds (the
 ``observer_based.*`` parameters, shared with the velocity node). At t_k it uses:
@@ -20,7 +20,7 @@ the EnKF of (4.133)-(4.137), built on the law's assumed model and bounds (the
 It publishes ``estimate/state`` with x̂ (α̂, β̂, the estimator's VT, Φ, rates); the EnKF adds
 the ensemble 1-σ of its filter states (``state_names``, ``std_dev``, ``ensemble_size``).
 
-An invalid input sample (NaN, inf, out of the physical bounds of ``components/input_guard.py``)
+An invalid input sample (NaN, inf, out of the physical bounds of ``runtime/input_gate.py``)
 is rejected and counted (``rejected_inputs`` of every estimate, and the end-of-run line); the
 instant is estimated from the last valid sample. While an input is stale (``stale_timeout_s``)
 the estimator publishes nothing in realtime, so its consumers see the staleness.
@@ -33,9 +33,9 @@ import math
 import numpy as np
 from ghv_msgs.msg import AdaptiveDiagnostics, Measurement, StateEstimate, SurfaceCommand, VehicleState
 
-from ghv_ros.components.estimator import EstimatorComponent, EstimatorConfig, MODELS, NU_CHOICES
+from ghv_ros.stages.estimator import EstimatorComponent, EstimatorConfig, MODELS, NU_CHOICES
 from ghv_ros.nodes.ndi_common import declare_observer_based_law, measurement_dict
-from ghv_ros.nodes.runtime import ConfigurationError, run
+from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
 
 FIELDS = ("airspeed", "alpha", "beta", "phi", "theta", "psi", "p", "q", "r", "altitude")

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- Fast DDS participant defaults of every ghv_ros process (ghv_ros/nodes/runtime.py,
+<!-- Fast DDS participant defaults of every ghv_ros process (ghv_ros/nodes/executable.py,
      use_fastdds_profile; docs/design/dds_transport.md). Type propagation off: every process
      has the message types compiled in, so no participant has to ask a remote one for a type
      before it can match that one's endpoint. -->

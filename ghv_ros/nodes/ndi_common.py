@@ -2,8 +2,8 @@
 assumed model (one seeded instance per process, identical in both nodes), the observer-based
 law (velocity and estimator nodes) and message helpers.
 
-Thin ROS layer: the assumed model comes from ``ghv_ros.components.assumed_model`` and the
-observer-based law from ``ghv_ros.components.observer_based_law``, the same ROS-free code the
+Thin ROS layer: the assumed model comes from ``ghv_ros.stages.assumed_model`` and the
+observer-based law from ``ghv_ros.stages.observer_based_law``, the same ROS-free code the
 in-process loops (``ghv_ros.sim``) use; nothing here imports ``ghv_ros.sim``."""
 
 from __future__ import annotations
@@ -14,43 +14,42 @@ import numpy as np
 from ghv_msgs.msg import AdaptiveDiagnostics, StateEstimate
 
 from ghv_ros.models.ghv import state as sx
-from ghv_ros.nodes.runtime import ConfigurationError
+from ghv_ros.nodes.executable import ConfigurationError
 
 STATE_FIELDS = sx.STATE_FIELDS[sx.FLIGHT_STATES]
 
 
 def declare_flight_condition(node) -> tuple[float, float]:
     """flight.mach, flight.altitude_ft: the trim condition (normally in the /** section)."""
-    mach = node.declare_float("flight.mach", 6.0, "trim Mach number", 5.0, 8.0)
-    h = node.declare_float("flight.altitude_ft", 80_000.0, "trim altitude, ft", 70_000.0, 100_000.0)
-    return mach, h
+    from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION
+
+    v = node.declare_schema(FLIGHT_CONDITION)
+    return v["flight.mach"], v["flight.altitude_ft"]
 
 
 def declare_assumed_model(node):
     """(trim, assumed model): the least-squares fit at trim perturbed per Table 5.1 with
     ``assumed.uncertainty_seed`` (-1: unperturbed) and ``assumed.min_relative``
-    (``components/assumed_model.controller_assumed_model``, as the in-process loop)."""
-    from ghv_ros.components.assumed_model import controller_assumed_model
+    (``stages/assumed_model.controller_assumed_model``, as the in-process loop)."""
+    from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS, assumed_model_of
 
     mach, h = declare_flight_condition(node)
-    seed = node.declare_int("assumed.uncertainty_seed", 1, "seed of the assumed-model perturbation (-1: none)",
-                            -1, 2**62)
-    rel = node.declare_float("assumed.min_relative", 0.2, "relative floor of the perturbation", 0.0, 1.0)
+    v = node.declare_schema(ASSUMED_MODEL_PARAMETERS)
     try:
-        return controller_assumed_model(mach, h, None if seed < 0 else seed, rel)
+        return assumed_model_of(v, mach, h)
     except ValueError as exc:
         raise ConfigurationError(f"node '{node.get_name()}': {exc}") from None
 
 
 def declare_command_limits(node):
-    """The reference consumer's command limits (``components/input_guard.CommandLimits``):
+    """The reference consumer's command limits (``runtime/input_gate.CommandLimits``):
     ``reference_limits.alpha_deg`` [low, high] and ``reference_limits.beta_deg`` [low, high] for
     α, β commands (defaults [-10, 20] and [-8, 8] deg: beyond the unstart ellipses at Mach 6 and
     the controllers' model fit, and wide enough for every experiment's commands, so the default
     changes no run), ``reference_limits.rate_dps`` for p, q, r commands (default 200 deg/s).
     A command beyond them is clipped to them (and counted); beyond the physical bounds it is
     rejected."""
-    from ghv_ros.components.input_guard import DEG, CommandLimits
+    from ghv_ros.runtime.input_gate import DEG, CommandLimits
 
     def pair(key, default):
         v = node.declare_list(key, default, f"{key}: [low, high] of the commands, deg")
@@ -112,10 +111,10 @@ def diagnostics_msg(law: str, level: str, d: dict, t_ns: int, stamp_fn, health: 
 
 def declare_observer_based_law(node, estimator: str = "observer"):
     """Declare ``observer_based.*`` and build the experiment's law component exactly as the
-    in-process loop does (``components/observer_based_law.law_component``) -> (LoopParams,
+    in-process loop does (``stages/observer_based_law.law_component``) -> (LoopParams,
     component).
     The loops fly at the Mach 6, 80,000 ft trim only; another flight condition is refused."""
-    from ghv_ros.components.observer_based_law import (OBSERVER_BASED_PARAMETERS, law_component,
+    from ghv_ros.stages.observer_based_law import (OBSERVER_BASED_PARAMETERS, law_component,
                                                        loop_params_from_graph)
 
     v = {}

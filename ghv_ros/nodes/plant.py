@@ -1,7 +1,7 @@
 """Plant node: integrates the truth plant (GHV 6-DOF, GHV longitudinal or F-16) and owns /clock.
 
 ``vehicle: ghv_longitudinal`` is the chapter-4 truth plant of E5
-(``components/longitudinal_plant.py``); it has no inlet unstart model and no disturbance
+(``stages/longitudinal_plant.py``); it has no inlet unstart model and no disturbance
 input, so ``unstart_enabled`` must be false and ``disturbance_pulses`` empty (a configuration
 error naming the parameter otherwise).
 
@@ -11,7 +11,7 @@ lockstep truth/state first: the stages take a sample's stamp as evidence of time
 starts before /clock goes out); then it applies the velocity-level stage's latest command at or
 before t_k, holds it (zero-order hold) and integrates [t_k, t_k + P) with the fixed step ``dt_s``
 (1 ms, RK4; ``PlantComponent.advance``, one compiled call) — see
-``ghv_ros/components/schedule.py`` for the latency semantics.
+``ghv_ros/runtime/schedule.py`` for the latency semantics.
 
 Clock modes (``graph.clock_mode``):
 * lockstep: the plant advances past t_k only when every topic of ``lockstep_wait_for`` has its
@@ -30,13 +30,13 @@ Clock modes (``graph.clock_mode``):
   (``nodes/stage.py``: latency at the plant is 0 when the command of t arrived before the plant
   moved past t).
 
-``actuators`` selects the GHV surface actuator model (``components/plant.py``
+``actuators`` selects the GHV surface actuator model (``stages/plant.py``
 ``ACTUATOR_MODELS``): ``dissertation`` (default, section 1.4.1) or ``direct`` (E11, section 7.6,
 with ``delay_s: 0.0`` and ``unstart_enabled: false`` as the text's E11 set-up).
 
 ``duration_s`` > 0 ends the run: the plant exits with status 0 when simulated time reaches it.
 
-Commands pass the input gate (``components/input_guard.py``): a surface command with a NaN,
+Commands pass the input gate (``runtime/input_gate.py``): a surface command with a NaN,
 infinite or out-of-range (|δ| > 90 deg, throttle outside [0, 1]) value is rejected and counted,
 and the last valid command is held; ``fault.drop_*`` may drop commands the same way.
 """
@@ -46,45 +46,37 @@ from __future__ import annotations
 import time
 
 from ghv_msgs.msg import ActuatorState, SurfaceCommand, VehicleState
-from rcl_interfaces.msg import ParameterDescriptor
 from rosgraph_msgs.msg import Clock
 from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.time import Time
 
-from ghv_ros.components.input_guard import ACCEPT, REJECT, checker_for
-from ghv_ros.components.f16_plant import F16PlantComponent, F16PlantConfig
-from ghv_ros.components.longitudinal_plant import LongitudinalPlantComponent
-from ghv_ros.components.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
-from ghv_ros.components.schedule import InputSpec, TickInputs
+from ghv_ros.runtime.input_gate import ACCEPT, REJECT, checker_for
+from ghv_ros.stages.f16_plant import F16PlantComponent, F16PlantConfig
+from ghv_ros.stages.longitudinal_plant import LongitudinalPlantComponent
+from ghv_ros.stages.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
+from ghv_ros.runtime.schedule import InputSpec, TickInputs
 from ghv_ros.graph import NODES, PRODUCER
 from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.nodes.base import plain_callback
 from ghv_ros.nodes.ndi_common import declare_flight_condition
-from ghv_ros.nodes.runtime import LOCKSTEP_HISTORY, ConfigurationError, message_class, qos_for, run, say
+from ghv_ros.nodes.executable import LOCKSTEP_HISTORY, ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.nodes.stage import StageNode, stamp_ns
+from ghv_ros.stages.plant_parameters import PLANT_PARAMETERS
 from ghv_ros.topics import BY_NAME, DATA_TOPICS, INPUTS_READY, PUBLISH_COUNTS, RECORDER_PROGRESS, RECORDER_READY
 
 
 class PlantNode(StageNode):
     def __init__(self) -> None:
         super().__init__("plant")
-        vehicle = self.declare_choice(
-            "vehicle", "ghv6dof", "vehicle model: GHV 6-DOF (1.30)-(1.36), GHV longitudinal (4.1)-(4.14) "
-            "(E5/E6; no unstart model, no disturbances), F-16", ("ghv6dof", "ghv_longitudinal", "f16"))
-        f16 = (self.declare_float("f16.vt_fps", 750.0, "F-16 trim airspeed, ft/s", 300.0, 1000.0),
-               self.declare_float("f16.altitude_ft", 20_000.0, "F-16 trim altitude, ft", 0.0, 40_000.0),
-               self.declare_float("f16.xcg", 0.25, "F-16 c.g., fraction of the mean chord", 0.1, 0.5))
+        v = self.declare_schema(PLANT_PARAMETERS)
+        vehicle = v["vehicle"]
+        f16 = (v["f16.vt_fps"], v["f16.altitude_ft"], v["f16.xcg"])
         mach, altitude_ft = declare_flight_condition(self)
-        spec = self.declare_parameter(
-            "disturbance_pulses", "", ParameterDescriptor(
-                description="exogenous force/moment pulses at the c.g., body axes: 'axis kind start_s "
-                            "duration_s magnitude; ...' (lbf, lbf*ft), e.g. 'z force 10.8 1.0 500'")).value
         try:
-            disturbance = parse_pulses(str(spec))
+            disturbance = parse_pulses(v["disturbance_pulses"])
         except ValueError as exc:
             raise ConfigurationError(f"parameter 'disturbance_pulses' of node 'plant'{self._where('disturbance_pulses')}: {exc}") from None
-        unstart = bool(self.declare_parameter(
-            "unstart_enabled", True, ParameterDescriptor(description="inlet unstart model on/off")).value)
+        unstart = v["unstart_enabled"]
         if vehicle == "ghv_longitudinal":
             # The longitudinal component refuses these; say which parameter to change.
             if unstart:
@@ -97,49 +89,22 @@ class PlantNode(StageNode):
                     f"parameter 'disturbance_pulses' of node 'plant'{self._where('disturbance_pulses')} must be "
                     "empty with vehicle 'ghv_longitudinal': disturbance pulses are modelled by the 6-DOF plant "
                     "only (vehicle: ghv6dof)")
-        actuators = self.declare_choice(
-            "actuators", "dissertation", "GHV surface actuators: dissertation (section 1.4.1: second order, "
-            "25 Hz, zeta 0.7, +-30 deg, 100 deg/s) or direct (E11, section 7.6's 'digital control signal': "
-            "250 Hz, +-30 deg, 10,000 deg/s, ~1 ms lag); components/plant.py ACTUATOR_MODELS",
-            tuple(ACTUATOR_MODELS))
+        actuators = v["actuators"]
         if vehicle == "f16" and actuators != "dissertation":
             raise ConfigurationError(
                 f"parameter 'actuators' of node 'plant'{self._where('actuators')} must be 'dissertation' with "
                 "vehicle 'f16': the F-16 has its own surface actuators (models/f16/actuators.py); "
                 f"'{actuators}' is a GHV surface model")
-        cfg = PlantConfig(
-            mach=mach, altitude_ft=altitude_ft, disturbance=disturbance, unstart_enabled=unstart,
-            dt_s=self.declare_float("dt_s", 0.001, "integration step, s", 1e-4, 0.01),
-            delay_s=self.declare_float("delay_s", 0.01, "input time delay, s", 0.0, 0.1),
-            **ACTUATOR_MODELS[actuators],
-        )
-        self.rate_factor = self.declare_float("rate_factor", 1.0, "realtime: simulated s per wall s", 0.01, 100.0)
-        self.duration_ns = int(round(1e9 * self.declare_float(
-            "duration_s", 0.0, "simulated duration, s (0: until stopped)", 0.0, 1e6)))
-        self.warmup_ns = max(self.period_ns, int(round(1e9 * self.declare_float(
-            "realtime_warmup_s", 0.2, "realtime: the first simulated s advance as in lockstep (each instant once "
-            "its command has arrived, unpaced) so that the first calls of every node's code are not counted "
-            "late; at least t = 0, s", 0.0, 60.0))))
-        self.start_delay_s = self.declare_float(
-            "start_delay_s", 3.0, "realtime: wall time given to discovery before t = 0 advances, s", 0.0, 600.0)
-        self.start_subscribers = self.declare_int(
-            "start_when_subscribed", 0, "t = 0 does not advance until truth/state has this many subscribers "
-            "(the launcher sets it, so that no node, the recorder included, misses the start)", 0, 1000)
-        self.wait_for_recorder = self.declare_parameter(
-            "start_when_recorder_ready", False, ParameterDescriptor(
-                description="t = 0 does not advance until the recorder has announced on "
-                f"{RECORDER_READY} that all its subscriptions matched their publishers (the launcher "
-                "sets it when it records)")).value
-        if not isinstance(self.wait_for_recorder, bool):
-            raise ConfigurationError(
-                f"parameter 'start_when_recorder_ready' of node 'plant'{self._where('start_when_recorder_ready')} "
-                f"must be true or false; got {self.wait_for_recorder!r}")
+        cfg = PlantConfig(mach=mach, altitude_ft=altitude_ft, disturbance=disturbance, unstart_enabled=unstart,
+                          dt_s=v["dt_s"], delay_s=v["delay_s"], **ACTUATOR_MODELS[actuators])
+        self.rate_factor = v["rate_factor"]
+        self.duration_ns = int(round(1e9 * v["duration_s"]))
+        self.warmup_ns = max(self.period_ns, int(round(1e9 * v["realtime_warmup_s"])))
+        self.start_delay_s = v["start_delay_s"]
+        self.start_subscribers = v["start_when_subscribed"]
+        self.wait_for_recorder = v["start_when_recorder_ready"]
         self._recorder_ready = not self.wait_for_recorder
-        lag_max = self.declare_float(
-            "recorder_lag_max_s", 0.5, "lockstep, with start_when_recorder_ready: simulated time does not run "
-            f"more than this ahead of what the recorder has written of every stream ({RECORDER_PROGRESS}), so "
-            "that no node nobody waits for (the recorder, a sensors node no stage reads) falls out of its "
-            f"publishers' lockstep history ({LOCKSTEP_HISTORY} samples) and loses data; s (0: no limit)", 0.0, 3600.0)
+        lag_max = v["recorder_lag_max_s"]
         limit = 0.9 * LOCKSTEP_HISTORY * self.period_ns * 1e-9
         if lag_max > limit:
             raise ConfigurationError(
@@ -149,25 +114,16 @@ class PlantNode(StageNode):
         self.recorder_lag_max_ns = int(round(lag_max * 1e9))
         self._recorded_ns = 0  # the recorder's progress: every sample before it is written
         self._slowest_stream = "?"  # the stream that sets that progress
-        awaited = self.declare_parameter(
-            "start_when_inputs_ready", "", ParameterDescriptor(
-                description="realtime: comma-separated stage names; instant 0 does not start before each has "
-                f"announced on {INPUTS_READY} that its inputs matched their publishers (the launcher sets "
-                "it to the launched stages)")).value
-        self._inputs_awaited = {n.strip() for n in str(awaited).split(",") if n.strip()}
+        self._inputs_awaited = {n.strip() for n in v["start_when_inputs_ready"].split(",") if n.strip()}
         unknown = sorted(self._inputs_awaited - set(NODES))
         if unknown:
             raise ConfigurationError(
                 f"parameter 'start_when_inputs_ready' of node 'plant'{self._where('start_when_inputs_ready')} "
                 f"names unknown nodes {unknown}; allowed: {list(NODES)}")
         self._inputs_ready: set[str] = set()
-        self.stall_warning_s = self.declare_float("stall_warning_s", 5.0, "lockstep: warn after waiting, s", 0.1, 3600.0)
-        self.stall_timeout_s = self.declare_float(
-            "stall_timeout_s", 30.0, "lockstep: the run stops, incomplete, when an instant's inputs have not "
-            "come for this long, wall s (0: wait for ever)", 0.0, 86400.0)
-        wait_for = self.declare_parameter(
-            "lockstep_wait_for", ["control/surface_command"],
-            ParameterDescriptor(description="lockstep: topics whose sample for t_k the plant waits for")).value
+        self.stall_warning_s = v["stall_warning_s"]
+        self.stall_timeout_s = v["stall_timeout_s"]
+        wait_for = list(v["lockstep_wait_for"])
         unknown = [t for t in wait_for if t not in DATA_TOPICS]
         if unknown:
             raise ConfigurationError(f"parameter 'lockstep_wait_for' of node 'plant'{self._where('lockstep_wait_for')} "

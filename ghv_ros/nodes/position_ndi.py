@@ -2,7 +2,7 @@
 
 Stage ``position_ndi`` (rate ``graph.position_ndi_rate_hz``, the sample time T of the law). At
 each instant t it reads the estimate, the reference (ANGLES_AERO: absolute α, β commands) and the
-inlet status of t (latency semantics: components/schedule.py), steps
+inlet status of t (latency semantics: runtime/schedule.py), steps
 ``PositionNdiComponent`` (law ``law``: tracking | smsc | bfsc, with the unstart recovery bounding
 functions while the inlet is unstarted) and publishes ``control/body_rate_command`` and
 ``control/position_diagnostics`` stamped t. Every field of ``PositionNdiConfig`` is a parameter
@@ -29,10 +29,10 @@ from __future__ import annotations
 
 from ghv_msgs.msg import AdaptiveDiagnostics, BodyRateCommand, InletStatus, ReferenceCommand, StateEstimate
 
-from ghv_ros.components.input_guard import ANGLES_AERO, reference_checker
-from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
+from ghv_ros.runtime.input_gate import ANGLES_AERO, reference_checker
+from ghv_ros.stages.position_ndi import PositionNdiComponent, PositionNdiConfig
 from ghv_ros.nodes.ndi_common import declare_assumed_model, declare_command_limits, diagnostics_msg, state_vector
-from ghv_ros.nodes.runtime import run
+from ghv_ros.nodes.executable import run
 from ghv_ros.nodes.stage import StageNode
 from ghv_ros.nodes.tuning import RuntimeTuning
 

@@ -49,9 +49,9 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock, ClockType
 
 from ghv_ros import __version__
-from ghv_ros.components import param_yaml
+from ghv_ros.runtime import param_yaml
 from ghv_ros.nodes.base import GhvNode, plain_callback
-from ghv_ros.nodes.runtime import ConfigurationError, message_class, qos_for, run, say
+from ghv_ros.nodes.executable import ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.recording import loss, verdict
 from ghv_ros.recording.cdr import cdr_stamp_ns
 from ghv_ros.recording.mcap_writer import RunWriter
@@ -378,7 +378,7 @@ class RecorderNode(GhvNode):
         say(f"[recorder] {loss.format_report(self.loss_report)}", flush=True)
         if self.dropped:
             say(f"[recorder] dropped by fault injection (fault.drop_*): {self.dropped}", flush=True)
-        from ghv_ros.components.config_io import node_parameters
+        from ghv_ros.runtime.config_io import node_parameters
         from ghv_ros.graph import NODES
 
         resolved = {n: node_parameters(self._files, n) for n in NODES} if self._files else {}

@@ -18,7 +18,7 @@ from ghv_msgs.msg import ReferenceCommand
 
 from ghv_ros.models.ghv.state import ALPHA
 from ghv_ros.nodes.ndi_common import declare_flight_condition
-from ghv_ros.nodes.runtime import ConfigurationError, run
+from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
 from ghv_ros.scenarios.profiles import CHANNEL_FIELDS, channel_commands
 

@@ -4,7 +4,7 @@ Messages are republished as recorded (CDR bytes, never deserialised) at their re
 /clock, so nodes with ``use_sim_time`` run against the recording — for example recorded
 measurements into a fresh estimator. Options: a rate factor (recorded s per wall s; ``inf``: no
 wall-clock pacing), a topic selection, a time window [start, end] in recorded seconds, the QoS of
-the graph it feeds (``clock_mode``: realtime or lockstep, ``ghv_ros.nodes.runtime.qos_for``).
+the graph it feeds (``clock_mode``: realtime or lockstep, ``ghv_ros.nodes.executable.qos_for``).
 
 /ghv/publish_counts (the recorded run's own loss accounting) is left out unless selected.
 
@@ -45,9 +45,9 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
 from ghv_ros.ament import ensure_ament_prefix_path
-from ghv_ros.components.schedule import latest_sample, period_ns
+from ghv_ros.runtime.schedule import latest_sample, period_ns
 from ghv_ros.graph import DEFAULT_RATES_HZ, PRODUCER
-from ghv_ros.nodes.runtime import message_class, qos_for, use_fastdds_profile
+from ghv_ros.nodes.executable import message_class, qos_for, use_fastdds_profile
 from ghv_ros.topics import BY_NAME, DATA_TOPICS, PARAMETER_CHANGES, PUBLISH_COUNTS, RECORDER_READY
 
 

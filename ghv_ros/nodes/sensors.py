@@ -4,38 +4,26 @@ Stage ``sensors`` (rate ``graph.sensors_rate_hz``): at instant t it measures the
 truth sample at or before t with the seeded sensor model (``ghv_ros.models.sensors``) and stamps
 the measurement t.
 
-Parameters: measured (groups: airspeed, attitude, rates, alpha_beta, altitude);
-std_airspeed_fps, std_attitude_deg, std_rates_dps, std_alpha_beta_deg (1-sigma); seed.
+Parameters: ``stages/sensors.py`` ``SENSORS_PARAMETERS`` (measured groups, 1-sigma noise per
+channel group, seed).
 """
 
 from __future__ import annotations
 
-import math
-
 from ghv_msgs.msg import Measurement, VehicleState
-from rcl_interfaces.msg import ParameterDescriptor
 
-from ghv_ros.models.sensors import GROUPS, SensorConfig, SensorModel
 from ghv_ros.nodes.convert import truth_dict
-from ghv_ros.nodes.runtime import ConfigurationError, run
+from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
+from ghv_ros.stages.sensors import SENSORS_PARAMETERS, sensor_model
 
 
 class SensorsNode(StageNode):
     def __init__(self) -> None:
         super().__init__("sensors")
-        measured = self.declare_parameter(
-            "measured", ["airspeed", "attitude", "rates"],
-            ParameterDescriptor(description=f"measured groups, of {sorted(GROUPS)}")).value
-        std_v = self.declare_float("std_airspeed_fps", 0.0, "VT noise 1-sigma, ft/s", 0.0, 1000.0)
-        std_att = math.radians(self.declare_float("std_attitude_deg", 0.0, "Euler angle noise, deg", 0.0, 10.0))
-        std_rate = math.radians(self.declare_float("std_rates_dps", 0.0, "body rate noise, deg/s", 0.0, 10.0))
-        std_ab = math.radians(self.declare_float("std_alpha_beta_deg", 0.0, "alpha/beta noise, deg", 0.0, 10.0))
-        seed = self.declare_int("seed", 0, "noise seed (the run's seed)", 0, 2**62)
-        std = {"airspeed": std_v, "phi": std_att, "theta": std_att, "psi": std_att,
-               "p": std_rate, "q": std_rate, "r": std_rate, "alpha": std_ab, "beta": std_ab}
+        values = self.declare_schema(SENSORS_PARAMETERS)
         try:
-            self.model = SensorModel(SensorConfig(measured=tuple(measured), std=std, seed=seed))
+            self.model = sensor_model(values)
         except ValueError as exc:
             raise ConfigurationError(f"node 'sensors': {exc}") from None
         self.sequence = 0

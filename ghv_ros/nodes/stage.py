@@ -1,4 +1,4 @@
-"""StageNode: a sampled stage of the graph, with the latency semantics of components/schedule.py.
+"""StageNode: a sampled stage of the graph, with the latency semantics of runtime/schedule.py.
 
 A stage runs at the instants t = k·P of its period P (parameter ``graph.<stage>_rate_hz``), on the
 node clock (``use_sim_time``: simulated time from the plant's /clock).
@@ -19,7 +19,7 @@ node clock (``use_sim_time``: simulated time from the plant's /clock).
 Subclasses declare inputs with ``add_input`` and implement ``compute(t_ns, inputs)``, which
 publishes. Messages are matched by ``header.stamp`` (the instant of the producer's sample).
 
-Every incoming message passes the stage's ``InputGate`` first (``components/input_guard.py``):
+Every incoming message passes the stage's ``InputGate`` first (``runtime/input_gate.py``):
 NaN, infinite or out-of-range fields (or a stamp off its producer's grid or far ahead of the
 node's clock) reject it, ``fault.drop_*`` may drop it (fault injection), reference commands are
 clipped to the consumer's limits. A rejected or dropped sample is never waited for and never
@@ -42,7 +42,7 @@ logged, the instants counted. In lockstep an input can only go stale through a l
 or rejections: a producer that stops halts simulated time instead (the plant says which topic it
 waits for).
 
-Rate and latency watch (realtime only; ``components/rate_watch.py``): every valid sample an
+Rate and latency watch (realtime only; ``runtime/rate_watch.py``): every valid sample an
 input admits is noted with the node's clock at its arrival; at each timer callback the stage
 checks, over the last ``watch.window_s`` (simulated s, default 2), each input's achieved rate
 against its producer's set rate (slow below ``watch.min_rate_fraction``, default 0.9) and its
@@ -71,12 +71,12 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
-from ghv_ros.components.input_guard import ACCEPT, REJECT, InputGate, StaleMonitor, checker_for
-from ghv_ros.components.rate_watch import IntervalStats, RateWatch, WatchConfig
-from ghv_ros.components.schedule import InputSpec, TickInputs, seconds_to_ns
+from ghv_ros.runtime.input_gate import ACCEPT, REJECT, InputGate, StaleMonitor, checker_for
+from ghv_ros.runtime.rate_watch import IntervalStats, RateWatch, WatchConfig
+from ghv_ros.runtime.schedule import InputSpec, TickInputs, seconds_to_ns
 from ghv_ros.graph import PRODUCER
 from ghv_ros.nodes.base import GhvNode, plain_callback
-from ghv_ros.nodes.runtime import qos_for, say
+from ghv_ros.nodes.executable import qos_for, say
 from ghv_ros.topics import INPUTS_READY, PUBLISH_COUNTS
 
 

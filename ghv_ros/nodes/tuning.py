@@ -42,8 +42,8 @@ import json
 
 from rcl_interfaces.msg import SetParametersResult
 
-from ghv_ros.components.config_io import NOT_TUNABLE, tuned_config
-from ghv_ros.nodes.runtime import qos_for, say
+from ghv_ros.runtime.config_io import NOT_TUNABLE, tuned_config
+from ghv_ros.nodes.executable import qos_for, say
 from ghv_ros.topics import PARAMETER_CHANGES
 
 

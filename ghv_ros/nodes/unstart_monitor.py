@@ -12,22 +12,17 @@ import math
 
 from ghv_msgs.msg import InletStatus, VehicleState
 
-from ghv_ros.models.ghv.unstart import InletUnstartModel
-from ghv_ros.nodes.runtime import ConfigurationError, run
+from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode, stamp_ns
+from ghv_ros.stages.unstart_monitor import UNSTART_MONITOR_PARAMETERS, inlet_model
 
 
 class UnstartMonitorNode(StageNode):
     def __init__(self) -> None:
         super().__init__("unstart_monitor")
-        outer = (
-            self.declare_float("outer_alpha_max_deg", 14.5, "outer ellipse alpha max at Mach 6, deg", 0.1, 90.0),
-            self.declare_float("outer_alpha_min_deg", -5.7, "outer ellipse alpha min at Mach 6, deg", -90.0, -0.1),
-            self.declare_float("outer_beta_max_deg", 5.4, "outer ellipse beta limit at Mach 6, deg", 0.1, 90.0),
-        )
-        inner_scale = self.declare_float("inner_scale", 0.3, "inner ellipse as a fraction of the outer", 0.01, 0.99)
+        values = self.declare_schema(UNSTART_MONITOR_PARAMETERS)
         try:
-            self.model = InletUnstartModel(outer_deg=outer, inner_scale=inner_scale)
+            self.model = inlet_model(values)
         except ValueError as exc:
             raise ConfigurationError(f"node 'unstart_monitor': {exc}") from None
         self.status = InletStatus()

@@ -10,7 +10,7 @@ vt_cmd_fps/throttle_trim (from the trim of the flight condition).
 
 Chapter 7 (``law: sampled_data | continuous_zoh``, the stage rate is 1/T): ``preset: e10`` flies the
 F-16 (``f16.*``), ``preset: e11`` the GHV 6-DOF with the controller of ``sim.sampled_data_loop.run_e11``
-(``components/sampled_data_velocity_ndi.e11_controller``; the assumed model is fitted at the trim of
+(``stages/sampled_data_velocity_ndi.e11_controller``; the assumed model is fitted at the trim of
 ``flight.*`` at start-up and perturbed with ``assumed.uncertainty_seed``, -1: none). Both read the
 estimate and the body-rate command (``reference/command``) of t = nT; E11 runs with the plant's
 ``delay_s: 0.0``, ``unstart_enabled: false``, ``actuators: direct`` (config/experiments/e11_*.yaml).
@@ -41,13 +41,13 @@ import numpy as np
 from ghv_msgs.msg import (AdaptiveDiagnostics, BodyRateCommand, Measurement, ReferenceCommand, StateEstimate,
                           SurfaceCommand)
 
-from ghv_ros.components.input_guard import BODY_RATES, reference_checker
-from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
+from ghv_ros.runtime.input_gate import BODY_RATES, reference_checker
+from ghv_ros.stages.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.vehicle import SURFACE_NAMES
 from ghv_ros.nodes.ndi_common import (declare_assumed_model, declare_command_limits, declare_flight_condition,
                                       declare_observer_based_law, diagnostics_msg, state_vector)
-from ghv_ros.nodes.runtime import ConfigurationError, run
+from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
 from ghv_ros.nodes.tuning import RuntimeTuning
 
@@ -103,11 +103,11 @@ class VelocityNdiNode(StageNode):
         measured with a warm numba cache; not cached across processes) and perturbed per Table 5.1 by ``make_ghv_adapter`` with ``assumed.uncertainty_seed``
         (-1: unperturbed; the same seed gives run_e11's draw of that seed, which differs from the
         two-loop laws' draw of it)."""
-        from ghv_ros.components.sampled_data_velocity_ndi import e11_controller, ghv_context
+        from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
+        from ghv_ros.stages.sampled_data_velocity_ndi import e11_controller, ghv_context
 
         mach, h = declare_flight_condition(self)
-        seed = self.declare_int("assumed.uncertainty_seed", 1, "seed of the assumed-model perturbation "
-                                "(-1: none); E11 draws it as run_e11(seed=...)", -1, 2**62)
+        seed = self.declare_spec(ASSUMED_MODEL_PARAMETERS[0])  # E11 draws it as run_e11(seed=...)
         # T = period_ns / 1e9 (correctly rounded): the same double as run_e11's period_s, e.g. 0.15
         self._period_s = self.period_ns / 1e9
         try:
@@ -119,13 +119,13 @@ class VelocityNdiNode(StageNode):
         self._state = state_vector
 
     def _init_e10(self, preset: str) -> None:
-        from ghv_ros.components.sampled_data_velocity_ndi import (SampledDataVelocityNdi, e10_config,
+        from ghv_ros.stages.sampled_data_velocity_ndi import (SampledDataVelocityNdi, e10_config,
                                                                   make_f16_adapter)
 
         vt = self.declare_float("f16.vt_fps", 750.0, "F-16 trim airspeed, ft/s", 300.0, 1000.0)
         h = self.declare_float("f16.altitude_ft", 20_000.0, "F-16 trim altitude, ft", 0.0, 40_000.0)
         xcg = self.declare_float("f16.xcg", 0.25, "F-16 c.g., fraction of the mean chord", 0.1, 0.5)
-        from ghv_ros.components.f16_plant import SURFACE_NAMES as F16_SURFACES, f16_trim
+        from ghv_ros.stages.f16_plant import SURFACE_NAMES as F16_SURFACES, f16_trim
 
         try:
             model, trim = f16_trim(vt, h, xcg)
@@ -158,7 +158,7 @@ class VelocityNdiNode(StageNode):
         self.start_timer()
 
     def _compute_observer_based(self, t_ns: int, inputs: dict) -> None:
-        from ghv_ros.components.observer_based_law import RATE_ESTIMATORS, law_rates_mode
+        from ghv_ros.stages.observer_based_law import RATE_ESTIMATORS, law_rates_mode
         from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
         from ghv_ros.nodes.ndi_common import measurement_dict
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from ghv_ros.components import param_yaml
+from ghv_ros.runtime import param_yaml
 
 
 def field_defaults(cls) -> dict[str, Any]:
@@ -179,7 +179,7 @@ def _check_value(path: str, section: str, key: str, value) -> None:
         raise ValueError(f"{where} = {value!r} is not a ROS parameter value (number, boolean, string or a list of one of them)")
     if (key.startswith("graph.") and key.endswith("_rate_hz") and _scalar_kind(value) == "float"
             and 0.0 < value < float("inf")):  # the node's declared range judges the others
-        from ghv_ros.components.schedule import period_ns
+        from ghv_ros.runtime.schedule import period_ns
 
         try:
             period_ns(rate_hz=value)  # a stage's period must be a whole number of µs

@@ -2,7 +2,7 @@
 
 Issue 10: "the rates and latencies of the graph are watched" in the same way as stale data.
 A stage (``nodes/stage.py``) tells ``RateWatch`` of every *valid* sample it admits (one that
-passed its input gate, ``components/input_guard.py``; a dropped or rejected sample is not a
+passed its input gate, ``runtime/input_gate.py``; a dropped or rejected sample is not a
 usable sample, so it does not count) and checks the watch at each of its timer callbacks.
 
 Per input stream, over a sliding window of ``window_ns`` of the node's clock (simulated time,

@@ -2,8 +2,8 @@
 
 The oracle of the ROS graph and the fast runner for batch work. It reads the same ROS-format
 parameter files as ``ghv launch`` (``/**`` and per-node sections, later files win), builds the
-same components with the same validation (``components/config_io.py``) and evaluates the same
-schedule (``components/schedule.py``): at every instant t, in dependency order,
+same components with the same validation (``runtime/config_io.py``) and evaluates the same
+schedule (``runtime/schedule.py``): at every instant t, in dependency order,
 
     plant output x(t) -> sensors(t) -> estimator(t) -> unstart monitor(t) -> reference(t)
     -> position-level NDI(t) -> velocity-level NDI(t) -> plant holds the command over [t, t + P)
@@ -31,20 +31,24 @@ from pathlib import Path
 
 import numpy as np
 
-from ghv_ros.components.config_io import check_declared_type, config_from_params, node_parameters
-from ghv_ros.components.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
-from ghv_ros.components.position_ndi import PositionNdiComponent, PositionNdiConfig
-from ghv_ros.components.schedule import is_due, latest_sample, period_ns
-from ghv_ros.components.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
+from ghv_ros.runtime.config_io import check_declared_type, config_from_params, node_parameters
+from ghv_ros.stages.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
+from ghv_ros.stages.position_ndi import PositionNdiComponent, PositionNdiConfig
+from ghv_ros.runtime.schedule import is_due, latest_sample, period_ns
+from ghv_ros.stages.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.models.f16 import state as f16x
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.state import STATE_FIELDS
-from ghv_ros.models.ghv.unstart import InletUnstartModel
-from ghv_ros.models.sensors import SensorConfig, SensorModel
+from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_MODEL_PARAMETERS
+from ghv_ros.stages.sensors import SENSORS_PARAMETERS, sensor_model
+from ghv_ros.stages.unstart_monitor import UNSTART_MONITOR_PARAMETERS, inlet_model
+from ghv_ros.models.sensors import SensorModel
+from ghv_ros.runtime.parameters import value_of, values_of
 from ghv_ros.scenarios.profiles import channel_commands
+from ghv_ros.sim.divergence import DivergedError
 
 # Parameters of the graph's transport and reliability (README, "Faults"): ``ghv sim`` has no
 # transport, so it ignores them.
@@ -67,12 +71,24 @@ def _param(params: dict, key: str, default, node: str):
     return value
 
 
-def _actuator_model(pp: dict) -> dict:
-    """PlantConfig keywords of the plant's ``actuators`` parameter (as the plant node)."""
-    name = _param(pp, "actuators", "dissertation", "plant")
-    if name not in ACTUATOR_MODELS:
-        raise ValueError(f"parameter 'actuators' of node 'plant' = {name!r}; allowed: {list(ACTUATOR_MODELS)}")
-    return ACTUATOR_MODELS[name]
+def _plant_values(p_all: dict) -> dict:
+    """The plant node's model parameters and the flight condition (``stages/plant_parameters.py``),
+    with the node's defaults and checks; ValueError naming the parameter."""
+    v = values_of(p_all["plant"], PLANT_MODEL_PARAMETERS + FLIGHT_CONDITION, "plant")
+    if v["duration_s"] <= 0.0:
+        raise ValueError("parameter 'duration_s' of node 'plant' must be > 0 s in ghv sim (0, the node's "
+                         "default, flies until stopped)")
+    return v
+
+
+def _plant_config(v: dict, **flight) -> PlantConfig:
+    """The GHV plant's configuration of :func:`_plant_values` ``v``, as the plant node builds it."""
+    try:
+        disturbance = parse_pulses(v["disturbance_pulses"])
+    except ValueError as exc:
+        raise ValueError(f"parameter 'disturbance_pulses' of node 'plant': {exc}") from None
+    return PlantConfig(dt_s=v["dt_s"], delay_s=v["delay_s"], unstart_enabled=v["unstart_enabled"],
+                       disturbance=disturbance, **ACTUATOR_MODELS[v["actuators"]], **flight)
 
 
 @dataclass
@@ -105,6 +121,41 @@ def _stage_period_ns(files: list[str], stage: str, rate_hz: float) -> int:
                          + f": {exc}") from None
 
 
+NODES = ("plant", "sensors", "estimator", "reference", "position_ndi", "velocity_ndi", "unstart_monitor")
+
+
+def graph_parameters(files: list[str]) -> dict[str, dict]:
+    """{node: its parameters} of the parameter ``files`` (``/**`` and its own sections, later
+    files win), for every stage of the graph."""
+    return {n: node_parameters(files, n) for n in NODES}
+
+
+def stage_periods(files: list[str], p_all: dict) -> dict[str, int]:
+    """{stage: period, ns} of the ``graph.<stage>_rate_hz`` parameters."""
+    g = p_all["plant"]
+    return {s: _stage_period_ns(files, s, _param(g, f"graph.{s}_rate_hz", r, "plant"))
+            for s, r in DEFAULT_RATES_HZ.items()}
+
+
+def two_loop_components(p_all: dict, periods: dict) -> tuple:
+    """(trim, position-level, velocity-level component) of the two-loop GHV laws, as the NDI
+    nodes build them: their parameters, one assumed model for both levels."""
+    from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS, assumed_model_of
+
+    pv = _plant_values(p_all)
+    pn, vn = p_all["position_ndi"], p_all["velocity_ndi"]
+    trim, assumed = assumed_model_of(values_of(pn, ASSUMED_MODEL_PARAMETERS, "position_ndi"),
+                                     pv["flight.mach"], pv["flight.altitude_ft"])
+    pos = PositionNdiComponent(config_from_params(
+        PositionNdiConfig, _strip(pn), " (position_ndi)",
+        {"period_s": periods["position_ndi"] * 1e-9, "throttle_default": float(trim.u[4])}), assumed)
+    vel = VelocityNdiComponent(config_from_params(
+        VelocityNdiConfig, _strip(vn), " (velocity_ndi)",
+        {"period_s": periods["velocity_ndi"] * 1e-9, "vt_cmd_fps": float(trim.x[sx.VT]),
+         "throttle_trim": float(trim.u[4])}), assumed)
+    return trim, pos, vel
+
+
 def run(files: list[str], progress=None, tuning=None) -> SimResult:
     """Run the experiment of the parameter ``files``; ``progress(t, t_end)`` is called each second.
 
@@ -113,14 +164,10 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     at the start of that stage's first instant at or after t_s, before its step, as the node
     does with a change accepted through its parameter service (``nodes/tuning.py``). The
     two-loop GHV laws only."""
-    from ghv_ros.components.assumed_model import controller_assumed_model
-
-    p_all = {n: node_parameters(files, n) for n in
-             ("plant", "sensors", "estimator", "reference", "position_ndi", "velocity_ndi", "unstart_monitor")}
-    g = p_all["plant"]
-    periods = {s: _stage_period_ns(files, s, _param(g, f"graph.{s}_rate_hz", r, "plant")) for s, r in DEFAULT_RATES_HZ.items()}
-    mach = _param(g, "flight.mach", 6.0, "plant")
-    h = _param(g, "flight.altitude_ft", 80_000.0, "plant")
+    p_all = graph_parameters(files)
+    periods = stage_periods(files, p_all)
+    pv = _plant_values(p_all)
+    mach, h = pv["flight.mach"], pv["flight.altitude_ft"]
 
     vel_law = _strip(p_all["velocity_ndi"]).get("law", "tracking")
     if vel_law in ("observer_based", "sampled_data", "continuous_zoh") and tuning:
@@ -134,34 +181,17 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     unknown = sorted({node for _, node, _ in changes} - {"position_ndi", "velocity_ndi"})
     if unknown:
         raise ValueError(f"ghv sim: tuning names {unknown}; allowed: position_ndi, velocity_ndi")
-    pp = _strip(p_all["plant"])
-    if pp.get("vehicle", "ghv6dof") != "ghv6dof":
-        raise ValueError(f"ghv sim runs vehicle ghv6dof only; got {pp.get('vehicle')!r}")
-    duration_ns = int(round(_param(pp, "duration_s", 10.0, "plant") * 1e9))
-    plant = PlantComponent(PlantConfig(mach=mach, altitude_ft=h, dt_s=_param(pp, "dt_s", 0.001, "plant"),
-                                       delay_s=_param(pp, "delay_s", 0.01, "plant"),
-                                       unstart_enabled=_param(pp, "unstart_enabled", True, "plant"),
-                                       disturbance=parse_pulses(_param(pp, "disturbance_pulses", "", "plant")),
-                                       **_actuator_model(pp)))
+    if pv["vehicle"] != "ghv6dof":
+        raise ValueError(f"ghv sim runs vehicle ghv6dof only; got {pv['vehicle']!r}")
+    duration_ns = int(round(pv["duration_s"] * 1e9))
+    plant = PlantComponent(_plant_config(pv, mach=mach, altitude_ft=h))
     steps = int(round(periods["plant"] * 1e-9 / plant.config.dt_s))
 
-    sp = _strip(p_all["sensors"])
-    std_v = _param(sp, "std_airspeed_fps", 0.0, "sensors")
-    std_att = math.radians(_param(sp, "std_attitude_deg", 0.0, "sensors"))
-    std_rate = math.radians(_param(sp, "std_rates_dps", 0.0, "sensors"))
-    std_ab = math.radians(_param(sp, "std_alpha_beta_deg", 0.0, "sensors"))
-    sensors = SensorModel(SensorConfig(
-        measured=tuple(sp.get("measured", ("airspeed", "attitude", "rates"))),
-        std={"airspeed": std_v, "phi": std_att, "theta": std_att, "psi": std_att, "p": std_rate,
-             "q": std_rate, "r": std_rate, "alpha": std_ab, "beta": std_ab}, seed=_param(sp, "seed", 0, "sensors")))
+    sensors = _sensors(p_all["sensors"])
     if _strip(p_all["estimator"]).get("estimator", "truth") != "truth":
         raise ValueError("ghv sim supports the truth estimator only (the observers run in their own loops)")
 
-    um = _strip(p_all["unstart_monitor"])
-    inlet = InletUnstartModel(outer_deg=(_param(um, "outer_alpha_max_deg", 14.5, "unstart_monitor"),
-                                         _param(um, "outer_alpha_min_deg", -5.7, "unstart_monitor"),
-                                         _param(um, "outer_beta_max_deg", 5.4, "unstart_monitor")),
-                              inner_scale=_param(um, "inner_scale", 0.3, "unstart_monitor"))
+    inlet = inlet_model(values_of(p_all["unstart_monitor"], UNSTART_MONITOR_PARAMETERS, "unstart_monitor"))
 
     rp = _strip(p_all["reference"])
     if rp.get("command_type", "angles_aero") != "angles_aero":
@@ -169,17 +199,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     offsets = {"alpha": plant.trim.x[sx.ALPHA]} if rp.get("add_trim_alpha", False) else None
     commands = channel_commands(rp, ("alpha", "beta"), offsets)
 
-    pn, vn = p_all["position_ndi"], p_all["velocity_ndi"]
-    seed = _param(pn, "assumed.uncertainty_seed", 1, "position_ndi")
-    trim, assumed = controller_assumed_model(mach, h, None if seed < 0 else seed,
-                                             _param(pn, "assumed.min_relative", 0.2, "position_ndi"))
-    pos = PositionNdiComponent(config_from_params(
-        PositionNdiConfig, _strip(pn), " (position_ndi)",
-        {"period_s": periods["position_ndi"] * 1e-9, "throttle_default": float(trim.u[4])}), assumed)
-    vel = VelocityNdiComponent(config_from_params(
-        VelocityNdiConfig, _strip(vn), " (velocity_ndi)",
-        {"period_s": periods["velocity_ndi"] * 1e-9, "vt_cmd_fps": float(trim.x[sx.VT]),
-         "throttle_trim": float(trim.u[4])}), assumed)
+    trim, pos, vel = two_loop_components(p_all, periods)
 
     out = SimResult()
     last: dict[str, object] = {}
@@ -229,7 +249,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
                 plant.set_command(*last["command"])
             plant.advance(steps)  # as the plant node
             if not np.all(np.isfinite(plant.x)):
-                raise FloatingPointError(f"the closed loop diverged at t = {t:.3f} s")
+                raise DivergedError(t, "non-finite plant state")
         t_ns += min(periods.values()) if len(set(periods.values())) == 1 else _gcd_step(periods)
         if progress is not None and t_ns >= next_report:
             progress(t_ns * 1e-9, duration_ns * 1e-9)
@@ -249,14 +269,8 @@ def _tune(changes: list, node: str, component, t_ns: int) -> list:
 
 
 def _sensors(sp: dict) -> SensorModel:
-    std_v = _param(sp, "std_airspeed_fps", 0.0, "sensors")
-    std_att = math.radians(_param(sp, "std_attitude_deg", 0.0, "sensors"))
-    std_rate = math.radians(_param(sp, "std_rates_dps", 0.0, "sensors"))
-    std_ab = math.radians(_param(sp, "std_alpha_beta_deg", 0.0, "sensors"))
-    return SensorModel(SensorConfig(
-        measured=tuple(sp.get("measured", ("airspeed", "attitude", "rates"))),
-        std={"airspeed": std_v, "phi": std_att, "theta": std_att, "psi": std_att, "p": std_rate,
-             "q": std_rate, "r": std_rate, "alpha": std_ab, "beta": std_ab}, seed=_param(sp, "seed", 0, "sensors")))
+    """The sensors node's model from its parameters (``stages/sensors.py``)."""
+    return sensor_model(values_of(sp, SENSORS_PARAMETERS, "sensors"))
 
 
 def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
@@ -265,24 +279,21 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     input and ν from the velocity stage's outputs up to t_{k−1}, ``AppliedInputHistory``) ->
     the observer-based law (``nodes/velocity_ndi.py``) -> the plant holds the command over
     [t_k, t_{k+1})."""
-    from ghv_ros.components.estimator import EstimatorComponent, EstimatorConfig
-    from ghv_ros.components.longitudinal_plant import LongitudinalPlantComponent
+    from ghv_ros.stages.estimator import EstimatorComponent, EstimatorConfig
+    from ghv_ros.stages.longitudinal_plant import LongitudinalPlantComponent
     from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
-    from ghv_ros.components.observer_based_law import law_component, law_rates_mode, loop_params_from_graph
+    from ghv_ros.stages.observer_based_law import law_component, law_rates_mode, loop_params_from_graph
 
     used = {periods[s] for s in ("plant", "sensors", "estimator", "velocity_ndi")}
     if len(used) != 1:
         raise ValueError("ghv sim runs the observer-based experiments with one rate for plant, sensors, "
                          f"estimator and velocity_ndi; got periods {sorted(used)} ns")
     P = used.pop()
-    g = p_all["plant"]
-    if (_param(g, "flight.mach", 6.0, "plant"), _param(g, "flight.altitude_ft", 80_000.0, "plant")) != (6.0, 80_000.0):
+    pv = _plant_values(p_all)
+    if (pv["flight.mach"], pv["flight.altitude_ft"]) != (6.0, 80_000.0):
         raise ValueError("the observer-based laws are built at the Mach 6, 80,000 ft trim only")
-    pp = _strip(p_all["plant"])
-    vehicle = pp.get("vehicle", "ghv6dof")
-    cfg = PlantConfig(dt_s=_param(pp, "dt_s", 0.001, "plant"), delay_s=_param(pp, "delay_s", 0.01, "plant"),
-                      unstart_enabled=_param(pp, "unstart_enabled", True, "plant"),
-                      disturbance=parse_pulses(_param(pp, "disturbance_pulses", "", "plant")), **_actuator_model(pp))
+    vehicle = pv["vehicle"]
+    cfg = _plant_config(pv)
     if vehicle == "ghv_longitudinal":
         plant = LongitudinalPlantComponent(cfg)
     elif vehicle == "ghv6dof":
@@ -290,8 +301,8 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     else:
         raise ValueError(f"observer-based experiments fly the GHV; got vehicle {vehicle!r}")
     steps = int(round(P * 1e-9 / cfg.dt_s))
-    duration_ns = int(round(_param(pp, "duration_s", 10.0, "plant") * 1e9))
-    sensors = _sensors(_strip(p_all["sensors"]))
+    duration_ns = int(round(pv["duration_s"] * 1e9))
+    sensors = _sensors(p_all["sensors"])
 
     ep = _strip(p_all["estimator"], prefixes=("graph.", "flight.", "assumed.", "fault.", "reference_limits.",
                                               "observer_based."))
@@ -350,7 +361,7 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
         plant.set_command(lo.surfaces_rad, lo.throttle)
         plant.advance(steps)  # as the plant node
         if not np.all(np.isfinite(plant.x)):
-            raise FloatingPointError(f"the closed loop diverged at t = {t:.3f} s")
+            raise DivergedError(t, "non-finite plant state")
         t_ns += P
         k += 1
         if progress is not None and t_ns >= next_report:
@@ -375,9 +386,6 @@ _SAMPLED_FIXED = {
 }
 
 
-_PLANT_DEFAULTS = {"vehicle": "ghv6dof", "delay_s": 0.01, "unstart_enabled": True}  # as the plant node
-
-
 def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
     """E10 / E11 files: ``run_e10`` (F-16) or ``run_e11`` (GHV 6-DOF) at T = the velocity stage's
     period, flying the reference node's body-rate profile (``reference: command_type:
@@ -394,12 +402,13 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
         raise ValueError(f"ghv sim runs the chapter-7 laws with their preset only; velocity_ndi parameters "
                          f"{extra} are honoured on the graph (ghv launch)")
     fixed = _SAMPLED_FIXED[preset]
+    pv = _plant_values(p_all)
     for key, want in fixed["plant"].items():
-        got = pp.get(key, _PLANT_DEFAULTS[key])
+        got = pv[key]
         if got != want:
             raise ValueError(f"ghv sim runs preset {preset} with plant parameter '{key}' = {want!r}; got {got!r}")
     for key, want in fixed["/**"].items():
-        got = float(p_all["plant"].get(key, want))
+        got = pv[key]
         if got != want:
             raise ValueError(f"ghv sim runs preset {preset} with '{key}' = {want!r} (the loop's trim); got {got!r}")
     if rp.get("command_type", "angles_aero") != "body_rates":
@@ -410,13 +419,15 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
         return np.array([commands[c](t) for c in ("p", "q", "r")])
 
     period_s = periods["velocity_ndi"] / 1e9       # the node's T (period_ns / 1e9)
-    t_final = _param(pp, "duration_s", 10.0, "plant")
+    t_final = pv["duration_s"]
     if preset == "e10":
         res = run_e10(period_s, law, t_final=t_final, trajectory=trajectory)
     else:
-        seed = int(p_all["velocity_ndi"].get("assumed.uncertainty_seed", -1))
+        from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
+
+        seed = value_of(p_all["velocity_ndi"], ASSUMED_MODEL_PARAMETERS[0], "velocity_ndi")
         res = run_e11(period_s, law, t_final=t_final, trajectory=trajectory, seed=max(seed, 0),
-                      uncertain=seed >= 0, actuators=_param(pp, "actuators", "dissertation", "plant"))
+                      uncertain=seed >= 0, actuators=pv["actuators"])
     out = SimResult()
     # The plant's outputs on its own period (the loop records every 1 ms plant step).
     every = int(round(periods["plant"] * 1e-9 / float(np.median(np.diff(res.t)))))

@@ -116,7 +116,7 @@ def fly_experiments(files, seconds: float = SECONDS) -> None:
 
 def build_node_components() -> None:
     """The node components that ``ghv sim`` does not build itself, stepped once."""
-    from ghv_ros.components.f16_plant import F16PlantComponent, F16PlantConfig
+    from ghv_ros.stages.f16_plant import F16PlantComponent, F16PlantConfig
 
     plant = F16PlantComponent(F16PlantConfig())
     plant.advance(10)

@@ -7,9 +7,9 @@ condition: the trim and the fit take ~1 s and are deterministic), perturbed per 
 ``perturbed(·, seed)`` (every coefficient moved uniformly within max(Table 5.1 bound,
 ``min_relative`` of its value), the control-effectiveness rows scaled within ±20 %, Δḡ = 0.2).
 
-Used by the in-process closed loop (``ghv_ros.sim.closed_loop``, ``ghv_ros.sim.runner``) and
-by the NDI nodes (``nodes/ndi_common.declare_assumed_model``), so that a graph run and an
-in-process run of the same parameters invert the same model bit for bit.
+Used by the in-process runner (``ghv_ros.sim.runner``) and by the NDI nodes
+(``nodes/ndi_common.declare_assumed_model``), so that a graph run and an in-process run of the
+same parameters invert the same model bit for bit.
 
 Units: Mach number, altitude ft; the model's own units (``AssumedModel6Dof``).
 """
@@ -19,8 +19,16 @@ from __future__ import annotations
 from functools import lru_cache
 
 from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof, assumed_models_at_trim, perturbed
+from ghv_ros.runtime.parameters import ParamSpec
 
-__all__ = ["controller_assumed_model"]
+__all__ = ["ASSUMED_MODEL_PARAMETERS", "controller_assumed_model", "assumed_model_of"]
+
+#: The NDI nodes' parameters of the assumed model (both levels of one run must give the same).
+ASSUMED_MODEL_PARAMETERS = (
+    ParamSpec("assumed.uncertainty_seed", 1, "seed of the Table 5.1 perturbation of the controllers' "
+              "assumed model (-1: the unperturbed fit)", "", -1, 2**62),
+    ParamSpec("assumed.min_relative", 0.2, "relative floor of the Table 5.1 perturbation", "", 0.0, 1.0),
+)
 
 
 @lru_cache(maxsize=4)
@@ -39,3 +47,9 @@ def controller_assumed_model(mach: float = 6.0, h_ft: float = 80_000.0, seed: in
     if seed is None:
         return tr, m6
     return tr, perturbed(m6, int(seed), min_relative=min_relative)
+
+
+def assumed_model_of(v: dict, mach: float, h_ft: float) -> tuple[object, AssumedModel6Dof]:
+    """:func:`controller_assumed_model` of the values ``v`` of :data:`ASSUMED_MODEL_PARAMETERS`."""
+    seed = v["assumed.uncertainty_seed"]
+    return controller_assumed_model(mach, h_ft, None if seed < 0 else seed, v["assumed.min_relative"])

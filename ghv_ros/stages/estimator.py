@@ -19,7 +19,7 @@ the estimator's rate prediction is the law's own f̂ + ĝu − ν ((4.86) / (5.8
 :class:`AppliedInputHistory` keeps those samples: push the law's output of sample k − 1,
 then read what applies at t_k.
 
-The estimator is built on the law component (:class:`~ghv_ros.components.observer_based_ndi.
+The estimator is built on the law component (:class:`~ghv_ros.stages.observer_based_ndi.
 ObserverBasedNdiComponent`): its assumed model, uncertainty bounds, Δḡ, VT,min, dβ, period,
 the initial estimate α̂(0) = α(0) + offset (β̂ likewise) and α̃0,max.
 

@@ -1,6 +1,6 @@
 """F-16 plant component: the Stevens & Lewis airframe with its surface actuators (ROS-free).
 
-The same role as ``components/plant.py`` for the GHV: one ``step()`` advances the fixed step
+The same role as ``stages/plant.py`` for the GHV: one ``step()`` advances the fixed step
 ``dt_s`` (1 ms) with the last command held (zero-order hold); the actuators are first-order lags
 with rate and position limits (``F16Actuators``, data from vehicle.json), integrated exactly over
 the step; the airframe by RK4 (numba-compiled when available, ``F16Model(backend="auto")``). The

@@ -1,7 +1,7 @@
 """Longitudinal GHV plant component: the chapter-4 truth plant as the plant node runs it
 (ROS-free).
 
-The same step as :class:`~ghv_ros.components.plant.PlantComponent` (held command → input
+The same step as :class:`~ghv_ros.stages.plant.PlantComponent` (held command → input
 delay → second-order actuators → one RK4 step of the plant), with the longitudinal model of
 section 4.2, eqs. (4.1)-(4.14) (:class:`~ghv_ros.models.ghv.longitudinal.GhvLongitudinal`)
 in place of the 6-DOF one: the truth plant of experiments E5 and E6. It starts from the same
@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ghv_ros.components.plant import PlantComponent, PlantConfig
+from ghv_ros.stages.plant import PlantComponent, PlantConfig
 from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
 from ghv_ros.models.integrators import rk4_step
 

@@ -3,7 +3,7 @@
 
 One concept: what a run of the observer-based experiments is a pure function of
 (:class:`LoopParams`, seeds included) and how the experiment's law component
-(:class:`~ghv_ros.components.observer_based_ndi.ObserverBasedNdiComponent`: assumed model,
+(:class:`~ghv_ros.stages.observer_based_ndi.ObserverBasedNdiComponent`: assumed model,
 law, VT PID, command profile) is built from it (:func:`law_component`). Both the in-process
 loops (``ghv_ros.sim.observer_loops``, ``ghv_ros.sim.runner``) and the graph's estimator and
 velocity nodes (``nodes/ndi_common.declare_observer_based_law``) build the law here, so the
@@ -24,7 +24,7 @@ import math
 from dataclasses import asdict, dataclass, field, fields
 from functools import lru_cache
 
-from ghv_ros.components.observer_based_ndi import (ObserverBasedNdiComponent, RampedDoublet,
+from ghv_ros.stages.observer_based_ndi import (ObserverBasedNdiComponent, RampedDoublet,
                                                    e5_config, e7_config, e9_config)
 from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
 from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Sinusoid
@@ -89,7 +89,7 @@ class LoopParams:
     doublet_start_s, doublet_width_s : the doublet's start and half-length, s (sections 4.7 /
         5.7: "each doublet command lasted for a total of 20 s" in a 40 s episode; start 5 s).
     doublet_ramp_s : ramp time of the Monte Carlo doublets
-        (:class:`~ghv_ros.components.observer_based_ndi.RampedDoublet`), s; 0: steps.
+        (:class:`~ghv_ros.stages.observer_based_ndi.RampedDoublet`), s; 0: steps.
     doublet_reversal_s : duration of their +A → −A ramp, s; None: ``doublet_ramp_s`` (the
         former shape; the E8 episodes use 2·``doublet_ramp_s``, ``montecarlo_episodes``).
     roll_ramp_s : E7 case 2 ramp time, s (``sim.observer_loops`` module docstring: 12 s; 6 s

@@ -157,7 +157,7 @@ class ObserverBasedNdiConfig:
     position_rate_limit_dps : (α̇, β̇) limits of the position level, deg/s, each in [0, 100]
         (0: no limit): the desired [α̇ β̇] of (6.8) is clipped before the inversion
         (``TrackingNDI.set_output_rate_limit``), as the E2/E3 position level does with
-        (0, 2) (``components/position_ndi``). E9's 6 deg β doublet file selects (0, 2).
+        (0, 2) (``stages/position_ndi``). E9's 6 deg β doublet file selects (0, 2).
     roll_hold_gain : kφ of the roll-angle hold in the null space of Cp gp, 1/s, in [0, 20]
         (0: φ free, the printed minimum-norm command; see ``control.observer_based_bfsc``).
         E9's 6 deg β doublet file selects 1.

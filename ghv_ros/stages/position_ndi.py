@@ -61,8 +61,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ghv_ros.components.config_io import tuned_config
-from ghv_ros.components.deferred import DeferredDiagnostics, settle
+from ghv_ros.runtime.config_io import tuned_config
+from ghv_ros.stages.deferred import DeferredDiagnostics, settle
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import POSITION_BASIS_SIZE, position_level_basis
 from ghv_ros.control.bfsc import BFSC

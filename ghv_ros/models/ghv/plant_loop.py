@@ -19,7 +19,7 @@ Per step k (time t = k·dt), in this order:
    disturbance pulses active at mid-step t + dt/2;
 5. the actuators (``actuators.py``) advance over dt with the delayed command.
 
-It is the sequence of ``ghv_ros.components.plant.PlantComponent.step`` and gives the same
+It is the sequence of ``ghv_ros.stages.plant.PlantComponent.step`` and gives the same
 numbers as composing the Python objects (``test/test_ghv_six_dof.py`` checks it to 1e-12).
 Units: s, rad, ft, lbf.
 """
