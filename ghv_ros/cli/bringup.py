@@ -101,6 +101,7 @@ def ghv_nodes_on_domain(domain: int, wait_s: float = 0.5) -> list[str]:
         return found
     finally:
         rclpy.shutdown(context=context)
+        context.destroy()  # the participant goes now, not when the garbage collector runs
 
 
 def free_domain(start: int, wait_s: float = 0.5, tries: int = 20) -> int:
@@ -156,9 +157,16 @@ class Manager:
                 raise
 
     def close(self) -> None:
+        """Shut the launcher's node down and finalize its context, so that its DDS participant
+        is gone before the launcher removes the shared-memory files of dead ones: a live
+        participant still sending to a killed node's port re-creates that port file, without
+        a lock, after a clean-up."""
         if self.context.ok():
             rclpy.shutdown(context=self.context)
         self._thread.join(timeout=2.0)
+        if not self._thread.is_alive():
+            self.node.destroy_node()
+            self.context.destroy()
 
     # -- callbacks (executor thread) ----------------------------------------------------------
     def _on_bringup(self, msg: String) -> None:
