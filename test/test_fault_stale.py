@@ -1,4 +1,4 @@
-"""Stale data (issue 10): in a realtime graph the estimator is frozen (SIGSTOP) for 1 s of simulated
+"""Stale data: in a realtime graph the estimator is frozen (SIGSTOP) for 1 s of simulated
 time. Its consumers notice after ``stale_timeout_s`` of simulated time, say so in their
 diagnostics, hold their last command with adaptation frozen, and resume when fresh estimates
 come back; the run completes."""
@@ -62,8 +62,12 @@ def test_frozen_estimator_makes_the_controllers_hold_their_commands_and_freeze_a
         onset = diag.t[first] - t_last
         print(f"\n{level}: last estimate {t_last:.2f} s, stale from {diag.t[first]:.2f} s "
               f"({onset:.3f} s later), fresh again at {diag.t[first + int(np.argmin(stale[first:]))]:.2f} s")
-        # stale once its newest estimate is older than the timeout: the first instant after it
-        assert TIMEOUT_S < onset <= TIMEOUT_S + 0.05, onset
+        # stale once its newest estimate is older than the timeout: the first instant after it.
+        # t_last is the newest estimate the recorder had before the gap; a process stopped in
+        # the middle of a publication may have delivered its last samples to the recorder and
+        # not yet to this consumer (its newest is then up to a few samples older), so the onset
+        # may come up to 50 ms before TIMEOUT_S after t_last, never later than 50 ms after.
+        assert TIMEOUT_S - 0.05 < onset <= TIMEOUT_S + 0.05, onset
         assert diag["stale_inputs"][first] == ["estimate/state"]
         # Realtime diagnostics are best effort: under load a few may not reach the recorder, so
         # the node's own counter can only be larger than what was recorded.
