@@ -25,7 +25,8 @@ from ghv_ros.stages.assumed_model import controller_assumed_model
 from ghv_ros.runtime.config_io import node_parameters
 from ghv_ros.stages.plant import ACTUATOR_MODELS
 from ghv_ros.stages.position_ndi import PositionNdiComponent, PositionNdiConfig
-from ghv_ros.stages.velocity_ndi import DirectionPreservingTrackingNDI, VelocityNdiConfig
+from ghv_ros.control.direction_preserving_ndi import DirectionPreservingTrackingNDI
+from ghv_ros.stages.velocity_ndi import VelocityNdiConfig
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.reference_model import ReferenceModel
 from ghv_ros.models.disturbances import parse_pulses

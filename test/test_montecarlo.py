@@ -51,7 +51,7 @@ def test_e8_splits_its_60_episodes_evenly_over_roll_pitch_yaw():
 
 
 def test_ramped_doublet_reversal_sets_the_slope_of_the_sign_change():
-    from ghv_ros.stages.observer_based_ndi import RampedDoublet
+    from ghv_ros.scenarios.profiles import RampedDoublet
 
     old = RampedDoublet(2.0, start=5.0, width=10.0, ramp=2.0)        # reversal = ramp
     even = RampedDoublet(2.0, start=5.0, width=10.0, ramp=2.0, reversal=4.0)

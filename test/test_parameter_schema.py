@@ -141,8 +141,12 @@ def test_every_node_declares_its_schema(ros_env, executable):
             assert tuple(value) == spec.default, where
         else:
             assert d.type == kinds[spec.type], where
-            assert value == spec.default and type(value) is spec.type, where
-        if spec.type is float and spec.low is not None and spec.high is not None:
+            assert type(value) is spec.type, where
+            nan = isinstance(value, float) and math.isnan(value) and math.isnan(spec.default)
+            assert value == spec.default or nan, where
+        if spec.type is float and spec.low is not None and spec.high is not None and spec.allow_nan:
+            assert not d.floating_point_range, where  # a ROS range would refuse the NaN
+        elif spec.type is float and spec.low is not None and spec.high is not None:
             (r,) = d.floating_point_range
             assert (r.from_value, r.to_value) == (spec.low, spec.high), where
         if spec.type is int and spec.low is not None and spec.high is not None:

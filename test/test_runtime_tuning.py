@@ -162,16 +162,20 @@ def test_gain_changed_mid_run_takes_effect_at_the_logged_instant(ros_env, tmp_pa
         r = _set(ex, vel, [Parameter("kv_diag", value=[-1.0, 7.5, 7.5])])
         assert not r.successful
         assert "'kv_diag' of node 'velocity_ndi'" in r.reason and "must be 3 finite numbers > 0" in r.reason
+        # not tunable by any law: declared read-only, refused by rclpy itself
         r = _set(ex, vel, [Parameter("lambda0", value=1.0)])
-        assert not r.successful and "'lambda0' of node 'velocity_ndi' is " + NOT_TUNABLE in r.reason
-        assert "kv_diag, ref_pole, gamma_lambda, gamma_w_blocks" in r.reason
+        assert not r.successful and "read-only parameter: lambda0" in r.reason, r.reason
+        # tunable by another law (SMSC's K2), not by this node's tracking law
+        r = _set(ex, pos, [Parameter("k2_diag", value=[2.0, 2.0])])
+        assert not r.successful and "'k2_diag' of node 'position_ndi' is " + NOT_TUNABLE in r.reason
+        assert "in-flight-tunable: k_diag, gamma_w" in r.reason, r.reason
         r = _set(ex, vel, [Parameter("ref_pole", value="fast")])
         assert not r.successful and "Wrong parameter type" in r.reason
         r = _set(ex, pos, [Parameter("gamma_w", value=0.0)])
         assert not r.successful and "'gamma_w' of node 'position_ndi'" in r.reason
         assert "must be finite and > 0" in r.reason
         r = _set(ex, pos, [Parameter("law", value="bfsc")])
-        assert not r.successful and NOT_TUNABLE in r.reason
+        assert not r.successful and "read-only parameter: law" in r.reason, r.reason
         # accepted: Kv at t >= 1 s, Kp at t >= 2 s
         clock.wait_until(1.0, timeout=400.0, proc=proc)
         r = _set(ex, vel, [Parameter("kv_diag", value=kv_new)])

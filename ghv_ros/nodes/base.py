@@ -320,21 +320,16 @@ class GhvNode(LifecycleNode):
         """Keys set only for all nodes (``/**`` sections): each node takes the ones it has."""
         return {k for _path, params in self._param_sections("/**") for k in params}
 
-    def declare_config(self, cls, prefix: str = "", skip: tuple[str, ...] = (), fixed: dict | None = None):
-        """Declare every field of a component config dataclass as a parameter and build it."""
-        from ghv_ros.runtime.config_io import config_from_params, field_defaults
+    def declare_config(self, cls, prefix: str = "", skip: tuple[str, ...] = (), fixed: dict | None = None,
+                       tunable=()):
+        """Declare every field of a component config dataclass as a parameter (its schema,
+        ``runtime.parameters.config_schema``: description, unit, read-only unless in
+        ``tunable``) and build the configuration."""
+        from ghv_ros.runtime.config_io import config_from_params
+        from ghv_ros.runtime.parameters import config_schema
 
-        values = {}
-        for name, default in field_defaults(cls).items():
-            if name in skip:
-                continue
-            key = prefix + name
-            try:
-                values[name] = self.declare_parameter(
-                    key, default, ParameterDescriptor(description=f"{cls.__name__}.{name}")).value
-            except Exception as exc:
-                raise ConfigurationError(
-                    f"parameter '{key}' of node '{self.get_name()}'{self._where(key)}: {exc}") from None
+        values = {s.name[len(prefix):]: self.declare_spec(s)
+                  for s in config_schema(cls, prefix, skip, tunable)}
         try:
             return config_from_params(cls, values, f" of node '{self.get_name()}'", fixed)
         except ValueError as exc:

@@ -33,7 +33,8 @@ import math
 import numpy as np
 from ghv_msgs.msg import AdaptiveDiagnostics, Measurement, StateEstimate, SurfaceCommand, VehicleState
 
-from ghv_ros.stages.estimator import EstimatorComponent, EstimatorConfig, MODELS, NU_CHOICES
+from ghv_ros.stages.estimator import (ESTIMATOR_KIND, ESTIMATOR_MODEL, EstimatorComponent, EstimatorConfig,
+                                      NU_CHOICES)
 from ghv_ros.nodes.ndi_common import declare_observer_based_law, measurement_dict
 from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
@@ -47,16 +48,13 @@ INDEX = {"airspeed": 0, "phi": 1, "theta": 2, "psi": 3, "beta": 4, "alpha": 5, "
 class EstimatorNode(StageNode):
     def __init__(self) -> None:
         super().__init__("estimator")
-        self.kind = self.declare_choice("estimator", "truth", "estimator: truth pass-through, nonlinear "
-                                        "observer (sections 4.4 / 5.4) or EnKF (4.133)-(4.137)",
-                                        ("truth", "observer", "enkf"))
+        self.kind = self.declare_spec(ESTIMATOR_KIND)
         self.pub = self.publisher(StateEstimate, "estimate/state")
         if self.kind == "truth":
             self.add_input("truth/state", VehicleState)
             self.start_timer()
             return
-        model = self.declare_choice("model", "longitudinal", "estimator model: longitudinal (E5) or six_dof "
-                                    "(E7, E9)", MODELS)
+        model = self.declare_spec(ESTIMATOR_MODEL)
         params, law = declare_observer_based_law(self, self.kind)
         self.config = self.declare_config(
             EstimatorConfig, skip=("estimator", "model", "experiment", "enkf_qf", "enkf_rf"),

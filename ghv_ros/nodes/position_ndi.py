@@ -30,7 +30,8 @@ from __future__ import annotations
 from ghv_msgs.msg import AdaptiveDiagnostics, BodyRateCommand, InletStatus, ReferenceCommand, StateEstimate
 
 from ghv_ros.runtime.input_gate import ANGLES_AERO, reference_checker
-from ghv_ros.stages.position_ndi import PositionNdiComponent, PositionNdiConfig
+from ghv_ros.stages.position_ndi import (POSITION_NDI_SKIPPED, POSITION_NDI_TUNABLE, PositionNdiComponent,
+                                       PositionNdiConfig)
 from ghv_ros.nodes.ndi_common import declare_assumed_model, declare_command_limits, diagnostics_msg, state_vector
 from ghv_ros.nodes.executable import run
 from ghv_ros.nodes.stage import StageNode
@@ -42,7 +43,7 @@ class PositionNdiNode(StageNode):
         super().__init__("position_ndi")
         trim, assumed = declare_assumed_model(self)
         self.config = self.declare_config(
-            PositionNdiConfig, skip=("period_s", "throttle_default"),
+            PositionNdiConfig, skip=POSITION_NDI_SKIPPED, tunable=POSITION_NDI_TUNABLE,
             fixed={"period_s": self.period_ns * 1e-9, "throttle_default": float(trim.u[4])})
         self.component = PositionNdiComponent(self.config, assumed)
         self.declare_lost_sample_policy()

@@ -21,13 +21,12 @@ from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
 from ghv_ros.scenarios.profiles import CHANNEL_FIELDS, channel_commands
+from ghv_ros.stages.reference import COMMAND_TYPE_CHANNELS, REFERENCE_PARAMETERS
 
 TOPIC = "reference/command"
-COMMAND_TYPES = {
-    "angles_aero": (ReferenceCommand.ANGLES_AERO, ("alpha", "beta")),
-    "euler": (ReferenceCommand.ANGLES_EULER, ("phi", "theta", "psi")),
-    "body_rates": (ReferenceCommand.BODY_RATES, ("p", "q", "r")),
-}
+_MSG_TYPE = {"angles_aero": ReferenceCommand.ANGLES_AERO, "euler": ReferenceCommand.ANGLES_EULER,
+             "body_rates": ReferenceCommand.BODY_RATES}
+COMMAND_TYPES = {k: (_MSG_TYPE[k], ch) for k, ch in COMMAND_TYPE_CHANNELS.items()}
 ALL_CHANNELS = ("alpha", "beta", "phi", "theta", "psi", "p", "q", "r")
 
 
@@ -40,10 +39,10 @@ def trim_alpha(mach: float, altitude_ft: float) -> float:
 class ReferenceNode(StageNode):
     def __init__(self) -> None:
         super().__init__("reference")
-        kind = self.declare_choice("command_type", "angles_aero", "commanded quantities", tuple(COMMAND_TYPES))
-        self._type, self._channels = COMMAND_TYPES[kind]
+        v = self.declare_schema(REFERENCE_PARAMETERS)
+        self._type, self._channels = COMMAND_TYPES[v["command_type"]]
         mach, h = declare_flight_condition(self)
-        add_trim = bool(self.declare_parameter("add_trim_alpha", False).value)
+        add_trim = v["add_trim_alpha"]
         params = {}
         for ch in self._channels:
             for f, default in CHANNEL_FIELDS.items():
@@ -59,8 +58,7 @@ class ReferenceNode(StageNode):
         except ValueError as exc:
             raise ConfigurationError(f"node 'reference': {exc}") from None
         self._profile_name = "+".join(f"{ch}:{params[ch + '.shape']}" for ch in self._channels)
-        self._airspeed = self.declare_float("airspeed_fps", math.nan, "VT command, ft/s (NaN: hold trim)",
-                                            0.0, 20000.0, allow_nan=True)
+        self._airspeed = v["airspeed_fps"]
         self._pub = self.publisher(ReferenceCommand, TOPIC)
         if not self.get_parameter("use_sim_time").value:
             # On wall time the profile starts at the node's first instant.

@@ -5,8 +5,9 @@
 to ``/<node>/set_parameters`` (``ros2 param set``, or rclpy's ``AsyncParameterClient``) is then
 handled as follows, all parameters of one request together (atomically):
 
-1. rclpy first applies the parameter's declared descriptor (type; range where one is declared):
-   a wrong type is refused with rclpy's own reason.
+1. rclpy first applies the parameter's declared descriptor (type; range where one is declared;
+   ``read_only`` for every parameter no law tunes, ``runtime/parameters.ParamSpec.tunable``):
+   a wrong type or a read-only parameter is refused with rclpy's own reason.
 2. A parameter outside the component's in-flight-tunable gains (``component.tunable_gains``;
    ``PositionNdiComponent.TUNABLE_GAINS`` per law, ``VelocityNdiComponent.TUNABLE_GAINS``) is
    refused with "parameter 'X' of node 'N' is not tunable in flight: restart the node with the

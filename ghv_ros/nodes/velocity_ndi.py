@@ -42,7 +42,7 @@ from ghv_msgs.msg import (AdaptiveDiagnostics, BodyRateCommand, Measurement, Ref
                           SurfaceCommand)
 
 from ghv_ros.runtime.input_gate import BODY_RATES, reference_checker
-from ghv_ros.stages.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
+from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VELOCITY_NDI_SKIPPED, VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.vehicle import SURFACE_NAMES
 from ghv_ros.nodes.ndi_common import (declare_assumed_model, declare_command_limits, declare_flight_condition,
@@ -52,13 +52,10 @@ from ghv_ros.nodes.stage import StageNode
 from ghv_ros.nodes.tuning import RuntimeTuning
 
 
-LAWS = ("tracking", "sampled_data", "continuous_zoh", "observer_based")
-
-
 class VelocityNdiNode(StageNode):
     def __init__(self) -> None:
         super().__init__("velocity_ndi")
-        self.law = self.declare_choice("law", "tracking", "velocity-level law", LAWS)
+        self.law = self.declare_spec(VELOCITY_LAW)
         self.declare_lost_sample_policy()
         self._held = None  # (surface names, deflections, throttle, law name, diagnostics) of the last instant
         if self.law == "observer_based":
@@ -72,7 +69,7 @@ class VelocityNdiNode(StageNode):
     def _init_tracking(self) -> None:
         trim, assumed = declare_assumed_model(self)
         self.config = self.declare_config(
-            VelocityNdiConfig, skip=("period_s", "vt_cmd_fps", "throttle_trim"),
+            VelocityNdiConfig, skip=VELOCITY_NDI_SKIPPED, tunable=VelocityNdiComponent.TUNABLE_GAINS,
             fixed={"period_s": self.period_ns * 1e-9, "vt_cmd_fps": float(trim.x[sx.VT]),
                    "throttle_trim": float(trim.u[4])})
         self.component = VelocityNdiComponent(self.config, assumed)
@@ -83,8 +80,9 @@ class VelocityNdiNode(StageNode):
         self.start_timer()
 
     def _init_sampled_data(self) -> None:
-        preset = self.declare_choice("preset", "e10", "chapter-7 settings: e10 (F-16, section 7.5) or e11 "
-                                     "(GHV 6-DOF, section 7.6)", ("e10", "e11"))
+        from ghv_ros.stages.sampled_data_velocity_ndi import PRESET
+
+        preset = self.declare_spec(PRESET)
         if preset == "e11":
             self._init_e11()
         else:
@@ -146,10 +144,9 @@ class VelocityNdiNode(StageNode):
         (``ObserverBasedNdiComponent``) and the position_ndi node is not part of these runs.
         The experiment's command profile is the component's (``observer_based.case``)."""
         self.params, self.component = declare_observer_based_law(self)
-        self.law_rates = self.declare_choice(
-            "law_rates", "auto", "rates in the law's xc: measured (the text, (4.29)/(5.19)), estimated (the "
-            "estimator's q̂ / x̂r) or auto (estimated with the observer and the EnKF, measured otherwise; "
-            "observer_loops.LoopParams.law_rates)", ("auto", "measured", "estimated"))
+        from ghv_ros.stages.observer_based_law import LAW_RATES_PARAMETER
+
+        self.law_rates = self.declare_spec(LAW_RATES_PARAMETER)
         self.six = self.component.config.experiment != "E5"
         self.add_input("estimate/state", StateEstimate)
         self.add_input("sensors/measurement", Measurement)

@@ -14,18 +14,14 @@ import dataclasses
 from typing import Any
 
 from ghv_ros.runtime import param_yaml
+from ghv_ros.runtime.parameters import field_default
 
 
 def field_defaults(cls) -> dict[str, Any]:
     """name -> default of every field of a config dataclass (tuples as lists, for ROS)."""
     out = {}
     for f in dataclasses.fields(cls):
-        if f.default is not dataclasses.MISSING:
-            value = f.default
-        elif f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
-            value = f.default_factory()  # type: ignore[misc]
-        else:
-            raise TypeError(f"{cls.__name__}.{f.name} has no default; it cannot be a parameter")
+        value = field_default(cls, f)
         out[f.name] = list(value) if isinstance(value, tuple) else value
     return out
 

@@ -10,6 +10,7 @@ ROS-free.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -124,3 +125,37 @@ def value_of(params: dict, spec: ParamSpec, node: str):
     if err:
         raise ValueError(f"parameter '{spec.name}' of node '{node}' {err}")
     return tuple(value) if spec.type is tuple else value
+
+
+def field_default(cls, f: dataclasses.Field):
+    """The default of a dataclass field (its factory's value); TypeError if it has none."""
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
+        return f.default_factory()  # type: ignore[misc]
+    raise TypeError(f"{cls.__name__}.{f.name} has no default; it cannot be a parameter")
+
+
+def described(default, description: str, unit: str = "", low: float | None = None,
+              high: float | None = None, choices: tuple[str, ...] = ()):
+    """A field of a component configuration dataclass, with what its parameter means:
+    ``k_diag: tuple = described((1.0, 4.0), "feedback gain diagonal Kp (1.9)", "1/s")``. The
+    dataclass still validates the value (``__post_init__``); ``low``/``high`` are the closed
+    bounds a ROS descriptor can carry."""
+    meta = {"description": description, "unit": unit, "low": low, "high": high, "choices": tuple(choices)}
+    return dataclasses.field(default=default, metadata={"param": meta})
+
+
+def config_schema(cls, prefix: str = "", skip: tuple[str, ...] = (), tunable=()) -> tuple[ParamSpec, ...]:
+    """The schema of a configuration dataclass's fields (those not in ``skip``), in field order:
+    each field's default and :func:`described` metadata (a field without it is described by
+    its name); ``tunable``: the fields that may change in flight."""
+    out = []
+    for f in dataclasses.fields(cls):
+        if f.name in skip:
+            continue
+        default = field_default(cls, f)
+        meta = dict(f.metadata.get("param") or {"description": f"{cls.__name__}.{f.name}"})
+        out.append(ParamSpec(prefix + f.name, tuple(default) if isinstance(default, list) else default,
+                             tunable=f.name in tunable, **meta))
+    return tuple(out)

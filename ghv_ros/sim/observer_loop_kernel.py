@@ -60,7 +60,6 @@ import math
 import numpy as np
 
 from ghv_ros.analysis.metrics import ise
-from ghv_ros.stages.observer_based_ndi import RampedDoublet
 from ghv_ros.estimation.longitudinal_observer import LongitudinalObserver
 from ghv_ros.estimation.observer_gains import MAX_RK4_SUBSTEPS
 from ghv_ros.models._jit import njit
@@ -68,7 +67,7 @@ from ghv_ros.models.atmosphere import us76_kernel
 from ghv_ros.models.ghv.plant_loop import plant_loop_kernel
 from ghv_ros.models.ghv.state import ALPHA, BETA, H, P, PHI, PSI, Q, R, THETA, VT
 from ghv_ros.models.ghv.vehicle import EARTH_RADIUS_FT, G0_FPS2
-from ghv_ros.scenarios.profiles import Doublet
+from ghv_ros.scenarios.profiles import Doublet, RampedDoublet
 from ghv_ros.sim import observer_loops as ol
 
 __all__ = ["unsupported_reason", "run_summary", "run_signals", "summary_metrics", "SUMMARY_KEYS"]

@@ -54,7 +54,6 @@ import math
 import numpy as np
 
 from ghv_ros.analysis.metrics import ise
-from ghv_ros.stages.observer_based_ndi import RampedDoublet
 from ghv_ros.estimation.observer_gains import MAX_RK4_SUBSTEPS
 from ghv_ros.estimation.six_dof_observer import SixDofObserver, _signed
 from ghv_ros.models import _jit
@@ -63,7 +62,7 @@ from ghv_ros.models.atmosphere import us76_kernel
 from ghv_ros.models.ghv.plant_loop import plant_loop_kernel
 from ghv_ros.models.ghv.state import ALPHA, BETA, EULER, P, PHI, VT
 from ghv_ros.models.ghv.state import H as X_H  # the kernel's H is the assumed model's matrix
-from ghv_ros.scenarios.profiles import Doublet
+from ghv_ros.scenarios.profiles import Doublet, RampedDoublet
 from ghv_ros.sim import observer_loops as ol
 from ghv_ros.sim.observer_loop_kernel import (_NU_MODES, _POW, SENSOR_CHANNELS, _STATE_OF_CHANNEL,
                                               _gravity, _profile_points, _pymax, _pymin,

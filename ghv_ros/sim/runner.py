@@ -35,14 +35,18 @@ from ghv_ros.runtime.config_io import check_declared_type, config_from_params, n
 from ghv_ros.stages.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
 from ghv_ros.stages.position_ndi import PositionNdiComponent, PositionNdiConfig
 from ghv_ros.runtime.schedule import is_due, latest_sample, period_ns
-from ghv_ros.stages.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
+from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.models.f16 import state as f16x
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.state import STATE_FIELDS
+from ghv_ros.stages.estimator import ESTIMATOR_KIND, ESTIMATOR_MODEL
+from ghv_ros.stages.observer_based_law import LAW_RATES_PARAMETER
 from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_MODEL_PARAMETERS
+from ghv_ros.stages.reference import REFERENCE_PARAMETERS
+from ghv_ros.stages.sampled_data_velocity_ndi import PRESET
 from ghv_ros.stages.sensors import SENSORS_PARAMETERS, sensor_model
 from ghv_ros.stages.unstart_monitor import UNSTART_MONITOR_PARAMETERS, inlet_model
 from ghv_ros.models.sensors import SensorModel
@@ -169,7 +173,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     pv = _plant_values(p_all)
     mach, h = pv["flight.mach"], pv["flight.altitude_ft"]
 
-    vel_law = _strip(p_all["velocity_ndi"]).get("law", "tracking")
+    vel_law = value_of(p_all["velocity_ndi"], VELOCITY_LAW, "velocity_ndi")
     if vel_law in ("observer_based", "sampled_data", "continuous_zoh") and tuning:
         raise ValueError("ghv sim: run-time tuning is for the two-loop GHV laws only")
     if vel_law == "observer_based":
@@ -188,15 +192,16 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     steps = int(round(periods["plant"] * 1e-9 / plant.config.dt_s))
 
     sensors = _sensors(p_all["sensors"])
-    if _strip(p_all["estimator"]).get("estimator", "truth") != "truth":
+    if value_of(p_all["estimator"], ESTIMATOR_KIND, "estimator") != "truth":
         raise ValueError("ghv sim supports the truth estimator only (the observers run in their own loops)")
 
     inlet = inlet_model(values_of(p_all["unstart_monitor"], UNSTART_MONITOR_PARAMETERS, "unstart_monitor"))
 
     rp = _strip(p_all["reference"])
-    if rp.get("command_type", "angles_aero") != "angles_aero":
+    rv = values_of(rp, REFERENCE_PARAMETERS, "reference")
+    if rv["command_type"] != "angles_aero":
         raise ValueError("ghv sim's two-loop graph needs command_type angles_aero")
-    offsets = {"alpha": plant.trim.x[sx.ALPHA]} if rp.get("add_trim_alpha", False) else None
+    offsets = {"alpha": plant.trim.x[sx.ALPHA]} if rv["add_trim_alpha"] else None
     commands = channel_commands(rp, ("alpha", "beta"), offsets)
 
     trim, pos, vel = two_loop_components(p_all, periods)
@@ -306,7 +311,8 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
 
     ep = _strip(p_all["estimator"], prefixes=("graph.", "flight.", "assumed.", "fault.", "reference_limits.",
                                               "observer_based."))
-    kind = ep.pop("estimator", "truth")
+    kind = value_of(ep, ESTIMATOR_KIND, "estimator")
+    ep.pop("estimator", None)
     vp = p_all["velocity_ndi"]
     params = loop_params_from_graph(vp, kind if kind in ("observer", "enkf", "truth") else "observer")
     law = law_component(params)
@@ -315,12 +321,13 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     six = law.config.experiment != "E5"
     est = hist = None
     if kind != "truth":
-        model = ep.pop("model", "longitudinal")
+        model = value_of(ep, ESTIMATOR_MODEL, "estimator")
+        ep.pop("model", None)
         ecfg = config_from_params(EstimatorConfig, ep, " (estimator)",
                                   {"estimator": kind, "model": model, "experiment": params.experiment})
         est = EstimatorComponent(ecfg, law, law.trim.x)
         hist = est.history(law.trim.u[:4], float(law.trim.u[4]))
-    law_rates = law_rates_mode(str(_strip(vp).get("law_rates", "auto")), kind)
+    law_rates = law_rates_mode(value_of(vp, LAW_RATES_PARAMETER, "velocity_ndi"), kind)
     n_w = 3 if six else 1
     out = SimResult()
     t_ns, k = 0, 0
@@ -394,9 +401,7 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
     from ghv_ros.sim.sampled_data_loop import run_e10, run_e11
 
     vp, pp, rp = _strip(p_all["velocity_ndi"]), _strip(p_all["plant"]), _strip(p_all["reference"])
-    preset = vp.get("preset", "e10")
-    if preset not in _SAMPLED_FIXED:
-        raise ValueError(f"parameter 'preset' of node 'velocity_ndi' = {preset!r}; allowed: e10, e11")
+    preset = value_of(vp, PRESET, "velocity_ndi")
     extra = sorted(k for k in set(vp) - {"law", "preset"} if not k.startswith("f16."))  # f16.*: below
     if extra:
         raise ValueError(f"ghv sim runs the chapter-7 laws with their preset only; velocity_ndi parameters "
@@ -411,7 +416,7 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
         got = pv[key]
         if got != want:
             raise ValueError(f"ghv sim runs preset {preset} with '{key}' = {want!r} (the loop's trim); got {got!r}")
-    if rp.get("command_type", "angles_aero") != "body_rates":
+    if value_of(rp, REFERENCE_PARAMETERS[0], "reference") != "body_rates":
         raise ValueError(f"preset {preset} needs 'command_type' of node 'reference' = body_rates")
     commands = channel_commands(rp, ("p", "q", "r"))
 

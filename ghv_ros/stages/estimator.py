@@ -34,6 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ghv_ros.runtime.parameters import ParamSpec
 from ghv_ros.estimation.enkf import EnkfConfig, EnsembleKalmanFilter, experiment_noise
 from ghv_ros.estimation.longitudinal_observer import LongitudinalObserver, LongitudinalObserverConfig
 from ghv_ros.estimation.six_dof_observer import SixDofObserver, SixDofObserverConfig
@@ -43,6 +44,12 @@ DEG = math.pi / 180.0
 ESTIMATORS = ("truth", "observer", "enkf", "standin")
 MODELS = ("longitudinal", "six_dof")
 NU_CHOICES = ("nu", "nu1", "none")
+#: The estimator node's kind (``standin`` is an in-process test double, not a node choice).
+ESTIMATOR_KIND = ParamSpec("estimator", "truth", "estimator: truth pass-through, nonlinear observer "
+                           "(sections 4.4 / 5.4) or EnKF (4.133)-(4.137)", choices=("truth", "observer", "enkf"))
+#: The estimator's model (observer and EnKF): longitudinal (E5) or 6-DOF (E7, E9).
+ESTIMATOR_MODEL = ParamSpec("model", "longitudinal", "estimator model: longitudinal (E5) or six_dof "
+                            "(E7, E9)", choices=MODELS)
 #: stand-in estimator: initial errors (β, α) and white-noise σ (β, α), rad
 STANDIN_ERR0 = np.array([0.1, 0.5]) * DEG
 STANDIN_SIGMA = np.array([0.02, 0.05]) * DEG

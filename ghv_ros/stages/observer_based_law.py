@@ -24,10 +24,10 @@ import math
 from dataclasses import asdict, dataclass, field, fields
 from functools import lru_cache
 
-from ghv_ros.stages.observer_based_ndi import (ObserverBasedNdiComponent, RampedDoublet,
-                                                   e5_config, e7_config, e9_config)
+from ghv_ros.runtime.parameters import ParamSpec
+from ghv_ros.stages.observer_based_ndi import ObserverBasedNdiComponent, e5_config, e7_config, e9_config
 from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
-from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Sinusoid
+from ghv_ros.scenarios.profiles import Doublet, RampedDoublet, RampHoldReturn, Sinusoid
 
 __all__ = ["LoopParams", "law_component", "loop_params_from_graph", "models_at_trim", "law_rates_mode",
            "OBSERVER_BASED_PARAMETERS", "GRAPH_PARAMETERS", "NOISE_CASES", "ESTIMATORS", "CASES",
@@ -42,6 +42,10 @@ CASES = {"E5": ("ramp", "sinusoid", "doublet"), "E7": ("case1", "case2", "double
 #: estimators with rate states (q̂ / x̂r): with ``law_rates="auto"`` the law flies on them
 RATE_ESTIMATORS = ("observer", "enkf")
 LAW_RATES = ("measured", "estimated", "auto")
+#: Which rates the observer-based law reads in xc (see ``law_rates_mode``).
+LAW_RATES_PARAMETER = ParamSpec("law_rates", "auto", "rates in the law's xc: measured (the text, (4.29)/"
+                                "(5.19)), estimated (the estimator's q̂ / x̂r) or auto (estimated with the "
+                                "observer and the EnKF, measured otherwise)", choices=LAW_RATES)
 
 
 def law_rates_mode(law_rates: str, estimator: str) -> str:
@@ -89,7 +93,7 @@ class LoopParams:
     doublet_start_s, doublet_width_s : the doublet's start and half-length, s (sections 4.7 /
         5.7: "each doublet command lasted for a total of 20 s" in a 40 s episode; start 5 s).
     doublet_ramp_s : ramp time of the Monte Carlo doublets
-        (:class:`~ghv_ros.stages.observer_based_ndi.RampedDoublet`), s; 0: steps.
+        (:class:`~ghv_ros.scenarios.profiles.RampedDoublet`), s; 0: steps.
     doublet_reversal_s : duration of their +A → −A ramp, s; None: ``doublet_ramp_s`` (the
         former shape; the E8 episodes use 2·``doublet_ramp_s``, ``montecarlo_episodes``).
     roll_ramp_s : E7 case 2 ramp time, s (``sim.observer_loops`` module docstring: 12 s; 6 s

@@ -34,7 +34,7 @@ from ghv_ros.models.ghv.assumed_model import (TABLE_4_1, TABLE_5_1, assumed_mode
                                               perturbed)
 from ghv_ros.models.ghv.state import ALPHA, BETA, LON_H, LON_Q, LON_THETA, LON_VT, PHI, PSI, THETA, VT
 from ghv_ros.models.ghv.vt_pid import ghv_vt_pid
-from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Step
+from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Step, profile_rate
 
 DEG = math.pi / 180.0
 #: ΓW,v of (5.144): 1e-5 (4), 1 (7), 1e-3 (6)
@@ -43,71 +43,6 @@ GAMMA_W_5_144 = tuple([1e-5] * 4 + [1.0] * 7 + [1e-3] * 6)
 #: (4.56); the 6th (α̂³ entry) is taken equal to the 5th, as (5.144) gives all α-power
 #: entries the same gain.
 GAMMA_W_4_6 = (1e-5, 1e-5, 1.0, 1.0, 1e-3, 1e-3)
-
-
-@dataclass(frozen=True)
-class RampedDoublet:
-    """Doublet with ramps: 0 → +A over ``ramp`` s from ``start``, hold, +A → −A over
-    ``reversal`` s centred on start + width, hold, −A → 0 over ``ramp`` ending at
-    start + 2·width; else 0.
-
-    The attitude doublets of the robustness analyses (sections 4.7 / 5.7, Figures 4.5 / 5.9:
-    "each doublet command lasted for a total of 20 s"); the ramps keep θ̇*d (Φ̇*d) finite.
-    A pure step doublet asks q̇m = −aq·q̄d = 150 deg/s² at each jump, ~45 deg of surface on
-    this vehicle (measured: 50 deg commanded, and the observer loop diverged after the
-    return step), so the ramps are needed; ``ramp`` = 2 s gives at most 6 deg/s for a
-    6 deg doublet, inside q̄d = 10 deg/s.
-
-    ``reversal`` (s, None: ``ramp``, the former shape) sets the slope of the +A → −A ramp,
-    2A/reversal; ``reversal = 2·ramp`` gives every edge the same slope A/ramp (the E8
-    episodes, ``montecarlo_episodes``: with the steeper reversal of the former shape the
-    rate-command step at its corners, A per second for ramp = 2 s, asks more yaw acceleration
-    than this vehicle's surfaces give for ψ doublets above ~2.7 deg; measured, see
-    ``ghv_ros.sim.montecarlo_episodes``).
-    """
-
-    amplitude: float
-    start: float = 5.0
-    width: float = 10.0
-    ramp: float = 2.0
-    reversal: float | None = None
-
-    def __post_init__(self) -> None:
-        if not (0.0 < self.ramp <= self.width):
-            raise ValueError(f"ramp = {self.ramp!r} must be in (0, width = {self.width!r}]")
-        if self.reversal is not None and not (0.0 < self.reversal <= 2.0 * self.width):
-            raise ValueError(f"reversal = {self.reversal!r} s must be in "
-                             f"(0, 2·width = {2.0 * self.width!r}]")
-
-    def corners(self) -> tuple[tuple[float, float], ...]:
-        """The six (time s, value rad) corners of the piecewise-linear profile, in order."""
-        a, r = self.amplitude, self.ramp
-        rev = r if self.reversal is None else self.reversal
-        return ((self.start, 0.0), (self.start + r, a), (self.start + self.width - rev / 2, a),
-                (self.start + self.width + rev / 2, -a), (self.start + 2 * self.width - r, -a),
-                (self.start + 2 * self.width, 0.0))
-
-    def __call__(self, t: float) -> float:
-        pts = self.corners()
-        if t <= pts[0][0] or t >= pts[-1][0]:
-            return 0.0
-        for (t0, v0), (t1, v1) in zip(pts[:-1], pts[1:]):
-            if t0 <= t < t1:
-                return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
-        return 0.0
-
-
-def profile_rate(profile, t: float, h: float = 1e-6) -> float:
-    """Forward-difference rate of a piecewise-linear profile (exact off the corners), per s.
-
-    Piecewise-constant profiles (:class:`Doublet`, :class:`Step`) give 0: their jumps have no
-    finite rate, and a difference across a jump (a sample time a rounding error before it)
-    would feed an amplitude/h spike into θ̇*d, Φ̇*d and, through the saturated branch of
-    (4.41)/(5.33), into the offset of θd, Φd. The rate limit of (4.42)/(5.34) takes the step.
-    """
-    if isinstance(profile, (Doublet, Step)):
-        return 0.0
-    return (profile(t + h) - profile(t)) / h
 
 
 def cm_delta_bar_bound_20_percent(assumed, trim_surfaces_rad) -> float:

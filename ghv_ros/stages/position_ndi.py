@@ -62,6 +62,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ghv_ros.runtime.config_io import tuned_config
+from ghv_ros.runtime.parameters import config_schema, described
 from ghv_ros.stages.deferred import DeferredDiagnostics, settle
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import POSITION_BASIS_SIZE, position_level_basis
@@ -135,24 +136,36 @@ class PositionNdiConfig:
         or, with "inward", ym where ym lies further inside (``control/smsc.inward_target``).
     """
 
-    law: str = "tracking"
-    period_s: float = 0.01
-    k_diag: tuple = (1.0, 4.0)
-    k2_diag: tuple = (1.0, 4.0)
-    gamma_w: float = 1e-4
-    w_bound: float = 2.0
-    constraints_deg: tuple = (13.0, -4.0, 0.5, 4.0, -4.0, 0.5)
-    eps_th_deg: float = 0.05
-    eps_m: float = 0.2
-    rho_alpha: float = 2.0
-    rho_beta: float = 3.0
-    recovery: bool = False
-    recovery_constraints_deg: tuple = (3.4, -1.0, 0.5, 1.0, -1.0, 0.5)
-    recovery_rho: tuple = (2.0, 2.0, 2.35, 2.35)
-    throttle_default: float = 0.361
-    projection_epsilon: float = 0.1
-    output_rate_limit_dps: tuple = (0.0, 2.0)
-    smsc_beyond_target: str = "threshold"
+    law: str = described("tracking", "position-level law: tracking NDI (1.9), SMSC (2.57) or BFSC "
+                         "(section 3.6)", choices=LAWS)
+    period_s: float = described(0.01, "sample time T", "s")
+    k_diag: tuple = described((1.0, 4.0), "feedback gain diagonal [α β]: Kp of (1.9), K1,p of (2.57), "
+                              "Kp of section 3.6; each > 0", "1/s")
+    k2_diag: tuple = described((1.0, 4.0), "SMSC gain diagonal K2,p of (2.57) [α β], each > 0 "
+                               "(law smsc)", "1/s")
+    gamma_w: float = described(1e-4, "adaptation gain ΓW,p = gamma_w·I5 (1.14), > 0")
+    w_bound: float = described(2.0, "projection bound on the norm of each column of Ŵp (1.17), > 0",
+                               "rad/s")
+    constraints_deg: tuple = described((13.0, -4.0, 0.5, 4.0, -4.0, 0.5), "constraint set "
+                                       "[αmax αmin δα βmax βmin δβ] (2.52)/(3.57)", "deg")
+    eps_th_deg: float = described(0.05, "SMSC threshold band εth,α = εth,β (2.8), > 0", "deg")
+    eps_m: float = described(0.2, "SMSC modulation band εm of (2.17), in (0, 1)")
+    rho_alpha: float = described(2.0, "BFSC growth rate ρminα = ρmaxα (3.57), > 0", "1/rad²")
+    rho_beta: float = described(3.0, "BFSC growth rate ρminβ = ρmaxβ (3.57), > 0", "1/rad²")
+    recovery: bool = described(False, "BFSC: recovery bounding functions (3.58)-(3.59) while the "
+                               "inlet is unstarted (E4)")
+    recovery_constraints_deg: tuple = described((3.4, -1.0, 0.5, 1.0, -1.0, 0.5), "recovery set "
+                                                "[α*max α*min δ*α β*max β*min δ*β] (3.58)", "deg")
+    recovery_rho: tuple = described((2.0, 2.0, 2.35, 2.35), "recovery growth rates "
+                                    "[ρ*minα ρ*maxα ρ*minβ ρ*maxβ] (3.59)", "1/rad²")
+    throttle_default: float = described(0.361, "throttle of the known-thrust terms of fp when no "
+                                        "throttle is given", "", 0.0, 1.0)
+    projection_epsilon: float = described(0.1, "projection layer thickness ε (1.17), in (0, 1]")
+    output_rate_limit_dps: tuple = described((0.0, 2.0), "limit on the law's desired [α̇ β̇], 0: none "
+                                             "(our addition)", "deg/s")
+    smsc_beyond_target: str = described("threshold", "SMSC: target of the constraining mode once y is "
+                                        "beyond Y: the printed yth (2.8) or ym where it lies inside",
+                                        choices=SMSC.BEYOND_TARGETS)
 
     def __post_init__(self):
         if self.law not in LAWS:
@@ -365,3 +378,12 @@ class PositionNdiComponent:
                      bounding_value=bset.values(last["y"]),
                      loop_gain=self.law.loop_gain(last["y"], last["ym"], last["ymdot"], recovery_active))
         return d
+
+
+#: Fields the node sets itself (the stage period, the trim throttle), not parameters.
+POSITION_NDI_SKIPPED = ("period_s", "throttle_default")
+#: Fields tunable in flight under some law (``PositionNdiComponent.TUNABLE_GAINS``; the node
+#: refuses the ones its law does not tune).
+POSITION_NDI_TUNABLE = tuple(sorted(set().union(*PositionNdiComponent.TUNABLE_GAINS.values())))
+POSITION_NDI_PARAMETERS = config_schema(PositionNdiConfig, skip=POSITION_NDI_SKIPPED,
+                                        tunable=POSITION_NDI_TUNABLE)

@@ -46,6 +46,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ghv_ros.runtime.parameters import ParamSpec
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import VELOCITY_BASIS_SIZE, velocity_level_basis
 from ghv_ros.control.linear_multistep import method
@@ -56,6 +57,9 @@ from ghv_ros.models.f16 import state as f16x
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.scenarios.profiles import Doublet, Step
 
+#: The chapter-7 settings of the velocity node: E10 (F-16, section 7.5) or E11 (GHV 6-DOF, 7.6).
+PRESET = ParamSpec("preset", "e10", "chapter-7 settings: e10 (F-16, section 7.5) or e11 (GHV 6-DOF, "
+                   "section 7.6)", choices=("e10", "e11"))
 LAWS = ("sampled_data", "continuous_zoh")
 VEHICLES = ("f16", "ghv")
 DEG = math.pi / 180.0

@@ -1,16 +1,27 @@
-"""The parameter schema of each node that declares one (``runtime/parameters.ParamSpec``):
-node name -> its parameters, in declaration order. ``tools/parameter_table.py`` writes
+"""The parameter schema of each node (``runtime/parameters.ParamSpec``): node name -> the
+parameters it declares from a schema, with its default law or kind (velocity-level NDI:
+tracking; estimator: truth). A reference node also declares the profile parameters of its
+channels (``scenarios/profiles.CHANNEL_FIELDS``). ``tools/parameter_table.py`` writes
 ``docs/parameters.md`` from it; ``test/test_parameter_schema.py`` checks the running nodes
 against it."""
 
 from __future__ import annotations
 
+from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
+from ghv_ros.stages.estimator import ESTIMATOR_KIND
 from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_PARAMETERS
+from ghv_ros.stages.position_ndi import POSITION_NDI_PARAMETERS
+from ghv_ros.stages.reference import REFERENCE_PARAMETERS
 from ghv_ros.stages.sensors import SENSORS_PARAMETERS
 from ghv_ros.stages.unstart_monitor import UNSTART_MONITOR_PARAMETERS
+from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VELOCITY_NDI_PARAMETERS
 
 NODE_SCHEMAS = {
     "plant": PLANT_PARAMETERS + FLIGHT_CONDITION,
     "sensors": SENSORS_PARAMETERS,
     "unstart_monitor": UNSTART_MONITOR_PARAMETERS,
+    "reference": REFERENCE_PARAMETERS + FLIGHT_CONDITION,
+    "estimator": (ESTIMATOR_KIND,),
+    "position_ndi": FLIGHT_CONDITION + ASSUMED_MODEL_PARAMETERS + POSITION_NDI_PARAMETERS,
+    "velocity_ndi": (VELOCITY_LAW,) + FLIGHT_CONDITION + ASSUMED_MODEL_PARAMETERS + VELOCITY_NDI_PARAMETERS,
 }

@@ -14,37 +14,12 @@ Inner reference model (2.53): ẏm,v = −10 ym,v + 10 [pd qd rd]ᵀ, started at
 The command δ is the total deflection (the assumed moment model writes H δ with the trim
 increment in C̄m,δ, see ``assumed_model``).
 
-Saturation (deviation, our addition; the dissertation reports that its runs never reached the
-limits): on this package's truth GHV the β doublets of E1-E3 ask for more yaw acceleration
-than ±30 deg of surface can give (about 26-42 deg/s² at trim, against 10·Δr of the reference
-model (2.53) for a step Δr of the rate command). Clipping the minimum-norm u element-wise
-turns the yaw demand into a spurious pitch moment and, with the adaptation running on the
-resulting error, diverged the E1 β doublet on the earlier (aft-c.g.) vehicle. The component
-therefore splits the pseudo-control of (1.9) into the part that holds the rates,
-v_hold = −fv + ν, and the acceleration demand v_acc = ẏm + Kv e, and applies
-u = u_hold + λ u_acc with the largest λ ∈ [0, 1] that keeps every limit
-(direction-preserving: the demanded ṗ : q̇ : ṙ ratio is kept). λ = 1 whenever the printed law
-is within the limits, so the law is unchanged there. If u_hold alone exceeds a limit, the
-result is clipped. While λ < 1 the adaptive laws (1.14)-(1.15) are frozen: the error is then
-caused by the limit, not by model error, and adapting on it wound Ŵv up within 0.3 s.
-Tried and rejected on the aft-c.g. vehicle (each made E1 worse or divergent): also scaling the
-sample-to-sample change for the 100 deg/s rate limit, giving the pitch demand priority over the
-lateral one, and a min-max (ℓ∞) use of the null space of gv Λ̂. On the current vehicle a
-weighted least-squares allocation (pitch, yaw, roll priorities, without the β̇ limit of the
-position level) moved the SMSC and BFSC β extremes of the 6 deg doublet by at most 0.05 deg
-and left the 10 deg ones far outside the set (SMSC −9.2 / +8.0 deg): the yaw authority, not
-the allocation, limits them. ``allocation_scale`` (λ) is in the diagnostics.
-
-Ruddervator differential limit (our addition): besides |δ| ≤ 30 deg the allocation keeps
-|δt,r − δt,l| ≤ ``ruddervator_differential_limit_deg`` (28.28 deg). The truth model feeds the
-ruddervator pair to the winged-cone rudder data as δRUD,eq = sin 45°·(εr − εl) and holds it at
-±20 deg, the edge of the data the fits were made on (``models/ghv/aero.py``, "Deflection
-range"), so a larger differential adds no yaw; 28.28 deg is that edge. Before the truth held it,
-the 7th-order Cm_RUD fit beyond it upset α by 5-20 deg in the β doublets; now the limit keeps
-the allocation from spending surface that does nothing (without it BFSC's 6 deg doublet reaches
-β = ±4.69 deg instead of ±4.35); holding β = 10 deg takes 21.6 deg of differential
-(moment balance at trim), so steady sideslip is not restricted. A model-side clamp of δRUD,eq
-would be the proper fix (reported to the model's owner); the limit then costs nothing.
+Surface limits (our addition; the dissertation reports that its runs never reached them): the
+law is ``control/direction_preserving_ndi.DirectionPreservingTrackingNDI``, which scales the
+acceleration demand so that every surface limit and the ruddervator differential limit hold and
+the demanded ṗ : q̇ : ṙ ratio is kept (the printed law wherever it is within the limits);
+``allocation_scale`` (λ) is in the diagnostics. Why, with the measurements:
+``docs/design/direction_preserving_allocation.md``.
 
 Euler-step check of the adaptive update (warning of ``adaptive_estimates``): one Euler step
 of Ŵv changes ν by T·bvᵀΓW,v bv·e, so the discrete adaptive loop needs T·bᵀΓb well below 2.
@@ -73,11 +48,12 @@ import numpy as np
 from scipy.linalg import block_diag
 
 from ghv_ros.runtime.config_io import tuned_config
+from ghv_ros.runtime.parameters import ParamSpec, config_schema, described
 from ghv_ros.stages.deferred import DeferredDiagnostics, settle
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import VELOCITY_BASIS_SIZE, velocity_level_basis
+from ghv_ros.control.direction_preserving_ndi import DirectionPreservingTrackingNDI
 from ghv_ros.control.reference_model import ReferenceModel
-from ghv_ros.control.tracking_ndi import TrackingNDI
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof
 from ghv_ros.models.ghv.vt_pid import ghv_vt_pid
@@ -123,19 +99,25 @@ class VelocityNdiConfig:
         Projection layer thickness ε ∈ (0, 1].
     """
 
-    period_s: float = 0.01
-    kv_diag: tuple = (7.5, 7.5, 7.5)
-    ref_pole: float = 10.0
-    gamma_lambda: float = 1e-5
-    gamma_w_blocks: tuple = (1e-5, 1e-3)
-    lambda0: float = 1.1
-    dlambda_bound: float = 0.24
-    w_bound: float = 0.05
-    vt_cmd_fps: float = 5900.0
-    throttle_trim: float = 0.361
-    surface_limit_deg: float = 30.0
-    ruddervator_differential_limit_deg: float = 28.28
-    projection_epsilon: float = 0.1
+    period_s: float = described(0.01, "sample time T", "s")
+    kv_diag: tuple = described((7.5, 7.5, 7.5), "feedback gain diagonal Kv [p q r] (2.54), each > 0", "1/s")
+    ref_pole: float = described(10.0, "pole a of the inner reference model ẏm,v = −a ym,v + a [pd qd rd] "
+                                "(2.53), > 0", "1/s")
+    gamma_lambda: float = described(1e-5, "adaptation gain ΓΛ,v = gamma_lambda·I4 (1.15), > 0")
+    gamma_w_blocks: tuple = described((1e-5, 1e-3), "adaptation gain ΓW,v = blkdiag(g1·I7, g2·I10) "
+                                      "(2.55), each > 0")
+    lambda0: float = described(1.1, "initial estimate Λ̂v(0) = lambda0·I4 (1.54)")
+    dlambda_bound: float = described(0.24, "projection bound on each column norm of δΛ̂v, in "
+                                     "(|lambda0 − 1|, 1/4) (Lemma B.0.1)")
+    w_bound: float = described(0.05, "projection bound on each column norm of Ŵv (1.17), > 0", "rad/s²")
+    vt_cmd_fps: float = described(5900.0, "commanded total velocity of the VT PID (the trim VT), > 0",
+                                  "ft/s")
+    throttle_trim: float = described(0.361, "trim throttle fed forward by the VT PID", "", 0.0, 1.0)
+    surface_limit_deg: float = described(30.0, "position limit of the direction-preserving allocation, "
+                                         "> 0", "deg")
+    ruddervator_differential_limit_deg: float = described(
+        28.28, "limit on |δt,r − δt,l| in the allocation, in (0, 2·surface_limit_deg]", "deg")
+    projection_epsilon: float = described(0.1, "projection layer thickness ε (1.17), in (0, 1]")
 
     def __post_init__(self):
         if not (0.0 < self.period_s <= 0.1):
@@ -170,74 +152,6 @@ class VelocityNdiOutput(NamedTuple):
     surfaces_rad: np.ndarray
     throttle: float
     diagnostics: dict
-
-
-class DirectionPreservingTrackingNDI(TrackingNDI):
-    """Tracking law (1.9), (1.14)-(1.15) with the direction-preserving limit of the module
-    docstring: ``limit`` rad on every control and, if ``differential_limit`` (rad) is given,
-    |u[2] − u[3]| ≤ differential_limit (the ruddervator pair of the GHV)."""
-
-    def __init__(self, *args, limit: float, differential_limit: float | None = None, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.limit = float(limit)
-        self.differential_limit = None if differential_limit is None else float(differential_limit)
-        self.scale = 1.0
-        rows, bounds = [np.eye(self.m)], [np.full(self.m, self.limit)]
-        if self.differential_limit is not None:
-            if self.m != 4:
-                raise ValueError("differential_limit needs m = 4 controls (δf,r δf,l δt,r δt,l)")
-            rows.append(np.array([[0.0, 0.0, 1.0, -1.0]]))
-            bounds.append(np.array([self.differential_limit]))
-        self._rows = np.vstack(rows)        # |rows @ u| <= bounds, element-wise
-        self._bounds = np.concatenate(bounds)
-
-    def step(self, r, x, f_hat, g, b) -> np.ndarray:
-        x, f_hat, g, b = self._check_inputs(x, f_hat, g, b)
-        ym, ymdot = self.reference.step(r)
-        y = self.C @ x
-        e = ym - y
-        nu = self.estimates.nu(b)
-        u_hold = self._invert(g, nu - self.C @ f_hat)                    # zero-acceleration part
-        u_acc = self._invert(g, ymdot + self.K @ e)                       # demanded acceleration
-        lam = self._largest_scale(u_hold, u_acc)
-        u = u_hold + lam * u_acc                                          # (1.9) when lam = 1
-        u_unlimited = u_hold + u_acc
-        u = self._clip(u)
-        self.scale = lam
-        if lam >= 1.0:
-            # Adaptation is frozen while the demand is scaled back (λ < 1): the error then
-            # comes from the limit, not from model error, and adapting on it winds Ŵ up.
-            self.estimates.advance(np.outer(b, e),                        # (1.14)
-                                   -np.outer(g.T @ (self.C.T @ e), u), self.dt)  # (1.15)
-        self.last = {"y": y, "ym": ym, "ymdot": ymdot, "e": e, "nu": nu, "u": u,
-                     "u_unlimited": u_unlimited, "scale": lam}
-        return u
-
-    def _clip(self, u: np.ndarray) -> np.ndarray:
-        """Element-wise limit, then the differential limit by moving the pair symmetrically
-        about its mean (only needed when u_hold alone is outside the limits)."""
-        u = np.clip(u, -self.limit, self.limit)
-        if self.differential_limit is not None:
-            d = u[2] - u[3]
-            if abs(d) > self.differential_limit:
-                mean = 0.5 * (u[2] + u[3])
-                half = 0.5 * self.differential_limit * np.sign(d)
-                u[2], u[3] = mean + half, mean - half
-        return u
-
-    def _largest_scale(self, u_hold: np.ndarray, u_acc: np.ndarray) -> float:
-        """max λ ∈ [0, 1] with |rows @ (u_hold + λ u_acc)| ≤ bounds (0 if u_hold is out)."""
-        h = self._rows @ u_hold
-        a = self._rows @ u_acc
-        if np.any(np.abs(h) > self._bounds):
-            return 0.0
-        lam = 1.0
-        for hi, ai, li in zip(h, a, self._bounds):
-            if ai > 0.0:
-                lam = min(lam, (li - hi) / ai)
-            elif ai < 0.0:
-                lam = min(lam, (-li - hi) / ai)
-        return max(0.0, lam)
 
 
 class VelocityNdiComponent:
@@ -390,3 +304,17 @@ class VelocityNdiComponent:
             "vt_error": self._vt_error,
             "throttle": self.throttle,
         }
+
+
+#: Fields the node sets itself (the stage period, the trim VT and throttle), not parameters.
+VELOCITY_NDI_SKIPPED = ("period_s", "vt_cmd_fps", "throttle_trim")
+#: The two-loop (tracking) law's parameters.
+VELOCITY_NDI_PARAMETERS = config_schema(VelocityNdiConfig, skip=VELOCITY_NDI_SKIPPED,
+                                        tunable=VelocityNdiComponent.TUNABLE_GAINS)
+
+#: The velocity node's law: the two-loop tracking law (this module), the chapter-7 sampled-data
+#: or continuous + ZOH laws (``sampled_data_velocity_ndi``) or the observer-based laws of E5, E7,
+#: E9 (``observer_based_ndi``, both control levels in the velocity node).
+VELOCITY_LAW = ParamSpec("law", "tracking", "velocity-level law: tracking (two-loop, sections 1.4, "
+                         "2.5), sampled_data or continuous_zoh (chapter 7), observer_based (E5, E7, E9)",
+                         choices=("tracking", "sampled_data", "continuous_zoh", "observer_based"))
