@@ -15,7 +15,6 @@ tested against rcl in test_param_yaml.py."""
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 

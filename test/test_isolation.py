@@ -2,7 +2,6 @@
 equals its own in-process oracle, and the two differ), and `ghv launch` keeps discovery on this
 host unless told otherwise."""
 
-import os
 import subprocess
 import sys
 

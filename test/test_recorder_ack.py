@@ -6,11 +6,8 @@ A real recorder process; the "nodes" are publishers of a test participant over D
 
 from __future__ import annotations
 
-import signal
 import threading
 import time
-
-import pytest
 
 from conftest import spin_until_shutdown, wait_for
 from ghv_ros.analysis.load import load_run

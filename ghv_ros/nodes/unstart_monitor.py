@@ -13,7 +13,7 @@ import math
 from ghv_msgs.msg import InletStatus, VehicleState
 
 from ghv_ros.nodes.executable import ConfigurationError, run
-from ghv_ros.nodes.stage import StageNode, stamp_ns
+from ghv_ros.nodes.stage import StageNode
 from ghv_ros.stages.unstart_monitor import UNSTART_MONITOR_PARAMETERS, inlet_model
 
 

@@ -108,10 +108,6 @@ class ParamSpec:
         return None
 
 
-def by_name(schema: tuple[ParamSpec, ...]) -> dict[str, ParamSpec]:
-    return {s.name: s for s in schema}
-
-
 def values_of(params: dict, schema: tuple[ParamSpec, ...], node: str) -> dict:
     """{name: value} of every parameter of ``schema`` (:func:`value_of` each)."""
     return {s.name: value_of(params, s, node) for s in schema}

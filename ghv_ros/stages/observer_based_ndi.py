@@ -34,7 +34,7 @@ from ghv_ros.models.ghv.assumed_model import (TABLE_4_1, TABLE_5_1, assumed_mode
                                               perturbed)
 from ghv_ros.models.ghv.state import ALPHA, BETA, LON_H, LON_Q, LON_THETA, LON_VT, PHI, PSI, THETA, VT
 from ghv_ros.models.ghv.vt_pid import ghv_vt_pid
-from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, Step, profile_rate
+from ghv_ros.scenarios.profiles import Doublet, RampHoldReturn, profile_rate
 
 DEG = math.pi / 180.0
 #: ΓW,v of (5.144): 1e-5 (4), 1 (7), 1e-3 (6)
