@@ -168,3 +168,46 @@ def test_a_missing_tool_is_one_warning_line_and_no_failure(tmp_path):
     err = r.stderr.strip().splitlines()
     assert r.returncode == 0, r.stderr
     assert len(err) == 1 and err[0].startswith("[test] warning:") and "not found" in err[0], err
+
+
+#: a process that maps a /dev/shm file, as a peer that sends to a port does, until killed
+MAPPER = ("import mmap, sys, time; f = open(sys.argv[1], 'r+b'); m = mmap.mmap(f.fileno(), 0); "
+          "print('mapped', flush=True); time.sleep(600)")
+
+
+def _free_port_name() -> str:
+    names = set(os.listdir(SHM))
+    port = next(n for n in range(65535, 60000, -1) if not any(
+        name.startswith(f"fastdds_port{n}") or name.startswith(f"sem.fastdds_port{n}_")
+        for name in names))
+    return f"fastdds_port{port}"
+
+
+def test_a_port_without_lock_file_is_removed_once_no_live_process_maps_it():
+    """A port re-opened by a peer after its listener died has its port and mutex files but no
+    lock file, which ``fastdds shm clean`` cannot see; the clean-up removes it when no process
+    maps it, and keeps it while one does."""
+    from ghv_ros.cli.dds_cleanup import clean_orphan_ports
+
+    port = _free_port_name()
+    files = [SHM / port, SHM / f"sem.{port}_mutex"]
+    for f in files:
+        f.write_bytes(b"\0" * 4096)
+    mapper = subprocess.Popen([sys.executable, "-P", "-c", MAPPER, str(files[0])],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert mapper.stdout.readline().strip() == "mapped"
+        clean_orphan_ports()
+        assert all(f.exists() for f in files), \
+            f"{port} was removed while a live process mapped it"
+        mapper.kill()
+        mapper.wait(timeout=10)
+        assert clean_orphan_ports() >= 1
+        assert not any(f.exists() for f in files), \
+            f"{port}: {[f.name for f in files if f.exists()]} left after the clean-up"
+    finally:
+        if mapper.poll() is None:
+            mapper.kill()
+            mapper.wait()
+        for f in files:
+            f.unlink(missing_ok=True)
