@@ -24,7 +24,7 @@ CASES = [
     ("missing_ros__parameters", "reference:\n  alpha.shape: doublet\n",
      ["section 'reference' must contain exactly 'ros__parameters:'"], False),
     ("mixed_list", "position_ndi:\n  ros__parameters:\n    k_diag: [1, 4.0]\n",
-     ["k_diag", "mixes float and integer", "e.g. 1.0"], False),
+     ["k_diag", "mixes double and integer", "e.g. 1.0"], False),
     ("unknown_node_in_launcher_nodes", "launcher:\n  ros__parameters:\n    nodes: [plant, refrence]\n",
      ["'launcher: nodes'", "unknown: ['refrence']", "'reference'"], False),
     ("unknown_launcher_key", "launcher:\n  ros__parameters:\n    node: [plant]\n",

@@ -33,7 +33,7 @@ def test_a_schema_refuses_what_a_node_refuses_in_one_line():
     assert value_of({}, spec, "sensors") == 0.0
     assert value_of({"std_rates_dps": 2.5}, spec, "sensors") == 2.5
     cases = {11.0: "is outside [0, 10] deg/s", 1: "is an integer; it is declared a double (write 1.0)",
-             "x": "must be a double", math.inf: "must be finite", math.nan: "must be a number in [0, 10]"}
+             "x": "is a string; it is declared a double", math.inf: "must be finite", math.nan: "must be a number in [0, 10]"}
     for value, words in cases.items():
         with pytest.raises(ValueError) as err:
             value_of({"std_rates_dps": value}, spec, "sensors")

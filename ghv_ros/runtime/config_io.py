@@ -14,7 +14,7 @@ import dataclasses
 from typing import Any
 
 from ghv_ros.runtime import param_yaml
-from ghv_ros.runtime.parameters import field_default
+from ghv_ros.runtime.parameters import TYPE_NOUNS, field_default, type_problem, value_kind
 
 
 def field_defaults(cls) -> dict[str, Any]:
@@ -26,39 +26,12 @@ def field_defaults(cls) -> dict[str, Any]:
     return out
 
 
-_TYPE_WORDS = {bool: "a bool", int: "an integer", float: "a double", str: "a string"}
-
-
-def _kind(value) -> type | None:
-    for t in (bool, int, float, str):  # bool before int: True is an int in Python
-        if isinstance(value, t):
-            return t
-    return None
-
-
 def check_declared_type(name: str, default, value, where: str = "") -> None:
-    """A parameter's value must have the type of its default, as rclpy declares it (an integer
-    is not a double: ``3`` for a double parameter is refused, ``3.0`` accepted); lists must hold
-    elements of their default's element type. ValueError naming the parameter otherwise."""
-    if isinstance(default, (list, tuple)):
-        kinds = {_kind(v) for v in default}
-        if len(kinds) != 1:
-            return  # an empty default declares no element type
-        want = kinds.pop()
-        if not isinstance(value, (list, tuple)) and type(value).__name__ != "array":
-            raise ValueError(f"parameter '{name}'{where} = {value!r} must be a list of {_TYPE_WORDS[want][2:]}s")
-        bad = [v for v in value if _kind(v) is not want]
-        if bad:
-            hint = " (write every number with a decimal point, e.g. 1.0)" if want is float else ""
-            raise ValueError(f"parameter '{name}'{where} = {list(value)!r}: its elements must be "
-                             f"{_TYPE_WORDS[want][2:]}s, not {_TYPE_WORDS[_kind(bad[0])] if _kind(bad[0]) else repr(bad[0])}{hint}")
-        return
-    want = _kind(default)
-    if want is None or _kind(value) is want:
-        return
-    hint = f" (write {float(value)!r})" if want is float and _kind(value) is int else ""
-    got = _TYPE_WORDS.get(_kind(value), f"a {type(value).__name__}")
-    raise ValueError(f"parameter '{name}'{where} = {value!r} is {got}; it is declared {_TYPE_WORDS[want]}{hint}")
+    """A parameter's value must have the type of its default (``parameters.type_problem``);
+    ValueError naming the parameter otherwise."""
+    err = type_problem(default, value)
+    if err:
+        raise ValueError(f"parameter '{name}'{where} {err}")
 
 
 def config_from_params(cls, params: dict[str, Any], where: str = "", fixed: dict[str, Any] | None = None):
@@ -142,18 +115,6 @@ def node_parameters(files: list[str], node: str, wildcard: bool = True) -> dict[
     return out
 
 
-def _scalar_kind(v) -> str | None:
-    if isinstance(v, bool):
-        return "bool"
-    if isinstance(v, int):
-        return "integer"
-    if isinstance(v, float):
-        return "float"
-    if isinstance(v, str):
-        return "string"
-    return None
-
-
 def _check_value(path: str, section: str, key: str, value) -> None:
     where = f"{path}: '{section}: ros__parameters: {key}'"
     if isinstance(value, dict):
@@ -161,19 +122,19 @@ def _check_value(path: str, section: str, key: str, value) -> None:
             _check_value(path, section, f"{key}.{k}", v)
         return
     if isinstance(value, list):
-        kinds = {_scalar_kind(v) for v in value}
+        kinds = {value_kind(v) for v in value}
         if None in kinds:
             raise ValueError(f"{where} = {value!r}: list elements must be numbers, booleans or strings")
         if len(kinds) > 1:
-            hint = " (write every number with a decimal point, e.g. 1.0)" if kinds == {"integer", "float"} else ""
-            raise ValueError(f"{where} = {value!r} mixes {' and '.join(sorted(kinds))} elements; a ROS "
+            hint = " (write every number with a decimal point, e.g. 1.0)" if kinds == {int, float} else ""
+            raise ValueError(f"{where} = {value!r} mixes {' and '.join(sorted(TYPE_NOUNS[k] for k in kinds))} elements; a ROS "
                              f"parameter list has one type{hint}")
         return
     if value is None:
         raise ValueError(f"{where} has no value")
-    if _scalar_kind(value) is None:
+    if value_kind(value) is None:
         raise ValueError(f"{where} = {value!r} is not a ROS parameter value (number, boolean, string or a list of one of them)")
-    if (key.startswith("graph.") and key.endswith("_rate_hz") and _scalar_kind(value) == "float"
+    if (key.startswith("graph.") and key.endswith("_rate_hz") and value_kind(value) is float
             and 0.0 < value < float("inf")):  # the node's declared range judges the others
         from ghv_ros.runtime.schedule import period_ns
 

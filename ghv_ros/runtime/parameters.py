@@ -14,8 +14,45 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-#: A value's ROS type word, for messages.
-_TYPE_WORDS = {bool: "a boolean", int: "an integer", float: "a double", str: "a string"}
+#: A value's ROS type, for messages: the noun, and with its article.
+TYPE_NOUNS = {bool: "boolean", int: "integer", float: "double", str: "string"}
+TYPE_WORDS = {t: f"{'an' if n[0] in 'aeiou' else 'a'} {n}" for t, n in TYPE_NOUNS.items()}
+
+
+def value_kind(value) -> type | None:
+    """The ROS scalar type of ``value`` (bool, int, float, str), None for anything else."""
+    for t in (bool, int, float, str):  # bool before int: True is an int in Python
+        if isinstance(value, t):
+            return t
+    return None
+
+
+def type_problem(default, value) -> str | None:
+    """Why ``value`` does not have the type that ``default`` declares, as rclpy declares it (an
+    integer is not a double: ``3`` for a double is refused, ``3.0`` accepted; a list holds
+    elements of its default's element type), as one phrase starting ``= <value>``; None if it
+    has. A default of no ROS type, or an empty list, declares nothing."""
+    if isinstance(default, (list, tuple)):
+        if not isinstance(value, (list, tuple)) and type(value).__name__ != "array":
+            kinds = {value_kind(v) for v in default}
+            what = f"list of {TYPE_NOUNS[kinds.pop()]}s" if len(kinds) == 1 and None not in kinds else "list"
+            return f"= {value!r} must be a {what}"
+        kinds = {value_kind(v) for v in default}
+        if len(kinds) != 1 or None in kinds:
+            return None
+        want = kinds.pop()
+        bad = [v for v in value if value_kind(v) is not want]
+        if not bad:
+            return None
+        hint = " (write every number with a decimal point, e.g. 1.0)" if want is float else ""
+        got = TYPE_WORDS[value_kind(bad[0])] if value_kind(bad[0]) else repr(bad[0])
+        return f"= {list(value)!r}: its elements must be {TYPE_NOUNS[want]}s, not {got}{hint}"
+    want = value_kind(default)
+    if want is None or value_kind(value) is want:
+        return None
+    hint = f" (write {float(value)!r})" if want is float and value_kind(value) is int else ""
+    got = TYPE_WORDS.get(value_kind(value), f"a {type(value).__name__}")
+    return f"= {value!r} is {got}; it is declared {TYPE_WORDS[want]}{hint}"
 
 
 @dataclass(frozen=True)
@@ -77,7 +114,7 @@ class ParamSpec:
             return "one of " + ", ".join(self.choices)
         if self.type is tuple:
             return "a list"
-        word = _TYPE_WORDS.get(self.type, self.type.__name__)
+        word = TYPE_WORDS.get(self.type, self.type.__name__)
         return f"{word} in {self.range_text()}" if self.type in (int, float) else word
 
     def range_text(self) -> str:
@@ -88,14 +125,9 @@ class ParamSpec:
     def problem(self, value) -> str | None:
         """Why ``value`` is not accepted (one phrase), or None."""
         want = self.type
-        if want is tuple:
-            if not isinstance(value, (tuple, list)):
-                return f"= {value!r} must be a list"
-            return None
-        if want is float and isinstance(value, int) and not isinstance(value, bool):
-            return f"= {value!r} is an integer; it is declared a double (write {value}.0)"
-        if not isinstance(value, want) or (want is int and isinstance(value, bool)):
-            return f"= {value!r} must be {_TYPE_WORDS.get(want, want.__name__)}"
+        err = type_problem(self.default, value)
+        if err or want is tuple:
+            return err
         if self.choices and value not in self.choices:
             return f"= {value!r}; allowed: {', '.join(self.choices)}"
         if want in (int, float):
