@@ -51,17 +51,14 @@ from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.time import Time
 
 from ghv_ros.runtime.input_gate import ACCEPT, REJECT, checker_for
-from ghv_ros.stages.f16_plant import F16PlantComponent, F16PlantConfig
-from ghv_ros.stages.longitudinal_plant import LongitudinalPlantComponent
-from ghv_ros.stages.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
 from ghv_ros.runtime.schedule import InputSpec, TickInputs
 from ghv_ros.graph import NODES, PRODUCER
-from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.nodes.base import plain_callback
 from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.executable import LOCKSTEP_HISTORY, ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.nodes.stage import StageNode, stamp_ns
-from ghv_ros.stages.plant_parameters import PLANT_PARAMETERS
+from ghv_ros.runtime.parameters import ParameterError
+from ghv_ros.stages.plant_parameters import PLANT_PARAMETERS, plant_component, plant_config
 from ghv_ros.topics import BY_NAME, DATA_TOPICS, INPUTS_READY, PUBLISH_COUNTS, RECORDER_PROGRESS, RECORDER_READY
 
 
@@ -69,34 +66,11 @@ class PlantNode(StageNode):
     def __init__(self) -> None:
         super().__init__("plant")
         v = self.declare_schema(PLANT_PARAMETERS)
-        vehicle = v["vehicle"]
-        f16 = (v["f16.vt_fps"], v["f16.altitude_ft"], v["f16.xcg"])
-        mach, altitude_ft = declare_flight_condition(self)
+        v["flight.mach"], v["flight.altitude_ft"] = declare_flight_condition(self)
         try:
-            disturbance = parse_pulses(v["disturbance_pulses"])
-        except ValueError as exc:
-            raise ConfigurationError(f"parameter 'disturbance_pulses' of node 'plant'{self._where('disturbance_pulses')}: {exc}") from None
-        unstart = v["unstart_enabled"]
-        if vehicle == "ghv_longitudinal":
-            # The longitudinal component refuses these; say which parameter to change.
-            if unstart:
-                raise ConfigurationError(
-                    f"parameter 'unstart_enabled' of node 'plant'{self._where('unstart_enabled')} must be false "
-                    "with vehicle 'ghv_longitudinal': the inlet unstart model needs the sideslip angle "
-                    "(section 3.7.1), which the longitudinal model does not have")
-            if disturbance.pulses:
-                raise ConfigurationError(
-                    f"parameter 'disturbance_pulses' of node 'plant'{self._where('disturbance_pulses')} must be "
-                    "empty with vehicle 'ghv_longitudinal': disturbance pulses are modelled by the 6-DOF plant "
-                    "only (vehicle: ghv6dof)")
-        actuators = v["actuators"]
-        if vehicle == "f16" and actuators != "dissertation":
-            raise ConfigurationError(
-                f"parameter 'actuators' of node 'plant'{self._where('actuators')} must be 'dissertation' with "
-                "vehicle 'f16': the F-16 has its own surface actuators (models/f16/actuators.py); "
-                f"'{actuators}' is a GHV surface model")
-        cfg = PlantConfig(mach=mach, altitude_ft=altitude_ft, disturbance=disturbance, unstart_enabled=unstart,
-                          dt_s=v["dt_s"], delay_s=v["delay_s"], **ACTUATOR_MODELS[actuators])
+            plant_config(v)  # the checks between parameters, before the model is built
+        except ParameterError as exc:
+            raise ConfigurationError(exc.located(self._where(exc.name))) from None
         self.rate_factor = v["rate_factor"]
         self.duration_ns = int(round(1e9 * v["duration_s"]))
         self.warmup_ns = max(self.period_ns, int(round(1e9 * v["realtime_warmup_s"])))
@@ -128,18 +102,14 @@ class PlantNode(StageNode):
         if unknown:
             raise ConfigurationError(f"parameter 'lockstep_wait_for' of node 'plant'{self._where('lockstep_wait_for')} "
                                      f"names unknown topics {unknown}; allowed: {sorted(DATA_TOPICS)}")
-        steps = round(self.period_ns * 1e-9 / cfg.dt_s)
-        if steps < 1 or abs(steps * cfg.dt_s - self.period_ns * 1e-9) > 1e-12:
+        dt_s = v["dt_s"]
+        steps = round(self.period_ns * 1e-9 / dt_s)
+        if steps < 1 or abs(steps * dt_s - self.period_ns * 1e-9) > 1e-12:
             raise ConfigurationError(
-                f"parameter 'graph.plant_rate_hz' = {1e9 / self.period_ns:g} Hz must divide 1/dt_s = {1 / cfg.dt_s:g} Hz")
+                f"parameter 'graph.plant_rate_hz' = {1e9 / self.period_ns:g} Hz must divide 1/dt_s = {1 / dt_s:g} Hz")
         self.steps_per_output = steps
         try:
-            if vehicle == "ghv6dof":
-                self.plant = PlantComponent(cfg)
-            elif vehicle == "ghv_longitudinal":
-                self.plant = LongitudinalPlantComponent(cfg)
-            else:
-                self.plant = F16PlantComponent(F16PlantConfig(*f16, dt_s=cfg.dt_s))
+            self.plant = plant_component(v)
         except ValueError as exc:
             raise ConfigurationError(f"node 'plant': {exc}") from None
 

@@ -15,6 +15,13 @@ F-16 (``f16.*``), ``preset: e11`` the GHV 6-DOF with the controller of ``sim.sam
 estimate and the body-rate command (``reference/command``) of t = nT; E11 runs with the plant's
 ``delay_s: 0.0``, ``unstart_enabled: false``, ``actuators: direct`` (config/experiments/e11_*.yaml).
 
+Chapters 4-6 (``law: observer_based``, E5/E7/E9): this node runs **both control levels** of the
+observer-based law (``ObserverBasedNdiComponent``: E5 θ loop and q loop, E7 Φ loop and rate
+loop, E9 BFSC on α̂, β̂ and rate loop) from the estimate and the measurement; the position level
+of E9 needs the rate level's assumed-model terms and α̂, β̂ of the same instant, so the two are one
+stage, and those runs launch no position_ndi node (``launcher.nodes`` of config/experiments/e05_*,
+e07_*, e09_*).
+
 Inputs are checked by the stage's input gate (``StageNode``): an invalid estimate or rate command
 is rejected and counted; an instant whose sample was rejected or dropped is not computed and the
 last command is published again (``lost_sample_policy: hold_output``, default; ``hold_input``

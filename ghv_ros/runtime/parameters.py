@@ -140,6 +140,19 @@ class ParamSpec:
         return None
 
 
+class ParameterError(ValueError):
+    """A node parameter whose value is not accepted, in one line: ``parameter '<name>' of node
+    '<node>' <reason>``; a node adds the file that sets it (:meth:`located`)."""
+
+    def __init__(self, node: str, name: str, reason: str):
+        self.node, self.name, self.reason = node, name, reason
+        super().__init__(self.located(""))
+
+    def located(self, where: str) -> str:
+        """The message with ``where`` (e.g. `` (set in e01.yaml)``) after the node's name."""
+        return f"parameter '{self.name}' of node '{self.node}'{where} {self.reason}"
+
+
 def values_of(params: dict, schema: tuple[ParamSpec, ...], node: str) -> dict:
     """{name: value} of every parameter of ``schema`` (:func:`value_of` each)."""
     return {s.name: value_of(params, s, node) for s in schema}
@@ -151,7 +164,7 @@ def value_of(params: dict, spec: ParamSpec, node: str):
     value = params.get(spec.name, spec.default)
     err = spec.problem(value)
     if err:
-        raise ValueError(f"parameter '{spec.name}' of node '{node}' {err}")
+        raise ParameterError(node, spec.name, err)
     return tuple(value) if spec.type is tuple else value
 
 

@@ -32,19 +32,17 @@ from pathlib import Path
 import numpy as np
 
 from ghv_ros.runtime.config_io import check_declared_type, config_from_params, node_parameters
-from ghv_ros.stages.plant import ACTUATOR_MODELS, PlantComponent, PlantConfig
 from ghv_ros.stages.position_ndi import PositionNdiComponent, PositionNdiConfig
 from ghv_ros.runtime.schedule import is_due, latest_sample, period_ns
 from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
-from ghv_ros.models.disturbances import parse_pulses
 from ghv_ros.models.f16 import state as f16x
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.state import STATE_FIELDS
 from ghv_ros.stages.estimator import ESTIMATOR_KIND, ESTIMATOR_MODEL
 from ghv_ros.stages.observer_based_law import LAW_RATES_PARAMETER
-from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_MODEL_PARAMETERS
+from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_MODEL_PARAMETERS, plant_component
 from ghv_ros.stages.reference import REFERENCE_PARAMETERS
 from ghv_ros.stages.sampled_data_velocity_ndi import PRESET
 from ghv_ros.stages.sensors import SENSORS_PARAMETERS, sensor_model
@@ -83,16 +81,6 @@ def _plant_values(p_all: dict) -> dict:
         raise ValueError("parameter 'duration_s' of node 'plant' must be > 0 s in ghv sim (0, the node's "
                          "default, flies until stopped)")
     return v
-
-
-def _plant_config(v: dict, **flight) -> PlantConfig:
-    """The GHV plant's configuration of :func:`_plant_values` ``v``, as the plant node builds it."""
-    try:
-        disturbance = parse_pulses(v["disturbance_pulses"])
-    except ValueError as exc:
-        raise ValueError(f"parameter 'disturbance_pulses' of node 'plant': {exc}") from None
-    return PlantConfig(dt_s=v["dt_s"], delay_s=v["delay_s"], unstart_enabled=v["unstart_enabled"],
-                       disturbance=disturbance, **ACTUATOR_MODELS[v["actuators"]], **flight)
 
 
 @dataclass
@@ -171,7 +159,6 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     p_all = graph_parameters(files)
     periods = stage_periods(files, p_all)
     pv = _plant_values(p_all)
-    mach, h = pv["flight.mach"], pv["flight.altitude_ft"]
 
     vel_law = value_of(p_all["velocity_ndi"], VELOCITY_LAW, "velocity_ndi")
     if vel_law in ("observer_based", "sampled_data", "continuous_zoh") and tuning:
@@ -188,7 +175,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     if pv["vehicle"] != "ghv6dof":
         raise ValueError(f"ghv sim runs vehicle ghv6dof only; got {pv['vehicle']!r}")
     duration_ns = int(round(pv["duration_s"] * 1e9))
-    plant = PlantComponent(_plant_config(pv, mach=mach, altitude_ft=h))
+    plant = plant_component(pv)
     steps = int(round(periods["plant"] * 1e-9 / plant.config.dt_s))
 
     sensors = _sensors(p_all["sensors"])
@@ -285,7 +272,6 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     the observer-based law (``nodes/velocity_ndi.py``) -> the plant holds the command over
     [t_k, t_{k+1})."""
     from ghv_ros.stages.estimator import EstimatorComponent, EstimatorConfig
-    from ghv_ros.stages.longitudinal_plant import LongitudinalPlantComponent
     from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
     from ghv_ros.stages.observer_based_law import law_component, law_rates_mode, loop_params_from_graph
 
@@ -298,14 +284,10 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     if (pv["flight.mach"], pv["flight.altitude_ft"]) != (6.0, 80_000.0):
         raise ValueError("the observer-based laws are built at the Mach 6, 80,000 ft trim only")
     vehicle = pv["vehicle"]
-    cfg = _plant_config(pv)
-    if vehicle == "ghv_longitudinal":
-        plant = LongitudinalPlantComponent(cfg)
-    elif vehicle == "ghv6dof":
-        plant = PlantComponent(cfg)
-    else:
+    if vehicle not in ("ghv_longitudinal", "ghv6dof"):
         raise ValueError(f"observer-based experiments fly the GHV; got vehicle {vehicle!r}")
-    steps = int(round(P * 1e-9 / cfg.dt_s))
+    plant = plant_component(pv)
+    steps = int(round(P * 1e-9 / pv["dt_s"]))
     duration_ns = int(round(pv["duration_s"] * 1e9))
     sensors = _sensors(p_all["sensors"])
 

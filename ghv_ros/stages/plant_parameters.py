@@ -8,7 +8,7 @@ component ``vehicle`` selects: ``stages/plant.py`` (GHV 6-DOF), ``stages/longitu
 
 from __future__ import annotations
 
-from ghv_ros.runtime.parameters import ParamSpec
+from ghv_ros.runtime.parameters import ParameterError, ParamSpec
 
 #: The trim condition, normally set once in the ``/**`` section (plant, reference and NDI nodes).
 FLIGHT_CONDITION = (
@@ -66,3 +66,53 @@ PLANT_CLOCK_PARAMETERS = (
 )
 
 PLANT_PARAMETERS = PLANT_MODEL_PARAMETERS + PLANT_CLOCK_PARAMETERS
+
+
+def plant_config(v: dict):
+    """The GHV plant's configuration (``stages/plant.PlantConfig``) of the plant node's values
+    ``v`` of :data:`PLANT_MODEL_PARAMETERS` and :data:`FLIGHT_CONDITION`, after the checks
+    between them; ParameterError naming the parameter that must change."""
+    from ghv_ros.models.disturbances import parse_pulses
+    from ghv_ros.stages.plant import ACTUATOR_MODELS, PlantConfig
+
+    try:
+        disturbance = parse_pulses(v["disturbance_pulses"])
+    except ValueError as exc:
+        raise ParameterError("plant", "disturbance_pulses", f": {exc}") from None
+    vehicle = v["vehicle"]
+    if vehicle == "ghv_longitudinal":
+        # The longitudinal component refuses these; say which parameter to change.
+        if v["unstart_enabled"]:
+            raise ParameterError("plant", "unstart_enabled",
+                                 "must be false with vehicle 'ghv_longitudinal': the inlet unstart model "
+                                 "needs the sideslip angle (section 3.7.1), which the longitudinal model "
+                                 "does not have")
+        if disturbance.pulses:
+            raise ParameterError("plant", "disturbance_pulses",
+                                 "must be empty with vehicle 'ghv_longitudinal': disturbance pulses are "
+                                 "modelled by the 6-DOF plant only (vehicle: ghv6dof)")
+    if vehicle == "f16" and v["actuators"] != "dissertation":
+        raise ParameterError("plant", "actuators",
+                             "must be 'dissertation' with vehicle 'f16': the F-16 has its own surface "
+                             f"actuators (models/f16/actuators.py); '{v['actuators']}' is a GHV surface model")
+    return PlantConfig(mach=v["flight.mach"], altitude_ft=v["flight.altitude_ft"], disturbance=disturbance,
+                       unstart_enabled=v["unstart_enabled"], dt_s=v["dt_s"], delay_s=v["delay_s"],
+                       **ACTUATOR_MODELS[v["actuators"]])
+
+
+def plant_component(v: dict):
+    """The plant component that ``vehicle`` selects, built from the values ``v`` (as
+    :func:`plant_config`; the F-16 from ``f16.*`` and ``dt_s``); only the selected model's
+    modules are imported. ParameterError naming the parameter, ValueError from the model."""
+    cfg = plant_config(v)
+    if v["vehicle"] == "ghv6dof":
+        from ghv_ros.stages.plant import PlantComponent
+
+        return PlantComponent(cfg)
+    if v["vehicle"] == "ghv_longitudinal":
+        from ghv_ros.stages.longitudinal_plant import LongitudinalPlantComponent
+
+        return LongitudinalPlantComponent(cfg)
+    from ghv_ros.stages.f16_plant import F16PlantComponent, F16PlantConfig
+
+    return F16PlantComponent(F16PlantConfig(v["f16.vt_fps"], v["f16.altitude_ft"], v["f16.xcg"], dt_s=cfg.dt_s))
