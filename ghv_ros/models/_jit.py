@@ -46,6 +46,9 @@ def _source_fingerprint() -> str:
     return h.hexdigest()[:16]
 
 
+#: :func:`_source_fingerprint` of this ghv_ros (it names numba's cache and the trim store's).
+SOURCE_FINGERPRINT = _source_fingerprint()
+
 try:  # pragma: no cover - exercised by whichever environment runs the tests
     if os.environ.get("GHV_ROS_NO_NUMBA"):
         raise ImportError("numba disabled by GHV_ROS_NO_NUMBA")
@@ -55,7 +58,7 @@ try:  # pragma: no cover - exercised by whichever environment runs the tests
     NUMBA_VERSION = _numba.__version__
     if not os.environ.get("NUMBA_CACHE_DIR"):
         _base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
-        _numba.config.CACHE_DIR = str(_base / "ghv_ros_numba" / _source_fingerprint())
+        _numba.config.CACHE_DIR = str(_base / "ghv_ros_numba" / SOURCE_FINGERPRINT)
 except ImportError:  # pragma: no cover
     _numba = None
     NUMBA_AVAILABLE = False

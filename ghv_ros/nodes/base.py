@@ -21,6 +21,7 @@ node started on its own) the node configures and activates itself at start.
 
 from __future__ import annotations
 
+import functools
 import inspect
 import json
 import math
@@ -45,6 +46,16 @@ def params_files(argv: list[str] | None = None) -> list[str]:
     """The --params-file arguments of this process's command line, in order."""
     argv = sys.argv if argv is None else argv
     return [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "--params-file"]
+
+
+@functools.lru_cache(maxsize=None)
+def _params_file(path: str) -> dict | None:
+    """The parsed parameter file ``path`` (read once per process: rcl reads the files once at
+    start-up too), None when it cannot be read. Callers only read it."""
+    try:
+        return param_yaml.load(path) or {}
+    except ValueError:
+        return None
 
 
 def plain_callback(method):
@@ -303,11 +314,9 @@ class GhvNode(LifecycleNode):
     def _param_sections(section: str):
         """(file, parameters of ``section``) for every --params-file of this process."""
         for path in params_files():
-            try:
-                doc = param_yaml.load(path) or {}
-            except ValueError:
-                continue  # rclpy itself reports an unreadable file
-            yield path, ((doc.get(section) or {}).get("ros__parameters") or {})
+            doc = _params_file(path)
+            if doc is not None:  # rclpy itself reports an unreadable file
+                yield path, ((doc.get(section) or {}).get("ros__parameters") or {})
 
     def _where(self, key: str) -> str:
         """Which parameter file sets this node's parameter ``key`` (for error messages)."""
@@ -359,16 +368,19 @@ class GhvNode(LifecycleNode):
         if spec.choices:
             desc.additional_constraints = f"one of: {', '.join(spec.choices)}"
         default = list(spec.default) if spec.type is tuple else spec.default
-        where = f"parameter '{spec.name}' of node '{self.get_name()}'{self._where(spec.name)}"
+
+        def where() -> str:  # which files set it: read only for a message
+            return f"parameter '{spec.name}' of node '{self.get_name()}'{self._where(spec.name)}"
+
         try:
             value = self.declare_parameter(spec.name, default, desc).value
         except Exception as exc:  # rclpy raises several types for type/range violations
-            raise ConfigurationError(f"{where}: {exc} (allowed: {spec.allowed()})") from None
+            raise ConfigurationError(f"{where()}: {exc} (allowed: {spec.allowed()})") from None
         if spec.type is tuple:
             value = () if value is None else tuple(value)  # `key: []` in YAML has no ROS type
         err = spec.problem(value)
         if err:
-            raise ConfigurationError(f"{where} {err}")
+            raise ConfigurationError(f"{where()} {err}")
         return value
 
     def declare_schema(self, schema) -> dict:

@@ -35,9 +35,6 @@ from typing import NamedTuple
 import numpy as np
 
 from ghv_ros.runtime.parameters import ParamSpec
-from ghv_ros.estimation.enkf import EnkfConfig, EnsembleKalmanFilter, experiment_noise
-from ghv_ros.estimation.longitudinal_observer import LongitudinalObserver, LongitudinalObserverConfig
-from ghv_ros.estimation.six_dof_observer import SixDofObserver, SixDofObserverConfig
 from ghv_ros.models.ghv.state import ALPHA, BETA, BODY_RATES, FLIGHT_STATES, Q, STATE_FIELDS, THETA, VT
 
 DEG = math.pi / 180.0
@@ -178,8 +175,11 @@ class EstimatorComponent:
         sv, sw = c.sigma_vt_fps, c.sigma_rate_dps * DEG
         gains = gains_override if gains_override is not None else (c.gains or ("D2" if self.six else "D1"))
         self.state_names: tuple[str, ...] = ()
+        # each estimator's module is imported when it is chosen (a truth run imports none)
         if self.kind == "observer":
             if self.six:
+                from ghv_ros.estimation.six_dof_observer import SixDofObserver, SixDofObserverConfig
+
                 self.est = SixDofObserver(SixDofObserverConfig(
                     gains=gains, gamma=gamma, xa0_rad=tuple(xa0),
                     xa_tilde0_max_rad=tuple(cfgc.xa_err0_max), vt_min_fps=cfgc.vt_min_fps,
@@ -187,6 +187,9 @@ class EstimatorComponent:
                     bounds=dict(law.uncertainty), period_s=cfgc.period_s,
                     h_ft=cfgc.altitude_ft), law.assumed)
             else:
+                from ghv_ros.estimation.longitudinal_observer import (LongitudinalObserver,
+                                                                      LongitudinalObserverConfig)
+
                 self.est = LongitudinalObserver(LongitudinalObserverConfig(
                     gains=gains, gamma=gamma, alpha0_rad=float(xa0[1]),
                     alpha_tilde0_max_rad=float(cfgc.xa_err0_max[1]),
@@ -194,6 +197,8 @@ class EstimatorComponent:
                     bounds=dict(law.uncertainty), period_s=cfgc.period_s,
                     h_ft=cfgc.altitude_ft), law.assumed)
         elif self.kind == "enkf":
+            from ghv_ros.estimation.enkf import EnkfConfig, EnsembleKalmanFilter, experiment_noise
+
             qf, rf = experiment_noise(c.experiment, c.noise_case, qf_variant=c.enkf_qf_variant)
             if not self.six:
                 rf[0], rf[2] = sv * sv, sw * sw

@@ -27,7 +27,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ghv_ros.models.ghv.state import ALPHA, BETA, EAST, H, NORTH, P, PHI, PSI, Q, R, THETA, VT
 
@@ -175,6 +174,24 @@ def trim_level(mach: float, h_ft: float, model=None) -> GhvTrim:
         raise ValueError(f"h_ft = {h_ft!r} is out of range; allowed: {ALTITUDE_RANGE_FT[0]:.0f}"
                          f" to {ALTITUDE_RANGE_FT[1]:.0f} ft")
     model = _default_model() if model is None else model
+    # A trim solved once is read back by every later process (models/ghv/trim_cache.py).
+    from ghv_ros.models.ghv import trim_cache
+
+    stored_as = trim_cache.key(mach, h_ft, model) if trim_cache.enabled() else None
+    if stored_as is not None:
+        stored = trim_cache.load(stored_as)
+        if stored is not None:
+            return stored
+    trim = _solve_level(mach, h_ft, model)
+    if stored_as is not None:
+        trim_cache.store(stored_as, trim)
+    return trim
+
+
+def _solve_level(mach: float, h_ft: float, model) -> GhvTrim:
+    """:func:`trim_level` solved (model given, ranges checked)."""
+    from scipy.optimize import least_squares
+
     vt = float(mach) * _speed_of_sound_fps(h_ft)
 
     def unpack(z):
