@@ -21,7 +21,6 @@ node started on its own) the node configures and activates itself at start.
 
 from __future__ import annotations
 
-import functools
 import inspect
 import json
 import math
@@ -48,10 +47,8 @@ def params_files(argv: list[str] | None = None) -> list[str]:
     return [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "--params-file"]
 
 
-@functools.lru_cache(maxsize=None)
 def _params_file(path: str) -> dict | None:
-    """The parsed parameter file ``path`` (read once per process: rcl reads the files once at
-    start-up too), None when it cannot be read. Callers only read it."""
+    """The parsed parameter file ``path``, None when it cannot be read."""
     try:
         return param_yaml.load(path) or {}
     except ValueError:

@@ -22,6 +22,7 @@ values and raises ``ValueError`` naming the file and line.
 
 from __future__ import annotations
 
+import copy
 import math
 import re
 import sys
@@ -129,12 +130,23 @@ def loads(text: str, path: str = "<text>"):
     return None if node is None else _value(node, path)
 
 
+#: (path, text) -> parsed document: PyYAML's pure-Python parser is the slow part of reading a
+#: file, and the launcher, ``ghv sim`` and every node read the same few files many times.
+_PARSED: dict[tuple[str, str], object] = {}
+
+
 def load(path: str):
     """The document of the parameter file ``path`` (None when empty); ValueError naming the file
-    when it cannot be read or is not valid YAML."""
+    when it cannot be read or is not valid YAML. The file is read at every call; a text parsed
+    before is not parsed again (the caller gets its own copy)."""
     try:
         with open(path, encoding="utf-8") as f:
             text = f.read()
     except OSError as exc:
         raise ValueError(f"cannot read parameter file {path}: {exc}") from None
-    return loads(text, path)
+    key = (str(path), text)
+    if key not in _PARSED:
+        if len(_PARSED) > 256:
+            _PARSED.clear()
+        _PARSED[key] = loads(text, path)
+    return copy.deepcopy(_PARSED[key])
