@@ -22,7 +22,7 @@ def test_frozen_estimator_makes_the_controllers_hold_their_commands_and_freeze_a
     rt = tmp_path / "realtime.yaml"
     rt.write_text("/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
                   f"    stale_timeout_s: {TIMEOUT_S}\n"
-                  "plant:\n  ros__parameters:\n    duration_s: 6.0\n    rate_factor: 1.0\n    start_delay_s: 2.0\n")
+                  "plant:\n  ros__parameters:\n    duration_s: 6.0\n    rate_factor: 0.5\n    start_delay_s: 2.0\n")
     mcap = tmp_path / "stale.mcap"
     with ClockProbe() as clock:
         proc = subprocess.Popen(launch_argv([REPO / "config/default.yaml", rt], mcap), env=ros_env,

@@ -21,11 +21,12 @@ import pytest
 from ghv_ros.runtime.parameters import ParamSpec, value_of, values_of
 from ghv_ros.stages import plant_parameters, sensors, unstart_monitor
 from ghv_ros.stages.plant import ACTUATOR_MODELS
-from ghv_ros.stages.schemas import NODE_SCHEMAS
+from ghv_ros.stages.schemas import COMMON_SCHEMAS, NODE_SCHEMAS
 
 REPO = Path(__file__).resolve().parents[1]
 
-SCHEMAS = NODE_SCHEMAS  # node executable -> the schema it declares
+#: node executable -> the schema it declares: its own and the common ones
+SCHEMAS = {node: schema + sum(COMMON_SCHEMAS.values(), ()) for node, schema in NODE_SCHEMAS.items()}
 
 
 def test_a_schema_refuses_what_a_node_refuses_in_one_line():

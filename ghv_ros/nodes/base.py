@@ -32,8 +32,9 @@ from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
 from ghv_ros.runtime import param_yaml
+from ghv_ros.runtime.graph_parameters import FAULT_DROP_PARAMETERS, GRAPH_NODE_PARAMETERS
 from ghv_ros.runtime.schedule import period_ns
-from ghv_ros.graph import CLOCK_MODES, DEFAULT_RATES_HZ
+from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.nodes.executable import ConfigurationError, qos_for, say
 from ghv_ros.topics import BRINGUP, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, bringup_endpoint
 
@@ -119,24 +120,18 @@ class GhvNode(LifecycleNode):
 
     def __init__(self, name: str, report_counts: bool = True) -> None:
         super().__init__(name)
-        self.autostart = self.declare_bool(
-            "autostart", True, "configure and activate at start; false: wait for a lifecycle manager "
-            "(ghv launch sets false and brings the graph up itself)")
-        self.run_id = str(self.declare_parameter(
-            "run_id", "", ParameterDescriptor(description="the run's id, set by ghv launch; carried by the "
-                                              "bring-up and end-of-run reports, so that two runs never mix")).value)
-        self._no_publisher = {t.lstrip("/") for t in self.declare_list(
-            "fault.no_publisher_topics", [""], "fault injection: topics whose publisher this node never "
-            "creates (its bring-up then cannot complete)") if t}
+        v = self.declare_schema(GRAPH_NODE_PARAMETERS)
+        self.autostart = v["autostart"]
+        self.run_id = v["run_id"]
+        self._no_publisher = {t.lstrip("/") for t in v["fault.no_publisher_topics"] if t}
         self._bringup_last = ""
-        self.clock_mode = self.declare_choice("graph.clock_mode", "lockstep", "graph clock mode", CLOCK_MODES)
+        self.clock_mode = v["graph.clock_mode"]
         self.stage_periods_ns: dict[str, int] = {}
-        for stage, rate in DEFAULT_RATES_HZ.items():
-            hz = self.declare_float(f"graph.{stage}_rate_hz", rate, f"rate of the {stage} stage, Hz", 0.1, 10000.0)
+        for stage in DEFAULT_RATES_HZ:
+            key = f"graph.{stage}_rate_hz"
             try:
-                self.stage_periods_ns[stage] = period_ns(rate_hz=hz)
+                self.stage_periods_ns[stage] = period_ns(rate_hz=v[key])
             except ValueError as exc:
-                key = f"graph.{stage}_rate_hz"
                 raise ConfigurationError(f"parameter '{key}' of node '{self.get_name()}'{self._where(key)}: "
                                          f"{exc}") from None
         self._counted: list[CountingPublisher] = []
@@ -293,19 +288,15 @@ class GhvNode(LifecycleNode):
         from ghv_ros.runtime.input_gate import DropInjector
         from ghv_ros.topics import DATA_TOPICS
 
-        topics = [t for t in self.declare_list(
-            "fault.drop_topics", [""], "fault injection: topics of which this subscriber drops a fraction") if t]
+        v = self.declare_schema(FAULT_DROP_PARAMETERS)
+        topics = [t for t in v["fault.drop_topics"] if t]
         known = {t.lstrip("/") for t in DATA_TOPICS}
         unknown = [t for t in topics if t.lstrip("/") not in known]
         if unknown:
             raise ConfigurationError(
                 f"parameter 'fault.drop_topics' of node '{self.get_name()}'{self._where('fault.drop_topics')} "
                 f"names unknown topics {unknown}; allowed: {sorted(known)}")
-        fraction = self.declare_float("fault.drop_fraction", 0.0,
-                                      "fault injection: fraction of the samples of fault.drop_topics dropped, 1",
-                                      0.0, 1.0)
-        seed = self.declare_int("fault.drop_seed", 0, "fault injection: seed of the drop decisions", 0, 2**62)
-        return DropInjector(fraction, seed, topics)
+        return DropInjector(v["fault.drop_fraction"], v["fault.drop_seed"], topics)
 
     @staticmethod
     def _param_sections(section: str):

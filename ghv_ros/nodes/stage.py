@@ -71,6 +71,7 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
+from ghv_ros.runtime.graph_parameters import STAGE_PARAMETERS
 from ghv_ros.runtime.input_gate import ACCEPT, REJECT, InputGate, StaleMonitor, checker_for
 from ghv_ros.runtime.rate_watch import IntervalStats, RateWatch, WatchConfig
 from ghv_ros.runtime.schedule import InputSpec, TickInputs, seconds_to_ns
@@ -93,18 +94,16 @@ class StageNode(GhvNode):
         super().__init__(name)
         self.period_ns = self.stage_periods_ns.get(name, 0)
         self.inputs = TickInputs([])
-        self.gate = InputGate(self.declare_fault_injection(), seconds_to_ns(self.declare_float(
-            "max_stamp_ahead_s", 1.0, "an input stamped more than this after the node's clock is rejected, "
-            "simulated s (0: no limit)", 0.0, 3600.0)))
-        self.stale_timeout_s = self.declare_float(
-            "stale_timeout_s", 1.0, "an input whose newest valid sample is older than this at an instant is "
-            "stale, simulated s (0: never stale)", 0.0, 3600.0)
+        drop = self.declare_fault_injection()
+        v = self.declare_schema(STAGE_PARAMETERS)
+        self.gate = InputGate(drop, seconds_to_ns(v["max_stamp_ahead_s"]))
+        self.stale_timeout_s = v["stale_timeout_s"]
         self.stale = StaleMonitor(seconds_to_ns(self.stale_timeout_s))
-        stop_s = self.declare_float(
-            "fault.stop_at_s", -1.0, "fault injection: from this simulated time on the stage computes and "
-            "publishes nothing, as a stage that hangs (negative: never), s", -1.0, 1e6)
+        stop_s = v["fault.stop_at_s"]
         self._stop_ns = None if stop_s < 0 else seconds_to_ns(stop_s)
-        self.watch = self._declare_watch()
+        self.watch = None if self.clock_mode != "realtime" else RateWatch(WatchConfig(
+            seconds_to_ns(v["watch.window_s"]), v["watch.min_rate_fraction"],
+            seconds_to_ns(v["watch.max_latency_s"]), v["watch.max_late_fraction"]))  # realtime only
         self.timer_stats = IntervalStats()
         self.missed_ticks = 0
         self.lost_instants = 0
@@ -113,20 +112,6 @@ class StageNode(GhvNode):
         self.computed_instants = 0
 
     # -- set-up ---------------------------------------------------------------------------
-    def _declare_watch(self) -> RateWatch | None:
-        """``watch.*`` parameters; the watch itself exists in realtime only (None in lockstep)."""
-        window = self.declare_float("watch.window_s", 2.0, "realtime: sliding window of the input rate and "
-                                    "latency watch, simulated s", 0.05, 3600.0)
-        fraction = self.declare_float("watch.min_rate_fraction", 0.9, "realtime: an input below this fraction "
-                                      "of its producer's set rate over the window is reported slow, 1", 0.01, 1.0)
-        latency = self.declare_float("watch.max_latency_s", 0.05, "realtime: a sample arriving more than this "
-                                     "after its stamp (node clock) is late, simulated s", 0.001, 3600.0)
-        late = self.declare_float("watch.max_late_fraction", 0.1, "realtime: an input with more than this "
-                                  "fraction of late samples over the window is reported late, 1", 0.0, 0.99)
-        if self.clock_mode != "realtime":
-            return None
-        return RateWatch(WatchConfig(seconds_to_ns(window), fraction, seconds_to_ns(latency), late))
-
     def add_input(self, topic: str, msg_cls, required: bool = True, check=None, clip_to=None,
                   lag_samples: int = 0) -> None:
         """Subscribe to an input; ``check`` (default: the message type's physical bounds) and

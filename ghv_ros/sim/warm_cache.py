@@ -122,13 +122,16 @@ def build_node_components() -> None:
     plant.advance(10)
 
 
-def fly_montecarlo_episodes() -> None:
-    """A 0.1 s episode of E6 and of E8 with each estimator of ``ghv montecarlo``."""
+def fly_montecarlo_episodes(study: str = "both") -> None:
+    """A 0.1 s episode of E6 and of E8 (``study`` "e6", "e8" or "both") with each estimator of
+    ``ghv montecarlo``."""
     from ghv_ros.sim.montecarlo_episodes import run_e6_episode, run_e8_episode
 
     for est in MONTECARLO_ESTIMATORS:
-        run_e6_episode({"seed": 1, "tf_s": 0.1, "estimator": est})
-        run_e8_episode({"seed": 1, "axis": "phi", "tf_s": 0.1, "estimator": est})
+        if study in ("e6", "both"):
+            run_e6_episode({"seed": 1, "tf_s": 0.1, "estimator": est})
+        if study in ("e8", "both"):
+            run_e8_episode({"seed": 1, "axis": "phi", "tf_s": 0.1, "estimator": est})
 
 
 def build_font_list() -> None:
@@ -141,11 +144,13 @@ def build_font_list() -> None:
 
 def _jobs() -> list[tuple[str, str]]:
     """The work, as (kind, argument) items that a worker process runs one by one. The first two
-    compile disjoint kernels (the GHV plant and two-loop laws; the Monte Carlo loop kernels), so
-    that two workers do not compile the same kernel at the same time; then every experiment."""
+    compile disjoint kernels (the GHV plant and two-loop laws; the E6 Monte Carlo loop kernel),
+    so that two workers do not compile the same kernel at the same time; the E8 loop kernel
+    (6-DOF) next, each study's kernel being the longest single item; then every experiment."""
     files = [str(f) for f in experiment_files()]
     first = [f for f in files if Path(f).name.startswith("e01")][:1]
-    return ([("experiment", f) for f in first] + [("montecarlo", ""), ("f16", ""), ("fonts", "")]
+    return ([("experiment", f) for f in first]
+            + [("montecarlo", "e6"), ("montecarlo", "e8"), ("f16", ""), ("fonts", "")]
             + [("experiment", f) for f in files if f not in first])
 
 
@@ -155,7 +160,7 @@ def _run_job(job: tuple[str, str]) -> tuple[str, float]:
     if kind == "experiment":
         fly_experiments([arg])
     elif kind == "montecarlo":
-        fly_montecarlo_episodes()
+        fly_montecarlo_episodes(arg)
     elif kind == "f16":
         build_node_components()
     else:

@@ -3,10 +3,11 @@ parameters it declares from a schema, with its default law or kind (velocity-lev
 tracking; estimator: truth). A reference node also declares the profile parameters of its
 channels (``scenarios/profiles.CHANNEL_FIELDS``). ``tools/parameter_table.py`` writes
 ``docs/parameters.md`` from it; ``test/test_parameter_schema.py`` checks the running nodes
-against it."""
+against it. Besides its own, every one of these nodes declares :data:`COMMON_SCHEMAS`."""
 
 from __future__ import annotations
 
+from ghv_ros.runtime.graph_parameters import FAULT_DROP_PARAMETERS, GRAPH_NODE_PARAMETERS, STAGE_PARAMETERS
 from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
 from ghv_ros.stages.estimator import ESTIMATOR_KIND
 from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_PARAMETERS
@@ -24,4 +25,12 @@ NODE_SCHEMAS = {
     "estimator": (ESTIMATOR_KIND,),
     "position_ndi": FLIGHT_CONDITION + ASSUMED_MODEL_PARAMETERS + POSITION_NDI_PARAMETERS,
     "velocity_ndi": (VELOCITY_LAW,) + FLIGHT_CONDITION + ASSUMED_MODEL_PARAMETERS + VELOCITY_NDI_PARAMETERS,
+}
+
+#: What every node of :data:`NODE_SCHEMAS` declares besides its own schema (the recorder: the
+#: first two).
+COMMON_SCHEMAS = {
+    "every node": GRAPH_NODE_PARAMETERS,
+    "every subscriber with fault injection (the stage nodes, the recorder)": FAULT_DROP_PARAMETERS,
+    "every stage node (all but the recorder)": STAGE_PARAMETERS,
 }

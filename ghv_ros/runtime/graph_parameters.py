@@ -1,0 +1,51 @@
+"""The parameters that every node of the graph declares, and those of every stage node.
+
+:data:`GRAPH_NODE_PARAMETERS`: every ghv_ros node (``nodes/base.GhvNode``: lifecycle start, the
+run id, the graph's clock mode and stage rates, a publisher withheld by fault injection).
+:data:`FAULT_DROP_PARAMETERS`: every subscriber that can drop a seeded fraction of its samples
+(the stage nodes and the recorder). :data:`STAGE_PARAMETERS`: every stage node besides those
+(``nodes/stage.StageNode``: the input gate, staleness, a stage stopped by fault injection, the
+realtime rate and latency watch). Declared from these schemas (``declare_schema``) and listed
+in docs/parameters.md (``tools/parameter_table.py``). ROS-free.
+"""
+
+from __future__ import annotations
+
+from ghv_ros.graph import CLOCK_MODES, DEFAULT_RATES_HZ
+from ghv_ros.runtime.parameters import ParamSpec
+
+GRAPH_NODE_PARAMETERS = (
+    ParamSpec("autostart", True, "configure and activate at start; false: wait for a lifecycle manager "
+              "(ghv launch sets false and brings the graph up itself)"),
+    ParamSpec("run_id", "", "the run's id, set by ghv launch; carried by the bring-up and end-of-run "
+              "reports, so that two runs never mix"),
+    ParamSpec("fault.no_publisher_topics", ("",), "fault injection: topics whose publisher this node "
+              "never creates (its bring-up then cannot complete)"),
+    ParamSpec("graph.clock_mode", "lockstep", "graph clock mode", choices=CLOCK_MODES),
+) + tuple(ParamSpec(f"graph.{stage}_rate_hz", rate, f"rate of the {stage} stage", "Hz", 0.1, 10000.0)
+          for stage, rate in DEFAULT_RATES_HZ.items())
+
+FAULT_DROP_PARAMETERS = (
+    ParamSpec("fault.drop_topics", ("",), "fault injection: topics of which this subscriber drops a "
+              "fraction"),
+    ParamSpec("fault.drop_fraction", 0.0, "fault injection: fraction of the samples of "
+              "fault.drop_topics dropped", "", 0.0, 1.0),
+    ParamSpec("fault.drop_seed", 0, "fault injection: seed of the drop decisions", "", 0, 2**62),
+)
+
+STAGE_PARAMETERS = (
+    ParamSpec("max_stamp_ahead_s", 1.0, "an input stamped more than this after the node's clock is "
+              "rejected, simulated (0: no limit)", "s", 0.0, 3600.0),
+    ParamSpec("stale_timeout_s", 1.0, "an input whose newest valid sample is older than this at an "
+              "instant is stale, simulated (0: never stale)", "s", 0.0, 3600.0),
+    ParamSpec("fault.stop_at_s", -1.0, "fault injection: from this simulated time on the stage "
+              "computes and publishes nothing, as a stage that hangs (negative: never)", "s", -1.0, 1e6),
+    ParamSpec("watch.window_s", 2.0, "realtime: sliding window of the input rate and latency watch, "
+              "simulated", "s", 0.05, 3600.0),
+    ParamSpec("watch.min_rate_fraction", 0.9, "realtime: an input below this fraction of its "
+              "producer's set rate over the window is reported slow", "", 0.01, 1.0),
+    ParamSpec("watch.max_latency_s", 0.05, "realtime: a sample arriving more than this after its "
+              "stamp (node clock) is late, simulated", "s", 0.001, 3600.0),
+    ParamSpec("watch.max_late_fraction", 0.1, "realtime: an input with more than this fraction of "
+              "late samples over the window is reported late", "", 0.0, 0.99),
+)
