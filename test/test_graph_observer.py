@@ -157,8 +157,9 @@ def test_the_launchers_global_keys_cover_the_observer_based_settings():
     (a key missing there would be refused as a typo)."""
     from ghv_ros.graph import GLOBAL_PARAMETERS
 
-    assert set(observer_loops.OBSERVER_BASED_PARAMETERS) <= GLOBAL_PARAMETERS
-    assert set(observer_loops.OBSERVER_BASED_PARAMETERS) == set(observer_loops.GRAPH_PARAMETERS)
+    names = {spec.name for spec in observer_loops.OBSERVER_BASED_PARAMETERS}
+    assert names <= GLOBAL_PARAMETERS
+    assert names == set(observer_loops.GRAPH_PARAMETERS)
 
 
 def test_e9_beta6_options_on_the_graph_equal_ghv_sim(ros_env, tmp_path):

@@ -49,19 +49,19 @@ def declare_command_limits(node):
     changes no run), ``reference_limits.rate_dps`` for p, q, r commands (default 200 deg/s).
     A command beyond them is clipped to them (and counted); beyond the physical bounds it is
     rejected."""
+    from ghv_ros.runtime.graph_parameters import REFERENCE_LIMITS_PARAMETERS
     from ghv_ros.runtime.input_gate import DEG, CommandLimits
 
-    def pair(key, default):
-        v = node.declare_list(key, default, f"{key}: [low, high] of the commands, deg")
-        if len(v) != 2 or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in v):
-            raise ConfigurationError(f"parameter '{key}' of node '{node.get_name()}'{node._where(key)} = {v!r} "
-                                     "must be two finite numbers [low, high], deg")
-        return (float(v[0]) * DEG, float(v[1]) * DEG)
+    v = node.declare_schema(REFERENCE_LIMITS_PARAMETERS)
 
-    alpha = pair("reference_limits.alpha_deg", [-10.0, 20.0])
-    beta = pair("reference_limits.beta_deg", [-8.0, 8.0])
-    rate = node.declare_float("reference_limits.rate_dps", 200.0, "|p|, |q|, |r| command limit, deg/s",
-                              0.1, 1145.0)
+    def pair(key):
+        if len(v[key]) != 2 or not all(math.isfinite(x) for x in v[key]):
+            raise ConfigurationError(f"parameter '{key}' of node '{node.get_name()}'{node._where(key)} = "
+                                     f"{list(v[key])!r} must be two finite numbers [low, high], deg")
+        return (float(v[key][0]) * DEG, float(v[key][1]) * DEG)
+
+    alpha, beta = pair("reference_limits.alpha_deg"), pair("reference_limits.beta_deg")
+    rate = v["reference_limits.rate_dps"]
     try:
         return CommandLimits(alpha, beta, rate * DEG)
     except ValueError as exc:
@@ -117,21 +117,7 @@ def declare_observer_based_law(node, estimator: str = "observer"):
     from ghv_ros.stages.observer_based_law import (OBSERVER_BASED_PARAMETERS, law_component,
                                                        loop_params_from_graph)
 
-    v = {}
-    for key, (default, desc) in OBSERVER_BASED_PARAMETERS.items():
-        if isinstance(default, float):
-            v[key] = node.declare_float(key, default, desc, 0.0, 1e3)
-        elif isinstance(default, int):
-            v[key] = node.declare_int(key, default, desc, -1, 2**62)
-        elif key == "observer_based.preset":
-            v[key] = node.declare_choice(key, default, desc, ("e5", "e7", "e9"))
-        elif key == "observer_based.doublet_about":
-            v[key] = node.declare_choice(key, default, desc, ("trim", "zero"))
-        elif key == "observer_based.cm_delta_bar_rule":
-            v[key] = node.declare_choice(key, default, desc, ("20_percent_of_trim", "table"))
-        else:
-            v[key] = node.declare_choice(key, default, desc, ("", "ramp", "sinusoid", "case1", "case2",
-                                                              "alpha", "beta"))
+    v = node.declare_schema(OBSERVER_BASED_PARAMETERS)
     mach, h = declare_flight_condition(node)
     if (mach, h) != (6.0, 80_000.0):
         raise ConfigurationError(f"node '{node.get_name()}': the observer-based laws are built at the Mach 6, "

@@ -5,7 +5,8 @@ run id, the graph's clock mode and stage rates, a publisher withheld by fault in
 :data:`FAULT_DROP_PARAMETERS`: every subscriber that can drop a seeded fraction of its samples
 (the stage nodes and the recorder). :data:`STAGE_PARAMETERS`: every stage node besides those
 (``nodes/stage.StageNode``: the input gate, staleness, a stage stopped by fault injection, the
-realtime rate and latency watch). Declared from these schemas (``declare_schema``) and listed
+realtime rate and latency watch). :data:`REFERENCE_LIMITS_PARAMETERS`: the consumers of
+``reference/command`` (position_ndi; velocity_ndi with the chapter-7 laws). Declared from these schemas (``declare_schema``) and listed
 in docs/parameters.md (``tools/parameter_table.py``). ROS-free.
 """
 
@@ -48,4 +49,14 @@ STAGE_PARAMETERS = (
               "stamp (node clock) is late, simulated", "s", 0.001, 3600.0),
     ParamSpec("watch.max_late_fraction", 0.1, "realtime: an input with more than this fraction of "
               "late samples over the window is reported late", "", 0.0, 0.99),
+)
+
+#: The command limits of a reference consumer (``runtime/input_gate.CommandLimits``): defaults
+#: beyond the unstart ellipses at Mach 6 and the controllers' model fit, and wide enough for
+#: every experiment's commands, so that they change no run.
+REFERENCE_LIMITS_PARAMETERS = (
+    ParamSpec("reference_limits.alpha_deg", (-10.0, 20.0), "[low, high] of the α commands; a command "
+              "beyond is clipped (and counted), beyond the physical bounds rejected", "deg"),
+    ParamSpec("reference_limits.beta_deg", (-8.0, 8.0), "[low, high] of the β commands", "deg"),
+    ParamSpec("reference_limits.rate_dps", 200.0, "|p|, |q|, |r| command limit", "deg/s", 0.1, 1145.0),
 )

@@ -339,22 +339,29 @@ def _amp(p: LoopParams, default_deg: float) -> float:
 #: (``observer_based.*``, normally in the ``/**`` section), read by the velocity node (which runs
 #: the law), the estimator node (which uses the law's assumed model and bounds) and ``ghv sim``.
 #: Name -> (default, description).
-OBSERVER_BASED_PARAMETERS = {
-    "observer_based.preset": ("e5", "observer-based experiment: e5 (chapter 4), e7 (chapter 5), e9 (chapter 6)"),
-    "observer_based.case": ("", "profile: e5 ramp | sinusoid; e7 case1 | case2; e9 alpha | beta "
-                                "('': the experiment's first)"),
-    "observer_based.amplitude_deg": (3.0, "E9 doublet amplitude, deg"),
-    "observer_based.doublet_about": ("trim", "E9: doublet about the trim α, β ('trim') or about 0 deg ('zero')"),
-    "observer_based.doublet_width_s": (4.0, "E9 doublet half-length, s (> 0)"),
-    "observer_based.beta_rate_limit_dps": (0.0, "E9 position-level β̇ limit, deg/s, 0-100 (0: none, "
-                                                "the printed law)"),
-    "observer_based.roll_hold_gain": (0.0, "E9 position-level roll-angle hold gain kφ, 1/s, 0-20 "
-                                           "(0: φ free, the printed law)"),
-    "observer_based.roll_ramp_s": (12.0, "E7 case 2 roll ramp time, s"),
-    "observer_based.model_seed": (1, "seed of the Table 4.1 / 5.1 perturbation of the assumed model (-1: none)"),
-    "observer_based.gamma_tv": (1e-4, "γ of the time-varying gains Kq1 (4.115) / Kr1 (5.125)"),
-    "observer_based.cm_delta_bar_rule": ("20_percent_of_trim", "ΔC̄m,δ rule: 20_percent_of_trim or table"),
-}
+#: The ``observer_based.*`` parameters of the graph's files (estimator and velocity_ndi nodes,
+#: ``ghv sim``); :class:`LoopParams` checks the values further.
+OBSERVER_BASED_PARAMETERS = (
+    ParamSpec("observer_based.preset", "e5", "observer-based experiment: e5 (chapter 4), e7 (chapter 5), "
+              "e9 (chapter 6)", choices=("e5", "e7", "e9")),
+    ParamSpec("observer_based.case", "", "profile: e5 ramp | sinusoid; e7 case1 | case2; e9 alpha | beta "
+              "('': the experiment's first)", choices=("", "ramp", "sinusoid", "case1", "case2", "alpha", "beta")),
+    ParamSpec("observer_based.amplitude_deg", 3.0, "E9 doublet amplitude", "deg", 0.0, 1e3),
+    ParamSpec("observer_based.doublet_about", "trim", "E9: doublet about the trim α, β ('trim') or about "
+              "0 deg ('zero')", choices=("trim", "zero")),
+    ParamSpec("observer_based.doublet_width_s", 4.0, "E9 doublet half-length (> 0)", "s", 0.0, 1e3),
+    ParamSpec("observer_based.beta_rate_limit_dps", 0.0, "E9 position-level β̇ limit, 0-100 (0: none, "
+              "the printed law)", "deg/s", 0.0, 1e3),
+    ParamSpec("observer_based.roll_hold_gain", 0.0, "E9 position-level roll-angle hold gain kφ, 0-20 "
+              "(0: φ free, the printed law)", "1/s", 0.0, 1e3),
+    ParamSpec("observer_based.roll_ramp_s", 12.0, "E7 case 2 roll ramp time", "s", 0.0, 1e3),
+    ParamSpec("observer_based.model_seed", 1, "seed of the Table 4.1 / 5.1 perturbation of the assumed "
+              "model (-1: none)", "", -1, 2**62),
+    ParamSpec("observer_based.gamma_tv", 1e-4, "γ of the time-varying gains Kq1 (4.115) / Kr1 (5.125)",
+              "", 0.0, 1e3),
+    ParamSpec("observer_based.cm_delta_bar_rule", "20_percent_of_trim", "ΔC̄m,δ rule",
+              choices=("20_percent_of_trim", "table")),
+)
 #: ``observer_based.*`` parameter (graph files) -> LoopParams field
 GRAPH_PARAMETERS = {"observer_based.preset": "experiment", "observer_based.case": "case",
                     "observer_based.amplitude_deg": "amplitude_deg",
@@ -371,7 +378,7 @@ def loop_params_from_graph(values: dict, estimator: str = "observer") -> LoopPar
     """The LoopParams of the law settings of a graph parameter file (``observer_based.*``,
     missing keys at the nodes' defaults): what the estimator and velocity nodes and ``ghv sim``
     build the law component from."""
-    v = {k: values.get(k, d) for k, (d, _desc) in OBSERVER_BASED_PARAMETERS.items()}
+    v = {spec.name: values.get(spec.name, spec.default) for spec in OBSERVER_BASED_PARAMETERS}
     kw = {GRAPH_PARAMETERS[k]: val for k, val in v.items()}
     kw["experiment"] = str(kw["experiment"]).upper()
     kw["case"] = kw["case"] or None
