@@ -101,13 +101,11 @@ def clean_orphan_ports(shm: Path = SHM) -> int:
             continue
         if (shm / f"{name}_el").exists() or (shm / f"{name}_sl").exists():
             continue  # a listener opened it meanwhile
-        for f in files:
-            try:
-                f.unlink()
-            except FileNotFoundError:
-                pass
-            except OSError:
-                break
+        try:
+            for f in files:
+                f.unlink(missing_ok=True)
+        except OSError:
+            continue
         removed += 1
     return removed
 

@@ -409,18 +409,6 @@ class GhvNode(LifecycleNode):
                 f"(allowed: integer in [{low}, {high}])"
             ) from None
 
-    def declare_bool(self, name: str, default: bool, description: str) -> bool:
-        try:
-            value = self.declare_parameter(name, bool(default), ParameterDescriptor(description=description)).value
-        except Exception as exc:
-            raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc} (allowed: true, false)"
-            ) from None
-        if not isinstance(value, bool):
-            raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)} = {value!r}; allowed: true, false")
-        return value
-
     def declare_choice(self, name: str, default: str, description: str, choices: tuple[str, ...]) -> str:
         desc = ParameterDescriptor(description=f"{description} (one of {', '.join(choices)})")
         try:

@@ -58,7 +58,7 @@ from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.executable import LOCKSTEP_HISTORY, ConfigurationError, message_class, qos_for, run, say
 from ghv_ros.nodes.stage import StageNode, stamp_ns
 from ghv_ros.runtime.parameters import ParameterError
-from ghv_ros.stages.plant_parameters import PLANT_PARAMETERS, plant_component, plant_config
+from ghv_ros.stages.plant_parameters import PLANT_PARAMETERS, check_plant_values, plant_component
 from ghv_ros.topics import BY_NAME, DATA_TOPICS, INPUTS_READY, PUBLISH_COUNTS, RECORDER_PROGRESS, RECORDER_READY
 
 
@@ -68,7 +68,7 @@ class PlantNode(StageNode):
         v = self.declare_schema(PLANT_PARAMETERS)
         v["flight.mach"], v["flight.altitude_ft"] = declare_flight_condition(self)
         try:
-            plant_config(v)  # the checks between parameters, before the model is built
+            check_plant_values(v)  # before the model is built
         except ParameterError as exc:
             raise ConfigurationError(exc.located(self._where(exc.name))) from None
         self.rate_factor = v["rate_factor"]

@@ -68,12 +68,11 @@ PLANT_CLOCK_PARAMETERS = (
 PLANT_PARAMETERS = PLANT_MODEL_PARAMETERS + PLANT_CLOCK_PARAMETERS
 
 
-def plant_config(v: dict):
-    """The GHV plant's configuration (``stages/plant.PlantConfig``) of the plant node's values
-    ``v`` of :data:`PLANT_MODEL_PARAMETERS` and :data:`FLIGHT_CONDITION`, after the checks
-    between them; ParameterError naming the parameter that must change."""
+def check_plant_values(v: dict):
+    """The checks between the plant node's values ``v`` of :data:`PLANT_MODEL_PARAMETERS` and
+    :data:`FLIGHT_CONDITION`; returns the parsed disturbance schedule. ParameterError naming the
+    parameter that must change."""
     from ghv_ros.models.disturbances import parse_pulses
-    from ghv_ros.stages.plant import ACTUATOR_MODELS, PlantConfig
 
     try:
         disturbance = parse_pulses(v["disturbance_pulses"])
@@ -95,24 +94,33 @@ def plant_config(v: dict):
         raise ParameterError("plant", "actuators",
                              "must be 'dissertation' with vehicle 'f16': the F-16 has its own surface "
                              f"actuators (models/f16/actuators.py); '{v['actuators']}' is a GHV surface model")
+    return disturbance
+
+
+def plant_config(v: dict):
+    """The GHV plant's configuration (``stages/plant.PlantConfig``) of the values ``v``, after
+    :func:`check_plant_values`."""
+    from ghv_ros.stages.plant import ACTUATOR_MODELS, PlantConfig
+
+    disturbance = check_plant_values(v)
     return PlantConfig(mach=v["flight.mach"], altitude_ft=v["flight.altitude_ft"], disturbance=disturbance,
                        unstart_enabled=v["unstart_enabled"], dt_s=v["dt_s"], delay_s=v["delay_s"],
                        **ACTUATOR_MODELS[v["actuators"]])
 
 
 def plant_component(v: dict):
-    """The plant component that ``vehicle`` selects, built from the values ``v`` (as
-    :func:`plant_config`; the F-16 from ``f16.*`` and ``dt_s``); only the selected model's
+    """The plant component that ``vehicle`` selects, built from the values ``v`` (the GHV from
+    :func:`plant_config`, the F-16 from ``f16.*`` and ``dt_s``); only the selected plant's
     modules are imported. ParameterError naming the parameter, ValueError from the model."""
-    cfg = plant_config(v)
     if v["vehicle"] == "ghv6dof":
         from ghv_ros.stages.plant import PlantComponent
 
-        return PlantComponent(cfg)
+        return PlantComponent(plant_config(v))
     if v["vehicle"] == "ghv_longitudinal":
         from ghv_ros.stages.longitudinal_plant import LongitudinalPlantComponent
 
-        return LongitudinalPlantComponent(cfg)
+        return LongitudinalPlantComponent(plant_config(v))
     from ghv_ros.stages.f16_plant import F16PlantComponent, F16PlantConfig
 
-    return F16PlantComponent(F16PlantConfig(v["f16.vt_fps"], v["f16.altitude_ft"], v["f16.xcg"], dt_s=cfg.dt_s))
+    check_plant_values(v)
+    return F16PlantComponent(F16PlantConfig(v["f16.vt_fps"], v["f16.altitude_ft"], v["f16.xcg"], dt_s=v["dt_s"]))
