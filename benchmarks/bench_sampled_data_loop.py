@@ -1,15 +1,15 @@
-"""Real-time factor of the chapter 7 closed loops (E10 F-16, E11 GHV), in-process.
+"""Real-time factor of the chapter 7 closed loops (E10 F-16, E11 GHV) in process (`ghv sim`).
 
 Usage::
 
     python benchmarks/bench_sampled_data_loop.py [--sim-s 10] [--repeats 3]
 
-Each run is ``ghv_ros.sim.sampled_data_loop.run_e10`` / ``run_e11``: the plant at a 1 ms
-RK4 step (F-16: numba ``step_rk4_seq`` plus the surface actuators in Python; GHV: the
-compiled ``FusedGhvPlant`` one step per call), the controller every T, every plant step
-recorded. The real-time factor is simulated seconds per wall-clock second, best of
-``repeats`` (other processes share the CPU); set-up (trim, assumed-model fit, numba
-compilation) is done once and not timed.
+Each run is ``ghv_ros.sim.runner.run`` of an experiment file (config/experiments/e10_*, e11_*)
+with a layer setting ``duration_s``: the plant at a 1 ms RK4 step (F-16: numba
+``step_rk4_seq`` plus the surface actuators in Python; GHV: the compiled ``FusedGhvPlant``),
+outputs every 10 ms, the controller every T. The real-time factor is simulated seconds per
+wall-clock second, best of ``repeats`` (other processes share the CPU); each run includes its
+set-up (trim, assumed-model fit), after one untimed warm-up run of each file.
 """
 
 from __future__ import annotations
@@ -17,21 +17,26 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from ghv_ros.sim.sampled_data_loop import f16_context, ghv_context, run_e10, run_e11  # noqa: E402
+from ghv_ros.sim.runner import run  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+CASES = ("e10_f16_sampled_data_T0p1", "e10_f16_sampled_data_T0p4", "e10_f16_continuous_zoh_T0p1",
+         "e11_ghv_sampled_data_T0p01", "e11_ghv_continuous_zoh_T0p01", "e11_ghv_sampled_data_T0p15")
 
 
-def best_rtf(run, sim_s: float, repeats: int) -> float:
+def best_rtf(files: list[str], sim_s: float, repeats: int) -> float:
+    run(files)  # warm-up (first calls)
     best = 0.0
     for _ in range(repeats):
         t0 = time.perf_counter()
-        res = run()
-        wall = time.perf_counter() - t0
-        sim = float(res.t[-1])
-        best = max(best, sim / wall)
+        run(files)
+        best = max(best, sim_s / (time.perf_counter() - t0))
     return best
 
 
@@ -40,19 +45,12 @@ def main() -> None:
     ap.add_argument("--sim-s", type=float, default=10.0)
     ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args()
-    fc, gc = f16_context(), ghv_context()
-    run_e10(0.1, t_final=0.5, context=fc)   # warm-up (first calls)
-    run_e11(0.01, t_final=0.5, context=gc)
-    cases = [
-        ("E10 F-16 sampled_data T=0.1", lambda: run_e10(0.1, "sampled_data", a.sim_s, context=fc)),
-        ("E10 F-16 sampled_data T=0.4", lambda: run_e10(0.4, "sampled_data", a.sim_s, context=fc)),
-        ("E10 F-16 continuous_zoh T=0.1", lambda: run_e10(0.1, "continuous_zoh", a.sim_s, context=fc)),
-        ("E11 GHV sampled_data T=0.01", lambda: run_e11(0.01, "sampled_data", a.sim_s, context=gc)),
-        ("E11 GHV continuous_zoh T=0.01", lambda: run_e11(0.01, "continuous_zoh", a.sim_s, context=gc)),
-        ("E11 GHV sampled_data T=0.15", lambda: run_e11(0.15, "sampled_data", a.sim_s, context=gc)),
-    ]
-    for name, run in cases:
-        print(f"{name:34s} real-time factor {best_rtf(run, a.sim_s, a.repeats):7.1f}x")
+    with tempfile.TemporaryDirectory() as tmp:
+        layer = Path(tmp) / "duration.yaml"
+        layer.write_text(f"plant:\n  ros__parameters:\n    duration_s: {a.sim_s!r}\n")
+        for name in CASES:
+            files = [str(REPO / "config/default.yaml"), str(REPO / "config/experiments" / f"{name}.yaml"), str(layer)]
+            print(f"{name:34s} real-time factor {best_rtf(files, a.sim_s, a.repeats):7.1f}x")
 
 
 if __name__ == "__main__":

@@ -5,7 +5,6 @@ import pytest
 
 from conftest import REPO
 from ghv_ros.sim.runner import run
-from ghv_ros.sim.sampled_data_loop import run_e10, run_e11
 
 BASE = str(REPO / "config/default.yaml")
 
@@ -304,35 +303,6 @@ def test_disturbance_pulse_text_is_parsed_or_refused_with_the_format():
         parse_pulses("z force 17 1")
     with pytest.raises(ValueError, match="axis"):
         parse_pulses("w force 17 1 2")
-
-
-@pytest.mark.parametrize("name,oracle", [
-    ("e11_ghv_sampled_data_T0p15", lambda: run_e11(0.15, "sampled_data", seed=1)),
-    ("e10_f16_continuous_zoh_T0p4", lambda: run_e10(0.4, "continuous_zoh")),
-])
-def test_ghv_sim_runs_the_chapter_7_files_as_their_in_process_loop(name, oracle):
-    """`ghv sim` of an E10 / E11 file = run_e10 / run_e11 of the same T and law, sample for sample
-    (and so = the lockstep graph: test_graph_e10, test_graph_e11): surface commands, the reference
-    node's body-rate profile, and the plant's 10 ms outputs."""
-    res, ref = sim(name), oracle()
-    assert np.array_equal(res.streams["control/surface_command"]["deflection"], ref.u_samples)
-    rc = res.streams["reference/command"]
-    assert np.array_equal(np.column_stack([rc["p"], rc["q"], rc["r"]]), ref.y_star)
-    x = res.streams["truth/state"]["x"]
-    every = int(round(0.01 / (ref.t[1] - ref.t[0])))
-    assert np.array_equal(x[:, 6:9], ref.x[::every, 6:9][: x.shape[0]])     # p, q, r in both layouts
-
-
-def test_ghv_sim_refuses_chapter_7_parameters_it_cannot_honour(tmp_path):
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("velocity_ndi:\n  ros__parameters:\n    kv_diag: [1.0, 1.0, 1.0]\n")
-    e11 = str(REPO / "config/experiments/e11_ghv_sampled_data_T0p1.yaml")
-    with pytest.raises(ValueError, match=r"velocity_ndi parameters \['kv_diag'\]"):
-        run([BASE, e11, str(bad)])
-    delay = tmp_path / "delay.yaml"
-    delay.write_text("plant:\n  ros__parameters:\n    delay_s: 0.01\n")
-    with pytest.raises(ValueError, match="plant parameter 'delay_s' = 0.0"):
-        run([BASE, e11, str(delay)])
 
 
 #: Files that are layers on another experiment file (their header says which), not experiments.

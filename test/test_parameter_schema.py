@@ -83,9 +83,9 @@ def test_ghv_sim_reads_the_plant_and_sensor_values_of_the_schema():
     assert model.config.std["q"] == pytest.approx(math.radians(1.0))
 
 
-def _described(env, executable: str, names: list[str]):
-    """(descriptors, values) of ``names`` read from a running ``executable`` through the
-    parameter services (a bounded wait; the node is stopped afterwards)."""
+def _described(env, executable: str, names: list[str], args: tuple[str, ...] = ()):
+    """(descriptors, values) of ``names`` read from a running ``executable`` (command-line
+    ``args``) through the parameter services (a bounded wait; the node is stopped afterwards)."""
     import subprocess
 
     import rclpy
@@ -94,7 +94,7 @@ def _described(env, executable: str, names: list[str]):
 
     exe = shutil.which(executable, path=str(Path(sys.executable).parent))
     assert exe, f"{executable} is not a console script of this environment"
-    proc = subprocess.Popen([exe], env=env,
+    proc = subprocess.Popen([exe, *args], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=int(env["ROS_DOMAIN_ID"]))
@@ -125,11 +125,27 @@ def _described(env, executable: str, names: list[str]):
 
 @pytest.mark.parametrize("executable", sorted(SCHEMAS))
 def test_every_node_declares_its_schema(ros_env, executable):
+    schema = SCHEMAS[executable]
+    _check_declared(executable, schema, *_described(ros_env, executable, [s.name for s in schema]))
+
+
+def test_the_velocity_node_declares_the_chapter_7_schema_with_a_chapter_7_law(ros_env):
+    """``law: sampled_data`` (E10's default vehicle, the F-16): the ``sampled_data.*`` settings,
+    the F-16 trim and the reference consumer's limits, as their schemas say."""
+    from ghv_ros.runtime.graph_parameters import REFERENCE_LIMITS_PARAMETERS
+    from ghv_ros.stages.plant_parameters import F16_TRIM_PARAMETERS
+    from ghv_ros.stages.sampled_data_velocity_ndi import SAMPLED_DATA_PARAMETERS
+
+    schema = SAMPLED_DATA_PARAMETERS + F16_TRIM_PARAMETERS + REFERENCE_LIMITS_PARAMETERS
+    names = [s.name for s in schema]
+    _check_declared("velocity_ndi", schema, *_described(ros_env, "velocity_ndi", names,
+                                                        ("--ros-args", "-p", "law:=sampled_data")))
+
+
+def _check_declared(executable: str, schema, descriptors, values) -> None:
     from rcl_interfaces.msg import ParameterType
     from rclpy.parameter import parameter_value_to_python
 
-    schema = SCHEMAS[executable]
-    descriptors, values = _described(ros_env, executable, [s.name for s in schema])
     kinds = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
              float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING}
     for spec, d, v in zip(schema, descriptors, values):

@@ -36,4 +36,20 @@ reference:
 velocity_ndi:
   ros__parameters:
     law: continuous_zoh
-    preset: e10
+    sampled_data.vehicle: f16
+    # (7.53): G = 10 I3, Gamma_Theta = (0.01, 1, 1), AB2
+    sampled_data.G: 10.0
+    sampled_data.gamma_theta: [0.01, 1.0, 1.0]
+    sampled_data.lmm: ab2
+    # Not printed, chosen here: reference model dym/dt = -2.5 ym + 2.5 r for both laws (one
+    # sample of 0.4 s is one time constant, a y* the slow sampling can follow); the continuous
+    # law keeps the section 1.4 baseline velocity gain K = 7.5 I3 (1/s), Gamma_W = 1 I16 (the
+    # F-16 basis is O(1)), W column bound 100, Gamma_Lambda = 0.01 I3, Lambda(0) = I.
+    sampled_data.reference_bandwidth_rad_s: 2.5
+    sampled_data.K: 7.5
+    sampled_data.gamma_w: [1.0]
+    sampled_data.w_bound: 100.0
+    sampled_data.gamma_lambda: 0.01
+    sampled_data.lambda0: 1.0
+    # the F-16 surface stops: aileron 21.5, elevator 25, rudder 30 deg (the law's order)
+    sampled_data.command_limits_deg: [21.5, 25.0, 30.0]

@@ -34,5 +34,23 @@ reference:
 velocity_ndi:
   ros__parameters:
     law: continuous_zoh
-    preset: e11
+    sampled_data.vehicle: ghv
+    # (7.54): G = I3, Gamma_Theta = (1, 1, 1), AB2, basis (2.50)
+    sampled_data.G: 1.0
+    sampled_data.gamma_theta: [1.0, 1.0, 1.0]
+    sampled_data.lmm: ab2
+    # the E1/E2 baseline velocity level for the continuous law and the reference model of both:
+    # dy/dt = -10 y + 10 [pd qd rd], Kv = 7.5 I3, Gamma_W,v = blkdiag(1e-5 I7, 1e-3 I10),
+    # Gamma_Lambda,v = 1e-5 I4, Lambda_v(0) = 1.1 I4, W(0) = 0
+    sampled_data.reference_bandwidth_rad_s: 10.0
+    sampled_data.K: 7.5
+    sampled_data.gamma_w: [1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5,
+                           1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]
+    sampled_data.w_bound: 1000.0
+    sampled_data.gamma_lambda: 1.0e-5
+    sampled_data.lambda0: 1.1
+    # the surface stops (without them some uncertainty draws wind the law up at 0.01 s) and the
+    # two-loop velocity level's ruddervator differential limit
+    sampled_data.command_limits_deg: [30.0]
+    sampled_data.differential_limit_deg: 28.28
     assumed.uncertainty_seed: 1

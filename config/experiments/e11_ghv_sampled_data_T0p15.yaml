@@ -3,11 +3,10 @@
 # (zero-order hold). Mach 6, 80,000 ft trim; VT held by the PID on throttle sampled at T. Plant as the
 # text's E11: no input time delay, no inlet unstart model, "direct" surfaces (the "digital control
 # signal" of 7.6: 250 Hz, +-30 deg, 10,000 deg/s; stages/plant.py ACTUATOR_MODELS). Assumed
-# model fitted at trim and perturbed per Table 5.1, seed 1 (as run_e11(seed=1), docs/results.md E11).
-# Command (E11_TRAJECTORY): +-5 deg/s roll-rate doublet on [1, 5) s and a 0.5 deg/s pitch-rate step
+# model fitted at trim and perturbed per Table 5.1, seed 1 (assumed.uncertainty_seed).
+# Command: +-5 deg/s roll-rate doublet on [1, 5) s and a 0.5 deg/s pitch-rate step
 # on [4, 7) s: the E10 shape scaled to the GHV at Mach 6. Command limits +-30 deg and |dt,r - dt,l| <=
-# 28.28 deg (e11_config). The same run in process: run_e11(0.15, "sampled_data", seed=1) of
-# ghv_ros/sim/sampled_data_loop.py (test/test_graph_e11.py compares them). Only the nodes this
+# 28.28 deg. Only the nodes this
 # experiment uses are started.
 /**:
   ros__parameters:
@@ -43,5 +42,23 @@ reference:
 velocity_ndi:
   ros__parameters:
     law: sampled_data
-    preset: e11
+    sampled_data.vehicle: ghv
+    # (7.54): G = I3, Gamma_Theta = (1, 1, 1), AB2, basis (2.50)
+    sampled_data.G: 1.0
+    sampled_data.gamma_theta: [1.0, 1.0, 1.0]
+    sampled_data.lmm: ab2
+    # the E1/E2 baseline velocity level for the continuous law and the reference model of both:
+    # dy/dt = -10 y + 10 [pd qd rd], Kv = 7.5 I3, Gamma_W,v = blkdiag(1e-5 I7, 1e-3 I10),
+    # Gamma_Lambda,v = 1e-5 I4, Lambda_v(0) = 1.1 I4, W(0) = 0
+    sampled_data.reference_bandwidth_rad_s: 10.0
+    sampled_data.K: 7.5
+    sampled_data.gamma_w: [1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5, 1.0e-5,
+                           1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]
+    sampled_data.w_bound: 1000.0
+    sampled_data.gamma_lambda: 1.0e-5
+    sampled_data.lambda0: 1.1
+    # the surface stops (without them some uncertainty draws wind the law up at 0.01 s) and the
+    # two-loop velocity level's ruddervator differential limit
+    sampled_data.command_limits_deg: [30.0]
+    sampled_data.differential_limit_deg: 28.28
     assumed.uncertainty_seed: 1

@@ -228,6 +228,71 @@ def ise(t: np.ndarray, e: np.ndarray) -> float:
     return acc.value()
 
 
+def reference_model_output(t, t_samples, y_star, r, bandwidth_rad_s: float) -> np.ndarray:
+    """The chapter-7 reference-model output ym at the instants ``t``, between the law's samples.
+
+    The laws of E10/E11 track ym of dym/dt = −λ ym + λ r with the command r_n held over each
+    sample [t_n, t_n+1); at t_n, ym = y*_n, the law's desired output. Between samples ym is the
+    exact solution ym(t) = r_n + e^(−λ (t − t_n)) (y*_n − r_n); after the last sample it goes on
+    from it.
+
+    Parameters
+    ----------
+    t : (N,) array, s
+        Where ym is wanted, each ≥ t_samples[0].
+    t_samples : (n,) array, s
+        The law's sample instants, increasing.
+    y_star, r : (n, k) arrays
+        y*_n and r_n at those instants (rad/s for body rates).
+    bandwidth_rad_s : float
+        λ, 1/s (> 0).
+
+    Returns
+    -------
+    (N, k) array, the unit of y_star.
+    """
+    t = np.asarray(t, dtype=float)
+    ts = np.asarray(t_samples, dtype=float)
+    ys, rs = np.atleast_2d(np.asarray(y_star, dtype=float)), np.atleast_2d(np.asarray(r, dtype=float))
+    if ts.ndim != 1 or ts.size == 0 or ys.shape != (ts.size, rs.shape[1]) or rs.shape[0] != ts.size:
+        raise ValueError(f"t_samples (n,), y_star and r (n, k) must agree, got {ts.shape}, {ys.shape}, {rs.shape}")
+    if not bandwidth_rad_s > 0.0:
+        raise ValueError(f"bandwidth_rad_s must be > 0, got {bandwidth_rad_s!r}")
+    if t.size and t.min() < ts[0]:
+        raise ValueError(f"t starts at {t.min()} s, before the first sample {ts[0]} s")
+    n = np.searchsorted(ts, t, side="right") - 1
+    decay = np.exp(-bandwidth_rad_s * (t - ts[n]))[:, None]
+    return rs[n] + decay * (ys[n] - rs[n])
+
+
+def rate_tracking_error(streams: Mapping, bandwidth_rad_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """The body-rate tracking error y − ym of a chapter-7 run in process (``ghv sim``'s
+    ``SimResult.streams``): the truth's p, q, r at its outputs against
+    :func:`reference_model_output` of the velocity stage's samples (``control/velocity_diagnostics``
+    ``y_star``, ``r``). Returns (t (N,) s, e (N, 3) rad/s)."""
+    from ghv_ros.models.ghv.state import BODY_RATES
+
+    truth, diag = streams["truth/state"], streams["control/velocity_diagnostics"]
+    t = np.asarray(truth["t"], dtype=float)
+    ym = reference_model_output(t, diag["t"], diag["y_star"], diag["r"], bandwidth_rad_s)
+    return t, np.asarray(truth["x"], dtype=float)[:, BODY_RATES] - ym
+
+
+def rate_tracking_stable(t, e, peak_limit_rad_s: float = 5.0 * math.pi / 180.0,
+                         settle_rms_limit_rad_s: float = 0.5 * math.pi / 180.0, settle_from_s: float = 8.0) -> bool:
+    """Section 7.6's stability criterion of a sample-time sweep as this project reads it: the
+    peak |e| below ``peak_limit_rad_s`` on every axis (E11: below the 5 deg/s roll command) and
+    the RMS of e from ``settle_from_s`` (s; E11: one second after the last command change) below
+    ``settle_rms_limit_rad_s``: no sustained oscillation. t (N,) s, e (N, k) rad/s from
+    :func:`rate_tracking_error` of a run that did not diverge."""
+    t, e = np.asarray(t, dtype=float), np.asarray(e, dtype=float)
+    late = t >= settle_from_s
+    if not late.any():
+        raise ValueError(f"the run ends at {t[-1] if t.size else 0.0} s, before settle_from_s = {settle_from_s} s")
+    return bool(np.all(np.max(np.abs(e), axis=0) < peak_limit_rad_s)
+                and np.all(np.sqrt(np.mean(e[late] ** 2, axis=0)) < settle_rms_limit_rad_s))
+
+
 def exceedance(y: np.ndarray, low: float, high: float) -> float:
     """Largest distance by which y leaves [low, high] (0 when it never does), units of y."""
     y = np.asarray(y, dtype=float)

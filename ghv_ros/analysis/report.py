@@ -90,8 +90,9 @@ def verdict_section(run) -> list[str]:
 
 
 #: What the report's tracking ISE is measured against (the figures of the text use other references
-#: in places: the chapter-7 loops, ``sim.sampled_data_loop``, report the error to the reference-model
-#: output ym, which lags a step command, so their ISE is smaller than this one of the same run).
+#: in places: the chapter-7 tests measure the error to the reference-model output ym
+#: (``metrics.reference_model_output``), which lags a step command, so their ISE is smaller than
+#: this one of the same run).
 METRICS_NOTE = ("ISE (4.138) of a tracking error `ise_<f>_deg2s`: the truth minus the command as published on "
                 "/reference/command (the truth interpolated at the command's stamps, trapezoidal rule), not "
                 "minus a reference-model output; of an estimation error `ise_<f>_estimate_deg2s`: the estimate "

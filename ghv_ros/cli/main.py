@@ -502,7 +502,10 @@ def cmd_sim(args: argparse.Namespace) -> int:
         print(f"[ghv sim] {len(tuning)} parameter change(s) from {args.tuning_from}"
               + "".join(f"\n  t = {t:.3f} s {node}: " + ", ".join(f"{k} = {v}" for k, v in gains.items())
                         for t, node, gains in tuning), flush=True)
+    from ghv_ros.sim.divergence import DivergedError
+
     t0 = time.monotonic()
+    diverged = None
     try:
         from ghv_ros.runtime.config_io import check_parameter_files
 
@@ -513,6 +516,11 @@ def cmd_sim(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"\nghv sim: {exc}", file=sys.stderr)
         return 2
+    except DivergedError as exc:  # a result, as on the graph: the run up to there is reported and saved
+        if exc.result is None or not exc.result.streams.get("truth/state"):
+            print(f"\nghv sim: DIVERGED: {exc}", file=sys.stderr)
+            return 1
+        diverged, res = exc, exc.result
     wall = time.monotonic() - t0
     x = res.streams["truth/state"]["x"]
     t = res.streams["truth/state"]["t"]
@@ -532,6 +540,9 @@ def cmd_sim(args: argparse.Namespace) -> int:
     if args.save:
         np.savez_compressed(args.save, **{f"{s}/{k}": v for s, st in res.streams.items() for k, v in st.items()})
         print(f"  arrays written to {args.save}")
+    if diverged is not None:
+        print(f"\nghv sim: DIVERGED: {diverged}; the run ended there (exit status 1)", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -8,12 +8,13 @@ held at the trim speed by the PID on throttle) and publishes ``control/surface_c
 Every field of ``VelocityNdiConfig`` is a parameter except period_s (graph rate) and
 vt_cmd_fps/throttle_trim (from the trim of the flight condition).
 
-Chapter 7 (``law: sampled_data | continuous_zoh``, the stage rate is 1/T): ``preset: e10`` flies the
-F-16 (``f16.*``), ``preset: e11`` the GHV 6-DOF with the controller of ``sim.sampled_data_loop.run_e11``
-(``stages/sampled_data_velocity_ndi.e11_controller``; the assumed model is fitted at the trim of
-``flight.*`` at start-up and perturbed with ``assumed.uncertainty_seed``, -1: none). Both read the
-estimate and the body-rate command (``reference/command``) of t = nT; E11 runs with the plant's
-``delay_s: 0.0``, ``unstart_enabled: false``, ``actuators: direct`` (config/experiments/e11_*.yaml).
+Chapter 7 (``law: sampled_data | continuous_zoh``, the stage rate is 1/T): the settings are the
+``sampled_data.*`` parameters (``stages/sampled_data_velocity_ndi.SAMPLED_DATA_PARAMETERS``);
+``sampled_data.vehicle: f16`` flies the F-16 (``f16.*`` trim, E10), ``ghv`` the GHV 6-DOF (the
+assumed model is fitted at the trim of ``flight.*`` at start-up and perturbed with
+``assumed.uncertainty_seed``, -1: none; E11). Both read the estimate and the body-rate command
+(``reference/command``) of t = nT; E11 runs with the plant's ``delay_s: 0.0``,
+``unstart_enabled: false``, ``actuators: direct`` (config/experiments/e11_*.yaml).
 
 Chapters 4-6 (``law: observer_based``, E5/E7/E9): this node runs **both control levels** of the
 observer-based law (``ObserverBasedNdiComponent``: E5 θ loop and q loop, E7 Φ loop and rate
@@ -51,9 +52,10 @@ from ghv_msgs.msg import (AdaptiveDiagnostics, BodyRateCommand, Measurement, Ref
 from ghv_ros.runtime.input_gate import BODY_RATES, reference_checker
 from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VELOCITY_NDI_SKIPPED, VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.models.ghv import state as sx
+from ghv_ros.models.ghv.state import STATE_FIELDS
 from ghv_ros.models.ghv.vehicle import SURFACE_NAMES
-from ghv_ros.nodes.ndi_common import (declare_assumed_model, declare_command_limits, declare_flight_condition,
-                                      declare_observer_based_law, diagnostics_msg, state_vector)
+from ghv_ros.nodes.ndi_common import (declare_assumed_model, declare_command_limits, declare_observer_based_law,
+                                      diagnostics_msg, state_vector)
 from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
 from ghv_ros.nodes.tuning import RuntimeTuning
@@ -87,61 +89,40 @@ class VelocityNdiNode(StageNode):
         self.start_timer()
 
     def _init_sampled_data(self) -> None:
-        from ghv_ros.stages.sampled_data_velocity_ndi import PRESET
+        """Chapter 7: the controller ``ghv sim`` builds of the same parameters
+        (``stages/sampled_data_velocity_ndi.sampled_data_controller``) at T = the stage period:
+        vehicle f16 (E10) at the plant's ``f16.*`` trim, or ghv (E11) with the assumed model
+        fitted at the trim of ``flight.*`` at start-up and perturbed with
+        ``assumed.uncertainty_seed`` (-1: none)."""
+        from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
+        from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, F16_TRIM_PARAMETERS
+        from ghv_ros.stages.sampled_data_velocity_ndi import SAMPLED_DATA_PARAMETERS, sampled_data_controller
 
-        preset = self.declare_spec(PRESET)
-        if preset == "e11":
-            self._init_e11()
+        values = {k.split(".", 1)[1]: v for k, v in self.declare_schema(SAMPLED_DATA_PARAMETERS).items()}
+        self.vehicle = values["vehicle"]
+        seed = -1
+        if self.vehicle == "f16":
+            flight = self.declare_schema(F16_TRIM_PARAMETERS)
         else:
-            self._init_e10(preset)
+            flight = self.declare_schema(FLIGHT_CONDITION)
+            seed = self.declare_spec(ASSUMED_MODEL_PARAMETERS[0])
+        try:
+            # T = period_ns / 1e9 (correctly rounded), as ghv sim computes it
+            self.component = sampled_data_controller(values, self.law, self.period_ns / 1e9, flight, seed)
+        except ValueError as exc:
+            raise ConfigurationError(f"node 'velocity_ndi' ({self.law}, vehicle {self.vehicle}): {exc}") from None
+        if self.vehicle == "f16":
+            from ghv_ros.stages.f16_plant import SURFACE_NAMES as F16_SURFACES
+
+            self.surface_names = F16_SURFACES
+        else:
+            self.surface_names = SURFACE_NAMES
         self.add_input("estimate/state", StateEstimate)
         self.add_input("reference/command", ReferenceCommand, check=reference_checker(BODY_RATES),
                        clip_to=declare_command_limits(self))
         self.pub = self.publisher(SurfaceCommand, "control/surface_command")
         self.diag_pub = self.publisher(AdaptiveDiagnostics, "control/velocity_diagnostics")
         self.start_timer()
-
-    def _init_e11(self) -> None:
-        """E11 (section 7.6): the controller ``sim.sampled_data_loop.run_e11`` builds
-        (``e11_controller``): ``e11_config`` at T = the stage period, the assumed model fitted at
-        the trim of ``flight.mach``, ``flight.altitude_ft`` (at start-up, in this node: 0.9 s
-        measured with a warm numba cache; not cached across processes) and perturbed per Table 5.1 by ``make_ghv_adapter`` with ``assumed.uncertainty_seed``
-        (-1: unperturbed; the same seed gives run_e11's draw of that seed, which differs from the
-        two-loop laws' draw of it)."""
-        from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
-        from ghv_ros.stages.sampled_data_velocity_ndi import e11_controller, ghv_context
-
-        mach, h = declare_flight_condition(self)
-        seed = self.declare_spec(ASSUMED_MODEL_PARAMETERS[0])  # E11 draws it as run_e11(seed=...)
-        # T = period_ns / 1e9 (correctly rounded): the same double as run_e11's period_s, e.g. 0.15
-        self._period_s = self.period_ns / 1e9
-        try:
-            self.component = e11_controller(self._period_s, self.law, seed=max(seed, 0), uncertain=seed >= 0,
-                                            context=ghv_context(mach, h))
-        except ValueError as exc:
-            raise ConfigurationError(f"node 'velocity_ndi' (e11): {exc}") from None
-        self.surface_names = SURFACE_NAMES
-        self._state = state_vector
-
-    def _init_e10(self, preset: str) -> None:
-        from ghv_ros.stages.sampled_data_velocity_ndi import (SampledDataVelocityNdi, e10_config,
-                                                                  make_f16_adapter)
-
-        vt = self.declare_float("f16.vt_fps", 750.0, "F-16 trim airspeed, ft/s", 300.0, 1000.0)
-        h = self.declare_float("f16.altitude_ft", 20_000.0, "F-16 trim altitude, ft", 0.0, 40_000.0)
-        xcg = self.declare_float("f16.xcg", 0.25, "F-16 c.g., fraction of the mean chord", 0.1, 0.5)
-        from ghv_ros.stages.f16_plant import SURFACE_NAMES as F16_SURFACES, f16_trim
-
-        try:
-            model, trim = f16_trim(vt, h, xcg)
-            adapter = make_f16_adapter(model)
-            cfg = e10_config(self.period_ns * 1e-9, self.law, throttle_trim=float(trim.u[0]))
-        except ValueError as exc:
-            raise ConfigurationError(f"node 'velocity_ndi' ({preset}): {exc}") from None
-        self.surface_names = F16_SURFACES
-        self.component = SampledDataVelocityNdi(cfg, adapter, u_trim=adapter.controls(trim.u[1:4]))
-        self._period_s = None
-        self._state = _f16_state
 
     def _init_observer_based(self) -> None:
         """Chapters 4-6: the whole observer-based law (E5: θ loop + q loop; E7: Φ loop + rate
@@ -192,11 +173,12 @@ class VelocityNdiNode(StageNode):
         self._publish(t_ns)
 
     def _compute_sampled_data(self, t_ns: int, inputs: dict) -> None:
-        x = self._state(inputs["estimate/state"])
+        from ghv_ros.stages.sampled_data_velocity_ndi import law_state
+
+        est = inputs["estimate/state"]
+        x = law_state(self.vehicle, {f: getattr(est, f) for f in STATE_FIELDS if f not in ("north", "east")})
         ref = inputs["reference/command"]
-        # E11: t = n·T as run_e11 computes it; E10: t_ns·1e-9 (the law uses t only to check its order)
-        t = t_ns * 1e-9 if self._period_s is None else (t_ns // self.period_ns) * self._period_s
-        out = self.component.step(t, x, [ref.p, ref.q, ref.r])
+        out = self.component.step(t_ns * 1e-9, x, [ref.p, ref.q, ref.r])
         d = dict(out.diagnostics)
         d["tracking_error"] = d.get("e_rad_s")
         d["nu"] = d.get("v", d.get("nu"))
@@ -234,13 +216,6 @@ class VelocityNdiNode(StageNode):
         msg.throttle = throttle
         self.pub.publish(msg)
         self.diag_pub.publish(diagnostics_msg(law, "velocity", diagnostics, t_ns, self.stamp, self.input_health()))
-
-
-def _f16_state(est: StateEstimate) -> np.ndarray:
-    """StateEstimate -> the 13-state ``F16Model`` vector (north, east and engine power are not used
-    by the law: 0)."""
-    return np.array([est.airspeed, est.alpha, est.beta, est.phi, est.theta, est.psi, est.p, est.q, est.r,
-                     0.0, 0.0, est.altitude, 0.0])
 
 
 def main(args=None) -> int:

@@ -178,12 +178,13 @@ def field_default(cls, f: dataclasses.Field):
 
 
 def described(default, description: str, unit: str = "", low: float | None = None,
-              high: float | None = None, choices: tuple[str, ...] = ()):
+              high: float | None = None, choices: tuple[str, ...] = (), allow_nan: bool = False):
     """A field of a component configuration dataclass, with what its parameter means:
     ``k_diag: tuple = described((1.0, 4.0), "feedback gain diagonal Kp (1.9)", "1/s")``. The
     dataclass still validates the value (``__post_init__``); ``low``/``high`` are the closed
-    bounds a ROS descriptor can carry."""
-    meta = {"description": description, "unit": unit, "low": low, "high": high, "choices": tuple(choices)}
+    bounds a ROS descriptor can carry; ``allow_nan``: NaN is accepted besides them (a "not set" value)."""
+    meta = {"description": description, "unit": unit, "low": low, "high": high, "choices": tuple(choices),
+            "allow_nan": allow_nan}
     return dataclasses.field(default=default, metadata={"param": meta})
 
 

@@ -10,9 +10,11 @@ from __future__ import annotations
 
 
 class DivergedError(FloatingPointError):
-    """The closed loop diverged at time ``t`` (s); ``reason`` says how (may be empty)."""
+    """The closed loop diverged at time ``t`` (s); ``reason`` says how (may be empty);
+    ``result``: what the run produced up to then (``ghv sim``: its ``SimResult``), or None."""
 
-    def __init__(self, t: float, reason: str = ""):
+    def __init__(self, t: float, reason: str = "", result=None):
         super().__init__(f"the closed loop diverged at t = {t:.3f} s" + (f": {reason}" if reason else ""))
         self.t = float(t)
         self.reason = reason
+        self.result = result

@@ -16,11 +16,13 @@ SMSC, BFSC), i.e. experiments E1-E4; and the observer-based experiments E5, E7, 
 (``velocity_ndi: law: observer_based``, :func:`_run_observer_based`): plant (GHV longitudinal
 or 6-DOF) -> sensors -> estimator (truth, observer, EnKF; fed the velocity stage's command
 and ν of t − P) -> the observer-based law, the same components as the graph's nodes.
-The chapter-7 files (E10, E11: ``velocity_ndi: law: sampled_data | continuous_zoh``, ``preset: e10 |
-e11``) run through their in-process loop (``sim/sampled_data_loop.py`` ``run_e10`` / ``run_e11``,
-which the lockstep graph equals bit for bit: ``test_graph_e10``, ``test_graph_e11``), with the
-reference node's body-rate profile (:func:`_run_sampled_data`). The plant's ``actuators``
-parameter is honoured here as in the plant node.
+The chapter-7 files (E10, E11: ``velocity_ndi: law: sampled_data | continuous_zoh``): plant (F-16
+or GHV 6-DOF) -> estimator (truth) -> reference (body rates) -> the chapter-7 controller every T
+(:func:`_run_sampled_data`), which the lockstep graph equals bit for bit (``test_graph_e10``,
+``test_graph_e11``).
+
+A run whose plant leaves its model's domain ends there, as the plant node ends it:
+:class:`~ghv_ros.sim.divergence.DivergedError`, which carries the streams up to that instant.
 """
 
 from __future__ import annotations
@@ -37,14 +39,12 @@ from ghv_ros.runtime.schedule import is_due, latest_sample, period_ns
 from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
-from ghv_ros.models.f16 import state as f16x
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.state import STATE_FIELDS
 from ghv_ros.stages.estimator import ESTIMATOR_KIND, ESTIMATOR_MODEL
 from ghv_ros.stages.observer_based_law import LAW_RATES_PARAMETER
 from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_MODEL_PARAMETERS, plant_component
 from ghv_ros.stages.reference import REFERENCE_PARAMETERS
-from ghv_ros.stages.sampled_data_velocity_ndi import PRESET
 from ghv_ros.stages.sensors import SENSORS_PARAMETERS, sensor_model
 from ghv_ros.stages.unstart_monitor import UNSTART_MONITOR_PARAMETERS, inlet_model
 from ghv_ros.models.sensors import SensorModel
@@ -166,7 +166,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     if vel_law == "observer_based":
         return _run_observer_based(p_all, periods, progress)
     if vel_law in ("sampled_data", "continuous_zoh"):
-        return _run_sampled_data(p_all, periods, vel_law)
+        return _run_sampled_data(p_all, periods, vel_law, progress)
     changes = sorted(((int(round(float(t_s) * 1e9)), node, dict(gains)) for t_s, node, gains in (tuning or ())),
                      key=lambda c: c[0])
     unknown = sorted({node for _, node, _ in changes} - {"position_ndi", "velocity_ndi"})
@@ -241,7 +241,7 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
                 plant.set_command(*last["command"])
             plant.advance(steps)  # as the plant node
             if not np.all(np.isfinite(plant.x)):
-                raise DivergedError(t, "non-finite plant state")
+                raise DivergedError(t, "non-finite plant state", out.finish())
         t_ns += min(periods.values()) if len(set(periods.values())) == 1 else _gcd_step(periods)
         if progress is not None and t_ns >= next_report:
             progress(t_ns * 1e-9, duration_ns * 1e-9)
@@ -350,7 +350,7 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
         plant.set_command(lo.surfaces_rad, lo.throttle)
         plant.advance(steps)  # as the plant node
         if not np.all(np.isfinite(plant.x)):
-            raise DivergedError(t, "non-finite plant state")
+            raise DivergedError(t, "non-finite plant state", out.finish())
         t_ns += P
         k += 1
         if progress is not None and t_ns >= next_report:
@@ -366,68 +366,108 @@ def _gcd_step(periods: dict[str, int]) -> int:
     return step
 
 
-#: E10 / E11 files: the parameters the chapter-7 loops honour, per node, and the values they are
-#: built with where a node parameter has no counterpart in ``run_e10`` / ``run_e11``.
-_SAMPLED_FIXED = {
-    "e10": {"plant": {"vehicle": "f16"}, "/**": {"f16.vt_fps": 750.0, "f16.altitude_ft": 20_000.0, "f16.xcg": 0.25}},
-    "e11": {"plant": {"vehicle": "ghv6dof", "delay_s": 0.0, "unstart_enabled": False},
-            "/**": {"flight.mach": 6.0, "flight.altitude_ft": 80_000.0}},
-}
+def _run_sampled_data(p_all: dict, periods: dict, law: str, progress=None) -> SimResult:
+    """E10 / E11 files (``velocity_ndi: law: sampled_data | continuous_zoh``): the graph's chapter-7
+    stages in one process, each at its own period, as the lockstep graph runs them. At t, in
+    dependency order: plant output x(t) (F-16 or GHV 6-DOF, ``plant_component``) -> estimator
+    (truth) -> reference (the body-rate profile of channels p, q, r) -> at the velocity stage's
+    instants nT the chapter-7 controller (``sampled_data_controller``, T = its period) on the
+    estimate and the command of t, clipped to ``reference_limits.rate_dps`` as the node's input
+    gate clips it -> the plant holds the latest command over [t, t + P). The sensors stage
+    feeds nothing here and is not run.
 
+    Streams: ``truth/state`` (x in ``STATE_FIELDS`` order), ``estimate/state``,
+    ``reference/command`` (p, q, r as the reference node publishes them), ``control/surface_command``
+    and ``control/velocity_diagnostics`` (``y_star``, ``e``, ``r``: the law's desired output
+    y*_n, y(nT) - y*_n and its (clipped) command r_n, rad/s; ``command_limited``)."""
+    from types import SimpleNamespace
 
-def _run_sampled_data(p_all: dict, periods: dict, law: str) -> SimResult:
-    """E10 / E11 files: ``run_e10`` (F-16) or ``run_e11`` (GHV 6-DOF) at T = the velocity stage's
-    period, flying the reference node's body-rate profile (``reference: command_type:
-    body_rates``, channels p, q, r), for the plant's ``duration_s``. A parameter the loop cannot
-    honour is refused, naming it (``ghv launch`` runs the graph with any of them)."""
-    from ghv_ros.sim.sampled_data_loop import run_e10, run_e11
+    from ghv_ros.runtime.graph_parameters import REFERENCE_LIMITS_PARAMETERS
+    from ghv_ros.runtime.input_gate import BODY_RATES, CommandLimits, clip_reference
+    from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
+    from ghv_ros.stages.plant_parameters import F16_TRIM_PARAMETERS
+    from ghv_ros.stages.sampled_data_velocity_ndi import (SAMPLED_DATA_PARAMETERS, law_state,
+                                                          sampled_data_controller)
 
-    vp, pp, rp = _strip(p_all["velocity_ndi"]), _strip(p_all["plant"]), _strip(p_all["reference"])
-    preset = value_of(vp, PRESET, "velocity_ndi")
-    extra = sorted(k for k in set(vp) - {"law", "preset"} if not k.startswith("f16."))  # f16.*: below
-    if extra:
-        raise ValueError(f"ghv sim runs the chapter-7 laws with their preset only; velocity_ndi parameters "
-                         f"{extra} are honoured on the graph (ghv launch)")
-    fixed = _SAMPLED_FIXED[preset]
+    vp = p_all["velocity_ndi"]
+    unknown = sorted(k for k in _strip(vp) if k != "law" and not k.startswith(("sampled_data.", "f16.")))
+    if unknown:
+        raise ValueError(f"node 'velocity_ndi' with law '{law}' has no parameter(s) {unknown}; its law "
+                         "parameters are sampled_data.* (docs/parameters.md)")
+    values = {k.split(".", 1)[1]: v for k, v in values_of(vp, SAMPLED_DATA_PARAMETERS, "velocity_ndi").items()}
+    vehicle = values["vehicle"]
     pv = _plant_values(p_all)
-    for key, want in fixed["plant"].items():
-        got = pv[key]
-        if got != want:
-            raise ValueError(f"ghv sim runs preset {preset} with plant parameter '{key}' = {want!r}; got {got!r}")
-    for key, want in fixed["/**"].items():
-        got = pv[key]
-        if got != want:
-            raise ValueError(f"ghv sim runs preset {preset} with '{key}' = {want!r} (the loop's trim); got {got!r}")
+    want = {"f16": "f16", "ghv": "ghv6dof"}[vehicle]
+    if pv["vehicle"] != want:
+        raise ValueError(f"parameter 'sampled_data.vehicle' of node 'velocity_ndi' = {vehicle!r} needs "
+                         f"the plant's 'vehicle' = {want!r}; got {pv['vehicle']!r}")
+    if value_of(p_all["estimator"], ESTIMATOR_KIND, "estimator") != "truth":
+        raise ValueError("the chapter-7 laws (E10, E11) fly on the truth estimate: parameter 'estimator' of "
+                         "node 'estimator' must be 'truth'")
+    rp = _strip(p_all["reference"])
     if value_of(rp, REFERENCE_PARAMETERS[0], "reference") != "body_rates":
-        raise ValueError(f"preset {preset} needs 'command_type' of node 'reference' = body_rates")
+        raise ValueError(f"law '{law}' of node 'velocity_ndi' needs 'command_type' of node 'reference' = body_rates")
     commands = channel_commands(rp, ("p", "q", "r"))
-
-    def trajectory(t: float) -> np.ndarray:
-        return np.array([commands[c](t) for c in ("p", "q", "r")])
-
-    period_s = periods["velocity_ndi"] / 1e9       # the node's T (period_ns / 1e9)
-    t_final = pv["duration_s"]
-    if preset == "e10":
-        res = run_e10(period_s, law, t_final=t_final, trajectory=trajectory)
+    rate_limit = value_of(vp, REFERENCE_LIMITS_PARAMETERS[2], "velocity_ndi")
+    limits = CommandLimits(rate_rad_s=rate_limit * math.pi / 180.0)
+    if vehicle == "f16":
+        flight, seed = values_of(vp, F16_TRIM_PARAMETERS, "velocity_ndi"), -1
     else:
-        from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
+        flight = {"flight.mach": pv["flight.mach"], "flight.altitude_ft": pv["flight.altitude_ft"]}
+        seed = value_of(vp, ASSUMED_MODEL_PARAMETERS[0], "velocity_ndi")
+    ctrl = sampled_data_controller(values, law, periods["velocity_ndi"] / 1e9, flight, seed)
 
-        seed = value_of(p_all["velocity_ndi"], ASSUMED_MODEL_PARAMETERS[0], "velocity_ndi")
-        res = run_e11(period_s, law, t_final=t_final, trajectory=trajectory, seed=max(seed, 0),
-                      uncertain=seed >= 0, actuators=pv["actuators"])
+    plant = plant_component(pv)
+    steps = int(round(periods["plant"] * 1e-9 / pv["dt_s"]))
+    duration_ns = int(round(pv["duration_s"] * 1e9))
     out = SimResult()
-    # The plant's outputs on its own period (the loop records every 1 ms plant step).
-    every = int(round(periods["plant"] * 1e-9 / float(np.median(np.diff(res.t)))))
-    # the F-16 index of each truth/state field (TRUTH_FIELDS: the GHV 6-DOF order)
-    f16_of_field = (f16x.VT, f16x.PHI, f16x.THETA, f16x.PSI, f16x.BETA, f16x.ALPHA, f16x.P, f16x.Q, f16x.R,
-                    f16x.NORTH, f16x.EAST, f16x.H)
-    order = list(f16_of_field) if preset == "e10" else list(range(12))
-    for k in range(0, res.t.size, every):
-        out.add("truth/state", float(res.t[k]), x=res.x[k, order].copy())
-    for k, t in enumerate(res.t_samples):
-        out.add("control/surface_command", float(t), deflection=res.u_samples[k].copy(),
-                throttle=float(res.throttle_samples[k]))
-        out.add("reference/command", float(t), **dict(zip(("p", "q", "r"), (float(v) for v in res.y_star[k]))))
-    if res.diverged:
-        print(f"[ghv sim] DIVERGED at t = {res.t_stop:.2f} s: {res.reason}")
+    last: dict[str, object] = {}
+    t_ns = 0
+    step_ns = _gcd_step(periods)
+    next_report = 1_000_000_000
+    while True:
+        t = t_ns * 1e-9
+        if is_due(t_ns, periods["plant"]):
+            if vehicle == "f16":
+                f = plant.truth_fields()
+                x = np.array([f[n] for n in TRUTH_FIELDS])
+            else:
+                x = plant.x.copy()
+            last["truth"] = x
+            out.add("truth/state", t, x=x, throttle=plant.throttle)
+        if is_due(t_ns, periods["estimator"]):
+            x_hat = last["truth"].copy()
+            x_hat[sx.NORTH] = x_hat[sx.EAST] = 0.0  # north, east are not part of the estimate
+            last["estimate"] = x_hat
+            out.add("estimate/state", t, x=x_hat)
+        if is_due(t_ns, periods["reference"]):
+            p, q, r = (commands[c](t) for c in ("p", "q", "r"))
+            last["reference"] = (p, q, r)
+            out.add("reference/command", t, p=p, q=q, r=r)
+        if is_due(t_ns, periods["velocity_ndi"]):
+            ref = SimpleNamespace(command_type=BODY_RATES, **dict(zip(("p", "q", "r"), last["reference"])))
+            clip_reference(ref, limits)
+            rates = [ref.p, ref.q, ref.r]
+            vo = ctrl.step(t, law_state(vehicle, dict(zip(TRUTH_FIELDS, last["estimate"]))), rates)
+            last["command"] = (vo.surfaces_rad.copy(), vo.throttle)
+            d = vo.diagnostics
+            out.add("control/surface_command", t, deflection=vo.surfaces_rad.copy(), throttle=vo.throttle)
+            out.add("control/velocity_diagnostics", t, y_star=np.asarray(d["y_star_rad_s"], float).copy(),
+                    e=np.asarray(d["e_rad_s"], float).copy(), r=np.array(rates),
+                    command_limited=float(d.get("command_limited", 0.0)))
+        if t_ns >= duration_ns:
+            break
+        if is_due(t_ns, periods["plant"]):
+            if "command" in last:
+                plant.set_command(*last["command"])
+            try:
+                plant.advance(steps)  # as the plant node
+            except (FloatingPointError, ValueError) as exc:  # the plant node ends the run here
+                raise DivergedError(t, str(exc), out.finish()) from None
+            if not np.all(np.isfinite(plant.x)):
+                raise DivergedError(t, "non-finite plant state", out.finish())
+        t_ns += step_ns
+        if progress is not None and t_ns >= next_report:
+            progress(t_ns * 1e-9, duration_ns * 1e-9)
+            next_report += 1_000_000_000
     return out.finish()

@@ -20,12 +20,10 @@ What runs (:func:`warm`), each with the argument types the nodes and ``ghv sim``
 
 * ``ghv sim`` of every installed experiment file (``share/ghv_ros/config/experiments``), for
   :data:`SECONDS` of flight: the components of the graph's nodes (GHV 6-DOF and longitudinal
-  plant, F-16 loop, sensors, truth / observer / EnKF estimators, tracking / SMSC / BFSC,
+  plant, F-16 plant, sensors, truth / observer / EnKF estimators, tracking / SMSC / BFSC,
   observer-based and sampled-data laws, the unstart monitor), the controllers' assumed model
   and trim, with every file's own parameters (which select the compiled paths: unstart model on
   or off, disturbance pulses, actuator model, period);
-* the F-16 plant node's component (``F16PlantComponent``; ``ghv sim`` flies the same
-  ``F16LoopPlant`` inside the E10 loop);
 * a short episode of each Monte Carlo study (E6, E8) with each estimator of
   ``ghv montecarlo --estimator``.
 
@@ -114,14 +112,6 @@ def fly_experiments(files, seconds: float = SECONDS) -> None:
                 raise RuntimeError(f"ghv sim of {f} ({seconds} s) failed: {exc!r}") from exc
 
 
-def build_node_components() -> None:
-    """The node components that ``ghv sim`` does not build itself, stepped once."""
-    from ghv_ros.stages.f16_plant import F16PlantComponent, F16PlantConfig
-
-    plant = F16PlantComponent(F16PlantConfig())
-    plant.advance(10)
-
-
 def fly_montecarlo_episodes(study: str = "both") -> None:
     """A 0.1 s episode of E6 and of E8 (``study`` "e6", "e8" or "both") with each estimator of
     ``ghv montecarlo``."""
@@ -150,7 +140,7 @@ def _jobs() -> list[tuple[str, str]]:
     files = [str(f) for f in experiment_files()]
     first = [f for f in files if Path(f).name.startswith("e01")][:1]
     return ([("experiment", f) for f in first]
-            + [("montecarlo", "e6"), ("montecarlo", "e8"), ("f16", ""), ("fonts", "")]
+            + [("montecarlo", "e6"), ("montecarlo", "e8"), ("fonts", "")]
             + [("experiment", f) for f in files if f not in first])
 
 
@@ -161,8 +151,6 @@ def _run_job(job: tuple[str, str]) -> tuple[str, float]:
         fly_experiments([arg])
     elif kind == "montecarlo":
         fly_montecarlo_episodes(arg)
-    elif kind == "f16":
-        build_node_components()
     else:
         build_font_list()
     return kind, time.monotonic() - t0
@@ -173,7 +161,6 @@ def warm(log=None, workers: int = 1) -> dict[str, float]:
     share the items (numba compiles on one core; the cache files are written atomically).
     ``log(text)`` reports each step."""
     names = {"experiment": f"ghv sim of {len(experiment_files())} experiment files ({SECONDS:g} s each)",
-             "f16": "node components (F-16 plant)",
              "montecarlo": f"Monte Carlo episodes (E6, E8; {', '.join(MONTECARLO_ESTIMATORS)})",
              "fonts": "matplotlib font list"}
     jobs = _jobs()

@@ -7,9 +7,9 @@ the step; the airframe by RK4 (numba-compiled when available, ``F16Model(backend
 initial state is the wings-level trim at (vt_fps, altitude_ft, xcg) — E10: 750 ft/s, 20,000 ft,
 0.25 c̄. No input time delay (chapter 7's F-16 example has none).
 
-:class:`F16LoopPlant` is the airframe-plus-actuators step itself (the in-process E10 loop,
-``ghv_ros.sim.sampled_data_loop``, drives it directly and re-exports it);
-:class:`F16PlantComponent` wraps it for the plant node (trim, truth fields, actuator state).
+:class:`F16LoopPlant` is the airframe-plus-actuators step itself; :class:`F16PlantComponent`
+wraps it for the plant node and ``ghv sim`` (trim, truth fields, actuator state, the envelope
+check that ends a diverged run).
 
 State: ``F16Model`` order [VT, α, β, φ, θ, ψ, p, q, r, north, east, h, power %]; surfaces
 [elevator, aileron, rudder] rad (positive per the model's conventions); throttle 0-1.
@@ -173,7 +173,11 @@ class F16PlantComponent:
         self.step_count += 1
         self.t = self.step_count * self.config.dt_s
         if self._plant.diverged():
-            raise FloatingPointError(f"F-16 left its envelope at t = {self.t:.3f} s: {np.round(self.x, 3)}")
+            x, d = self.x, 180.0 / math.pi
+            raise FloatingPointError(
+                f"F-16 left its envelope at t = {self.t:.3f} s: VT {x[VT]:.1f} ft/s, alpha {x[ALPHA] * d:.1f} deg, "
+                f"beta {x[BETA] * d:.1f} deg, p, q, r {x[P] * d:.1f}, {x[Q] * d:.1f}, {x[R] * d:.1f} deg/s "
+                "(envelope: VT >= 200 ft/s, alpha in (-20, 50) deg, |beta| <= 30 deg, |rates| <= 5 rad/s)")
 
     def truth_fields(self) -> dict[str, float]:
         x = self.x

@@ -32,7 +32,7 @@ from ghv_ros.models.ghv.vehicle import SURFACE_NAMES
 
 
 #: GHV surface actuator models (the plant node's ``actuators`` parameter, ``PlantConfig``
-#: keyword arguments; ``sim.sampled_data_loop.run_e11`` uses the same table).
+#: keyword arguments).
 #: "dissertation": the common set-up of section 1.4.1 (second order, 25 Hz, ζ 0.7, ±30 deg,
 #: 100 deg/s), the default of every experiment but E11.
 #: "direct": E11 (section 7.6: "the GHV was modified such that a digital control signal with

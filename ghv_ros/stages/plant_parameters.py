@@ -18,13 +18,19 @@ FLIGHT_CONDITION = (
 
 VEHICLES = ("ghv6dof", "ghv_longitudinal", "f16")
 
+#: The F-16's trim condition (chapter 7), normally set once in the ``/**`` section (plant and the
+#: chapter-7 velocity node).
+F16_TRIM_PARAMETERS = (
+    ParamSpec("f16.vt_fps", 750.0, "F-16 trim airspeed", "ft/s", 300.0, 1000.0),
+    ParamSpec("f16.altitude_ft", 20_000.0, "F-16 trim altitude", "ft", 0.0, 40_000.0),
+    ParamSpec("f16.xcg", 0.25, "F-16 centre of gravity, fraction of the mean chord", "", 0.1, 0.5),
+)
+
 #: The parameters of the plant's model (``ghv sim`` reads these).
 PLANT_MODEL_PARAMETERS = (
     ParamSpec("vehicle", "ghv6dof", "vehicle model: GHV 6-DOF (1.30)-(1.36), GHV longitudinal "
               "(4.1)-(4.14) (E5/E6; no unstart model, no disturbances), F-16 (chapter 7)", choices=VEHICLES),
-    ParamSpec("f16.vt_fps", 750.0, "F-16 trim airspeed", "ft/s", 300.0, 1000.0),
-    ParamSpec("f16.altitude_ft", 20_000.0, "F-16 trim altitude", "ft", 0.0, 40_000.0),
-    ParamSpec("f16.xcg", 0.25, "F-16 centre of gravity, fraction of the mean chord", "", 0.1, 0.5),
+    *F16_TRIM_PARAMETERS,
     ParamSpec("disturbance_pulses", "", "exogenous force/moment pulses at the c.g., body axes: "
               "'axis kind start_s duration_s magnitude; ...' (lbf, lbf*ft), e.g. 'z force 10.8 1.0 500'"),
     ParamSpec("unstart_enabled", True, "inlet unstart model on/off (section 3.7.1)"),

@@ -14,14 +14,14 @@ one of two laws:
     sample time T and kept constant for the remainder of the sampling period"); its adaptive
     states are advanced once per sample.
 
-Both laws see the same desired output: the rate command r (the "rate_ref" input, e.g.
-:class:`RateTrajectory`) drives the reference model ẏm = Am ym + Bm r, discretised exactly
+Both laws see the same desired output: the rate command r (the "rate_ref" input: the reference
+node's body-rate profile) drives the reference model ẏm = Am ym + Bm r, discretised exactly
 with r held over the sample. The continuous law tracks ym (1.4); the sampled-data law gets
 y*_n = ym(nT) and y*_{n+1} = ym((n+1)T) (7.11), (7.31). The dissertation does not print the
 desired trajectory's generator for chapter 7; a reference model is this project's choice
 (it makes y* smooth so the one-step-ahead law (7.31) is not asked to jump a step in one
 sample). Deviation, stated: the reference-model bandwidth and the continuous law's gains
-for the F-16 are not in the text (see :func:`e10_config`).
+for the F-16 are not in the text (the E10 files say which values are chosen here and why).
 
 Vehicles (the plant-specific pieces are in the adapters):
 
@@ -35,7 +35,9 @@ Vehicles (the plant-specific pieces are in the adapters):
   ``ghv_vt_pid``) sampled at T, holding the initial airspeed.
 
 Units: s, rad, rad/s, ft/s. No wall clock, no global state; the only random numbers (the GHV
-model uncertainty) come from a Generator seeded by the config's ``seed``.
+model uncertainty) come from a Generator seeded by ``assumed.uncertainty_seed``
+(:func:`make_ghv_adapter`). The settings are parameters (:data:`SAMPLED_DATA_PARAMETERS`); the
+controller of a node's parameters is :func:`sampled_data_controller`.
 """
 
 from __future__ import annotations
@@ -46,88 +48,19 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ghv_ros.runtime.parameters import ParamSpec
+from ghv_ros.runtime.parameters import config_schema, described
 from ghv_ros.control.adaptive_estimates import AdaptiveEstimates
 from ghv_ros.control.bases import VELOCITY_BASIS_SIZE, velocity_level_basis
-from ghv_ros.control.linear_multistep import method
+from ghv_ros.control.linear_multistep import METHODS, method
 from ghv_ros.control.reference_model import ReferenceModel
 from ghv_ros.control.sampled_data_ndi import SampledDataNDI
 from ghv_ros.control.tracking_ndi import TrackingNDI
 from ghv_ros.models.f16 import state as f16x
 from ghv_ros.models.ghv import state as sx
-from ghv_ros.scenarios.profiles import Doublet, Step
 
-#: The chapter-7 settings of the velocity node: E10 (F-16, section 7.5) or E11 (GHV 6-DOF, 7.6).
-PRESET = ParamSpec("preset", "e10", "chapter-7 settings: e10 (F-16, section 7.5) or e11 (GHV 6-DOF, "
-                   "section 7.6)", choices=("e10", "e11"))
 LAWS = ("sampled_data", "continuous_zoh")
 VEHICLES = ("f16", "ghv")
 DEG = math.pi / 180.0
-
-
-# ---------------------------------------------------------------------------------------------
-# rate trajectory
-# ---------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class RateTrajectory:
-    """Body-rate command of E10/E11 (section 7.5.2): p doublet, q step-and-hold, r = 0.
-
-    "a doublet command for the body-axis roll rate p and a step command and hold for the
-    body-axis pitch rate q followed by a return to commanding q = 0 ... the pitch rate step
-    command is given before the roll rate maneuver has been completed." The figures with
-    the exact amplitudes and times did not survive the text extraction; the defaults
-    (E10: ±20 deg/s roll doublet 1-3-5 s, 5 deg/s pitch step 4-7 s) are this project's
-    reading of that description.
-
-    Parameters
-    ----------
-    p_amplitude_rad_s : float
-        Roll-rate doublet amplitude, rad/s.
-    p_start_s, p_width_s : float
-        Doublet start and half-width, s (+amp on [start, start+width), −amp after).
-    q_amplitude_rad_s : float
-        Pitch-rate step amplitude, rad/s.
-    q_start_s, q_end_s : float
-        Pitch-rate step on [q_start, q_end), s; must start before the doublet ends.
-    """
-
-    p_amplitude_rad_s: float = 20.0 * DEG
-    p_start_s: float = 1.0
-    p_width_s: float = 2.0
-    q_amplitude_rad_s: float = 5.0 * DEG
-    q_start_s: float = 4.0
-    q_end_s: float = 7.0
-
-    def __post_init__(self):
-        for name in ("p_amplitude_rad_s", "q_amplitude_rad_s", "p_start_s", "q_start_s"):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f"{name} must be finite")
-        if not self.p_width_s > 0.0:
-            raise ValueError(f"p_width_s must be > 0 s, got {self.p_width_s!r}")
-        if not self.q_end_s > self.q_start_s:
-            raise ValueError(f"q_end_s must be > q_start_s = {self.q_start_s} s, got {self.q_end_s!r}")
-        doublet_end = self.p_start_s + 2.0 * self.p_width_s
-        if not self.q_start_s < doublet_end:
-            raise ValueError(f"q_start_s must be < the end of the roll doublet ({doublet_end} s): "
-                             "the pitch step starts before the roll manoeuvre ends (7.5.2)")
-
-    def __call__(self, t: float) -> np.ndarray:
-        """Command [p, q, r] at time t (s), rad/s, shape (3,)."""
-        p = Doublet(self.p_amplitude_rad_s, self.p_start_s, self.p_width_s)(t)
-        q = Step(self.q_amplitude_rad_s, self.q_start_s, self.q_end_s)(t)
-        return np.array([p, q, 0.0])
-
-    @property
-    def end_s(self) -> float:
-        """Time of the last command change, s."""
-        return max(self.p_start_s + 2.0 * self.p_width_s, self.q_end_s)
-
-
-#: E11 trajectory: the E10 shape and times with amplitudes scaled to the GHV at Mach 6. A
-#: 5 deg/s pitch rate at VT = 5,866 ft/s is a 1 + VT q / g ≈ 17 g pull, far outside the
-#: vehicle's α range (the aero data end at 12 deg), so "the same trajectory" is read as the
-#: same shape: ±5 deg/s roll doublet, 0.5 deg/s pitch step (≈ 2.6 g).
-E11_TRAJECTORY = RateTrajectory(p_amplitude_rad_s=5.0 * DEG, q_amplitude_rad_s=0.5 * DEG)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -145,81 +78,67 @@ def _diag3(name: str, value) -> np.ndarray:
     return a
 
 
-@dataclass
+@dataclass(frozen=True)
 class SampledDataVelocityNdiConfig:
-    """Settings of :class:`SampledDataVelocityNdi` (checked at construction).
+    """Settings of :class:`SampledDataVelocityNdi` (checked at construction); every field but
+    ``law``, ``period_s`` and ``throttle_trim`` is a parameter ``sampled_data.<field>`` of the
+    velocity node (:data:`SAMPLED_DATA_PARAMETERS`). The defaults are those of E10 (section 7.5);
+    the experiment files ``config/experiments/e10_*``, ``e11_*`` state every value they fly.
 
-    Parameters
-    ----------
-    vehicle : {"f16", "ghv"}
-    law : {"sampled_data", "continuous_zoh"}
-    period_s : float
-        Controller sample time T, s, in (0, 1].
-    G : float, 3-vector or 3x3
-        Feedback gain G of (7.13) (E10: 10·I3, E11: I3).
-    gamma_theta : 3-vector
-        ΓΘ,i of (7.32), each > 0 (E10: (0.01, 1, 1) (7.53); E11: (1, 1, 1) (7.54)).
-    lmm : str
-        Explicit linear multistep method ("ab2" in both experiments; "euler", "ab3").
-    eps_bar : float
-        ε̄ of (7.33), in (0, 1).
-    reference_bandwidth_rad_s : float or 3-vector
-        λ of the reference model ẏm = −λ ym + λ r, 1/s, each > 0.
-    K : float, 3-vector or 3x3
-        Continuous law error gain K of (1.9), 1/s, symmetric positive definite.
-    gamma_w : float or (nw,) vector
-        ΓW of (1.14) (diagonal), > 0.
-    w_bound : float
-        Norm bound of each column of Ŵ (projection (1.16)).
-    gamma_lambda : float or None
-        ΓΛ of (1.15) (times I_m), or None to keep Λ̂ fixed.
-    lambda0 : float
-        Initial Λ̂ = lambda0·I_m (E1-E3: 1.1), so δΛ̂(0) = (lambda0 − 1)·I.
-    dlambda_bound_fraction : float
-        Column-norm bound of δΛ̂ as a fraction of 1/m (Lemma B.0.1), in (0, 1).
-    throttle_trim : float
-        Trim throttle, 0..1 (F-16: held; GHV: PID feed-forward).
-    vt_hold : bool
-        GHV only: throttle from the VT PID holding ``vt_command_ft_s``; False holds trim.
-    vt_command_ft_s : float or None
-        VT held by the PID, ft/s (None: the VT at the first sample).
-    command_limits_rad : float, sequence of m floats, or None
-        Symmetric limits of the controls (adapter order), rad. With the sampled-data law
-        the command is clipped to them and the stored pseudo-control v_n is replaced by the
-        one the clipped command realises (7.13), so the regressor (7.18) and the adaptive
-        algorithm (7.32) see the input actually applied (an extension, not in the text: the
-        chapter 7 law has no saturation handling; None gives the law as printed). The
-        continuous law's command is clipped only.
-    differential_limit_rad : float or None
-        GHV only, with ``command_limits_rad``: also |δt,r − δt,l| ≤ this (rad), the pair
-        moved symmetrically about its mean; the same limit as the two-loop velocity level
-        (``VelocityNdiConfig.ruddervator_differential_limit_deg``: beyond 28.28 deg the
-        equivalent rudder sin 45°·Δ leaves the ±20 deg grid of the winged-cone data, where the
-        truth holds it, so more differential adds no yaw). None: no such limit.
-    seed : int
-        Seed of the numpy Generator (model uncertainty draws).
+    ``law`` is ``"sampled_data"`` or ``"continuous_zoh"``; ``period_s`` the controller sample
+    time T, s, in (0, 1]; ``throttle_trim`` the trim throttle, 0..1 (F-16: held; GHV: the VT
+    PID's feed-forward).
+
+    Command limits (``command_limits_deg``): with the sampled-data law the command is clipped to
+    them and the stored pseudo-control v_n is replaced by the one the clipped command realises
+    (7.13), so the regressor (7.18) and the adaptive algorithm (7.32) see the input actually
+    applied (an extension, not in the text: the chapter-7 law has no saturation handling; an
+    empty list gives the law as printed). The continuous law's command is clipped only.
+    ``differential_limit_deg`` (GHV, with command limits): also |δt,r − δt,l| ≤ this, the pair
+    moved symmetrically about its mean; the two-loop velocity level's limit
+    (``VelocityNdiConfig.ruddervator_differential_limit_deg``: beyond 28.28 deg the equivalent
+    rudder sin 45°·Δ leaves the ±20 deg grid of the winged-cone data, where the truth holds it).
     """
 
-    vehicle: str = "f16"
+    vehicle: str = described("f16", "vehicle of the rate loop: f16 (E10, section 7.5: the plant's f16.* "
+                             "trim and the assumed model of 7.5.1) or ghv (E11, section 7.6: the GHV 6-DOF "
+                             "at the flight.* trim, assumed model perturbed with assumed.uncertainty_seed)",
+                             choices=VEHICLES)
     law: str = "sampled_data"
     period_s: float = 0.1
-    G: object = 10.0
-    gamma_theta: tuple = (0.01, 1.0, 1.0)
-    lmm: str = "ab2"
-    eps_bar: float = 0.1
-    reference_bandwidth_rad_s: object = 5.0
-    K: object = 5.0
-    gamma_w: object = 1.0
-    w_bound: float = 100.0
-    gamma_lambda: object = 0.01
-    lambda0: float = 1.0
-    dlambda_bound_fraction: float = 0.99
+    G: float = described(10.0, "feedback gain G of (7.13), times I3 (E10: 10, E11: 1)", "", 0.0, 1e4)
+    gamma_theta: tuple = described((0.01, 1.0, 1.0), "adaptation gains Gamma_Theta,i of (7.32) of the p, q, "
+                                   "r rows, each > 0 (E10: (7.53), E11: (7.54))")
+    lmm: str = described("ab2", "explicit linear multistep method of the discretisation (7.8)",
+                         choices=tuple(METHODS))
+    eps_bar: float = described(0.1, "eps_bar of the step size (7.33), in (0, 1)", "", 0.0, 1.0)
+    reference_bandwidth_rad_s: float = described(
+        2.5, "lambda of the reference model dym/dt = -lambda ym + lambda r of both laws (not printed: "
+        "chosen here, see the experiment files)", "1/s", 1e-3, 1e3)
+    K: float = described(7.5, "continuous law: error gain K of (1.9), times I3", "1/s", 0.0, 1e4)
+    gamma_w: tuple = described((1.0,), "continuous law: diagonal of Gamma_W of (1.14), one value for every "
+                               "basis function or one per function, each > 0")
+    w_bound: float = described(100.0, "continuous law: norm bound of each column of W_hat (projection (1.16))",
+                               "", 1e-9, 1e12)
+    gamma_lambda: float = described(0.01, "continuous law: Gamma_Lambda of (1.15), times I_m (0: Lambda_hat "
+                                    "fixed)", "", 0.0, 1e6)
+    lambda0: float = described(1.0, "continuous law: Lambda_hat(0) = lambda0 I_m", "", 0.01, 100.0)
+    dlambda_bound_fraction: float = described(
+        0.99, "continuous law: column-norm bound of dLambda_hat as a fraction of 1/m (Lemma B.0.1), in (0, 1)",
+        "", 0.0, 1.0)
     throttle_trim: float = 0.0
-    vt_hold: bool = True
-    vt_command_ft_s: float | None = None
-    command_limits_rad: object = None
-    differential_limit_rad: float | None = None
-    seed: int = 0
+    vt_hold: bool = described(True, "ghv: throttle from the VT-hold PID (section 1.4.1) sampled at T; "
+                              "false: trim throttle held")
+    vt_command_ft_s: float = described(math.nan, "ghv: the VT the PID holds (NaN: the VT of the first sample)",
+                                       "ft/s", 1.0, 20_000.0, allow_nan=True)
+    command_limits_deg: tuple = described((21.5, 25.0, 30.0), "symmetric limits of the controls in the law's "
+                                          "order (f16: aileron, elevator, rudder; ghv: the four surfaces), one "
+                                          "value for all or one each; empty: none, the law as printed", "deg")
+    differential_limit_deg: float = described(math.nan, "ghv, with command limits: |delta_t,r - delta_t,l| "
+                                              "limit (NaN: none)", "deg", 1e-3, 60.0, allow_nan=True)
+
+    def __post_init__(self):
+        self.validate()
 
     def validate(self) -> None:
         """Raise ValueError naming the first out-of-range parameter."""
@@ -236,86 +155,40 @@ class SampledDataVelocityNdiConfig:
         method(self.lmm)  # raises on an unknown name
         if not (0.0 < self.eps_bar < 1.0):
             raise ValueError(f"eps_bar must be in (0, 1), got {self.eps_bar!r}")
-        bw = np.broadcast_to(np.asarray(self.reference_bandwidth_rad_s, dtype=float), (3,))
-        if not np.all(bw > 0.0) or not np.all(np.isfinite(bw)):
+        if not (self.reference_bandwidth_rad_s > 0.0 and math.isfinite(self.reference_bandwidth_rad_s)):
             raise ValueError("reference_bandwidth_rad_s must be finite and > 0 (1/s), got "
                              f"{self.reference_bandwidth_rad_s!r}")
         _diag3("K", self.K)
+        gw = np.asarray(self.gamma_w, dtype=float)
+        if gw.ndim != 1 or gw.size < 1 or not np.all(gw > 0.0) or not np.all(np.isfinite(gw)):
+            raise ValueError(f"gamma_w must be one or more finite values > 0, got {self.gamma_w!r}")
         if not (self.w_bound > 0.0 and math.isfinite(self.w_bound)):
             raise ValueError(f"w_bound must be finite and > 0, got {self.w_bound!r}")
-        if self.gamma_lambda is not None and not float(self.gamma_lambda) > 0.0:
-            raise ValueError(f"gamma_lambda must be > 0 or None, got {self.gamma_lambda!r}")
+        if not (self.gamma_lambda >= 0.0 and math.isfinite(self.gamma_lambda)):
+            raise ValueError(f"gamma_lambda must be finite and >= 0 (0: fixed), got {self.gamma_lambda!r}")
         if not (0.0 < self.dlambda_bound_fraction < 1.0):
             raise ValueError("dlambda_bound_fraction must be in (0, 1), got "
                              f"{self.dlambda_bound_fraction!r}")
         if not (0.0 <= self.throttle_trim <= 1.0):
             raise ValueError(f"throttle_trim must be in [0, 1], got {self.throttle_trim!r}")
-        if self.vt_command_ft_s is not None and not self.vt_command_ft_s > 0.0:
-            raise ValueError(f"vt_command_ft_s must be > 0 ft/s or None, got {self.vt_command_ft_s!r}")
-        if self.command_limits_rad is not None:
-            lim = np.atleast_1d(np.asarray(self.command_limits_rad, dtype=float))
-            if lim.ndim != 1 or not np.all(lim > 0.0) or not np.all(np.isfinite(lim)):
-                raise ValueError("command_limits_rad must be None or finite values > 0 (rad), "
-                                 f"got {self.command_limits_rad!r}")
-        if self.differential_limit_rad is not None:
-            d = float(self.differential_limit_rad)
-            if self.vehicle != "ghv" or self.command_limits_rad is None:
-                raise ValueError("differential_limit_rad needs vehicle 'ghv' and command_limits_rad")
+        if not (math.isnan(self.vt_command_ft_s) or self.vt_command_ft_s > 0.0):
+            raise ValueError(f"vt_command_ft_s must be > 0 ft/s or NaN, got {self.vt_command_ft_s!r}")
+        lim = np.asarray(self.command_limits_deg, dtype=float)
+        if lim.ndim != 1 or not np.all(lim > 0.0) or not np.all(np.isfinite(lim)):
+            raise ValueError("command_limits_deg must be finite values > 0 (deg), or empty, got "
+                             f"{self.command_limits_deg!r}")
+        if not math.isnan(self.differential_limit_deg):
+            d = float(self.differential_limit_deg)
+            if self.vehicle != "ghv" or lim.size == 0:
+                raise ValueError("differential_limit_deg needs vehicle 'ghv' and command_limits_deg "
+                                 "(NaN: no differential limit)")
             if not (math.isfinite(d) and d > 0.0):
-                raise ValueError(f"differential_limit_rad must be finite and > 0 (rad), got {d!r}")
+                raise ValueError(f"differential_limit_deg must be finite and > 0 (deg), got {d!r}")
 
 
-def e10_config(period_s: float = 0.1, law: str = "sampled_data", **overrides) -> SampledDataVelocityNdiConfig:
-    """E10 settings (section 7.5): F-16, AB2, G = 10·I3, ΓΘ = (0.01, 1, 1) (7.53).
-
-    Trim VT = 750 ft/s, h = 20,000 ft, xcg = 0.25 c̄ and the inertia errors (+10, +20, +20,
-    +5 slug ft²) belong to the plant and assumed model (:func:`make_f16_adapter`,
-    ``sim.sampled_data_loop``). Not printed, chosen here: reference model ẏm = −2.5 ym + 2.5 r
-    for both laws (one sample of 0.4 s is one time constant: a y* the slow sampling can
-    follow; with 10 1/s the sampled-data law's one-step-ahead targets jump 98 % of a step in
-    one 0.4 s sample); the continuous law keeps the section 1.4 baseline velocity gain
-    K = 7.5·I3 (1/s) and ΓW = 1·I16 (the F-16 basis is O(1)), Ŵ column bound 100,
-    ΓΛ = 0.01·I3, Λ̂(0) = I. With these the continuous law + ZOH is unstable at T = 0.4 s
-    as in the text, but only for K ≥ 7.5·I3: K = 5·I3 is stable there with this model (the
-    text found no stable gains; see ``test/test_sampled_data_closed_loop.py``).
-    Command limits: the F-16 surface stops (aileron 21.5, elevator
-    25, rudder 30 deg), see ``command_limits_rad`` (they are not reached at T = 0.1, 0.4 s).
-    """
-    base = dict(vehicle="f16", law=law, period_s=period_s, G=10.0, gamma_theta=(0.01, 1.0, 1.0),
-                lmm="ab2", reference_bandwidth_rad_s=2.5, K=7.5, gamma_w=1.0, w_bound=100.0,
-                gamma_lambda=0.01, lambda0=1.0,
-                command_limits_rad=(21.5 * DEG, 25.0 * DEG, 30.0 * DEG))
-    base.update(overrides)
-    return SampledDataVelocityNdiConfig(**base)
-
-
-#: |δt,r − δt,l| limit of the GHV allocations, deg: sin 45°·28.28 = 20 deg of equivalent rudder,
-#: the edge of the winged-cone deflection grid (``VelocityNdiConfig`` uses the same value).
-GHV_RUDDERVATOR_DIFFERENTIAL_LIMIT_DEG = 28.28
-
-#: ΓW,v of (2.55), E2: blkdiag(1e−5·I7, 1e−3·I10), the baseline velocity-level gains.
-E2_GAMMA_W_V = np.concatenate([np.full(7, 1e-5), np.full(10, 1e-3)])
-
-
-def e11_config(period_s: float = 0.01, law: str = "sampled_data", **overrides) -> SampledDataVelocityNdiConfig:
-    """E11 settings (section 7.6): GHV, AB2, G = I3, ΓΘ = (1, 1, 1) (7.54), basis (2.50).
-
-    The continuous law is the E1/E2 baseline velocity level: reference model
-    ẏ = −10y + 10[pd qd rd], Kv = 7.5·I3, ΓW,v = blkdiag(1e−5·I7, 1e−3·I10),
-    ΓΛ,v = 1e−5·I4, Λ̂v(0) = 1.1·I4, Ŵ(0) = 0. The sampled-data law uses the same reference
-    model. No input time delay (plant side). Command limits ±30 deg, the surface stops
-    (``command_limits_rad``; without them some uncertainty draws wind the law up at 0.01 s),
-    and |δt,r − δt,l| ≤ 28.28 deg (``differential_limit_rad``, as the two-loop velocity level;
-    dropped when ``command_limits_rad=None`` is asked for, the law as printed).
-    """
-    base = dict(vehicle="ghv", law=law, period_s=period_s, G=1.0, gamma_theta=(1.0, 1.0, 1.0),
-                lmm="ab2", reference_bandwidth_rad_s=10.0, K=7.5, gamma_w=E2_GAMMA_W_V,
-                w_bound=1e3, gamma_lambda=1e-5, lambda0=1.1, command_limits_rad=30.0 * DEG,
-                differential_limit_rad=GHV_RUDDERVATOR_DIFFERENTIAL_LIMIT_DEG * DEG)
-    base.update(overrides)
-    if base["command_limits_rad"] is None and "differential_limit_rad" not in overrides:
-        base["differential_limit_rad"] = None
-    return SampledDataVelocityNdiConfig(**base)
+#: The velocity node's parameters of the chapter-7 laws (``law: sampled_data | continuous_zoh``).
+SAMPLED_DATA_PARAMETERS = config_schema(SampledDataVelocityNdiConfig, "sampled_data.",
+                                        skip=("law", "period_s", "throttle_trim"))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -420,40 +293,70 @@ def make_ghv_adapter(assumed_nominal, seed: int, uncertain: bool = True) -> GhvR
     return GhvRateAdapter(perturbed(assumed_nominal, seed_int))
 
 
-@dataclass
-class GhvContext:
-    """E11 pieces built once: truth model, trim, nominal assumed model (trim + fit 0.9 s measured
-    here with a warm numba cache; the first use after a model edit compiles for longer)."""
+def law_state(vehicle: str, fields) -> np.ndarray:
+    """The law's state vector from an estimate's named fields (``fields[name]`` for the names of
+    ``models.ghv.state.STATE_FIELDS``: ft/s, rad, rad/s, ft): ``"f16"`` the 13-state
+    ``F16Model`` vector, ``"ghv"`` the 12-state ``Ghv6Dof`` vector. North, east (and the F-16's
+    engine power) are not estimated and the laws do not use them: 0. ValueError if a field the
+    law uses is not finite."""
+    if vehicle == "f16":
+        names = ("airspeed", "alpha", "beta", "phi", "theta", "psi", "p", "q", "r")
+        x = np.zeros(13)
+        x[f16x.VT:f16x.R + 1] = [fields[n] for n in names]
+        x[f16x.H] = fields["altitude"]
+    else:
+        x = np.zeros(12)
+        for i, n in enumerate(sx.STATE_FIELDS):
+            if n not in ("north", "east"):
+                x[i] = fields[n]
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"state estimate has non-finite fields: {np.round(x, 6).tolist()}")
+    return x
 
-    model: object
-    trim: object
-    assumed_nominal: object
 
+def sampled_data_controller(values: dict, law: str, period_s: float, flight: dict,
+                            uncertainty_seed: int = -1) -> "SampledDataVelocityNdi":
+    """The velocity node's chapter-7 controller, as the node and ``ghv sim`` build it.
 
-def ghv_context(mach: float = 6.0, h_ft: float = 80_000.0) -> GhvContext:
-    """GHV 6-DOF trimmed level at ``mach``, ``h_ft`` (ft) with the assumed model fitted there
-    (``assumed_models_at_trim``; deterministic). The trim is the plant node's
-    (``PlantComponent`` uses the same ``trim_level``)."""
-    from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
-    from ghv_ros.models.ghv.six_dof import Ghv6Dof
-    model = Ghv6Dof()
-    tr, m6, _, _ = assumed_models_at_trim(mach, h_ft, model)
-    return GhvContext(model=model, trim=tr, assumed_nominal=m6)
+    Parameters
+    ----------
+    values : dict
+        The ``sampled_data.*`` parameter values without the prefix (fields of
+        :class:`SampledDataVelocityNdiConfig` but law, period_s, throttle_trim).
+    law : {"sampled_data", "continuous_zoh"}
+    period_s : float
+        T, s: the velocity stage's period (``period_ns / 1e9``).
+    flight : dict
+        f16: ``f16.vt_fps`` (ft/s), ``f16.altitude_ft`` (ft), ``f16.xcg`` (fraction of c̄), the
+        plant's trim (wings level); the assumed model of 7.5.1 (inertia errors +10, +20, +20,
+        +5 slug ft²). ghv: ``flight.mach``, ``flight.altitude_ft`` (ft): the assumed model
+        fitted at that trim (``assumed_models_at_trim``, the plant node's trim).
+    uncertainty_seed : int
+        ghv: the assumed model is perturbed within Table 5.1 by a draw of this seed
+        (:func:`make_ghv_adapter`); -1: unperturbed.
 
+    The start-up history of the sampled-data law is the trim deflection; the throttle trim
+    is the trim's. ValueError naming the setting that is not accepted.
+    """
+    from ghv_ros.runtime.config_io import config_from_params
 
-def e11_controller(period_s: float, law: str = "sampled_data", seed: int = 0,
-                   uncertain: bool = True, context: GhvContext | None = None,
-                   **overrides) -> "SampledDataVelocityNdi":
-    """The E11 controller as ``run_e11`` and the velocity_ndi node (``preset: e11``) build it:
-    :func:`e11_config` at T = ``period_s`` (s) with the trim throttle of ``context``, the
-    assumed model perturbed by :func:`make_ghv_adapter` (``seed``, ``uncertain``) and the
-    trim deflections as the start-up history. ``context`` defaults to :func:`ghv_context` at
-    Mach 6, 80,000 ft."""
-    ctx = ghv_context() if context is None else context
-    tr = ctx.trim
-    cfg = e11_config(period_s, law, throttle_trim=float(tr.u[4]), seed=seed, **overrides)
-    adapter = make_ghv_adapter(ctx.assumed_nominal, seed, uncertain)
-    return SampledDataVelocityNdi(cfg, adapter, u_trim=tr.u[:4])
+    vehicle = values.get("vehicle", "f16")
+    if vehicle == "f16":
+        from ghv_ros.stages.f16_plant import f16_trim
+
+        model, trim = f16_trim(flight["f16.vt_fps"], flight["f16.altitude_ft"], flight["f16.xcg"])
+        adapter = make_f16_adapter(model)
+        throttle, u_trim = float(trim.u[0]), adapter.controls(trim.u[1:4])
+    else:
+        from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
+        from ghv_ros.models.ghv.six_dof import Ghv6Dof
+
+        trim, nominal, _, _ = assumed_models_at_trim(flight["flight.mach"], flight["flight.altitude_ft"], Ghv6Dof())
+        adapter = make_ghv_adapter(nominal, max(uncertainty_seed, 0), uncertainty_seed >= 0)
+        throttle, u_trim = float(trim.u[4]), trim.u[:4]
+    cfg = config_from_params(SampledDataVelocityNdiConfig, values, "",
+                             {"law": law, "period_s": period_s, "throttle_trim": throttle})
+    return SampledDataVelocityNdi(cfg, adapter, u_trim=u_trim)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -499,20 +402,25 @@ class SampledDataVelocityNdi:
         T = self.period_s
         m, nb = adapter.m, adapter.n_basis
         self.u_limits = None
-        if config.command_limits_rad is not None:
-            lim = np.atleast_1d(np.asarray(config.command_limits_rad, dtype=float))
+        lim = np.radians(np.asarray(config.command_limits_deg, dtype=float))
+        if lim.size:
             if lim.size not in (1, m):
-                raise ValueError(f"command_limits_rad must hold 1 or m = {m} values, got {lim.size}")
+                raise ValueError(f"command_limits_deg must hold 1 or m = {m} values, got {lim.size}")
             self.u_limits = np.broadcast_to(lim, (m,)).copy()
+        self.differential_limit = (None if math.isnan(config.differential_limit_deg)
+                                   else math.radians(config.differential_limit_deg))
         self.u_trim = np.zeros(m) if u_trim is None else np.asarray(u_trim, dtype=float).reshape(m)
-        bw = np.broadcast_to(np.asarray(config.reference_bandwidth_rad_s, dtype=float), (3,))
+        bw = np.full(3, float(config.reference_bandwidth_rad_s))
         self.reference = ReferenceModel(-np.diag(bw), np.diag(bw), T)
         if config.law == "sampled_data":
             self.law = SampledDataNDI(np.eye(3), _diag3("G", config.G), config.gamma_theta, nb, T,
                                       lmm=method(config.lmm), eps_bar=config.eps_bar)
         else:
-            gw = np.broadcast_to(np.asarray(config.gamma_w, dtype=float), (nb,))
-            gl = None if config.gamma_lambda is None else float(config.gamma_lambda) * np.eye(m)
+            gw = np.asarray(config.gamma_w, dtype=float)
+            if gw.size not in (1, nb):
+                raise ValueError(f"gamma_w must hold 1 or {nb} values (the basis functions), got {gw.size}")
+            gw = np.broadcast_to(gw, (nb,))
+            gl = None if config.gamma_lambda == 0.0 else float(config.gamma_lambda) * np.eye(m)
             est = AdaptiveEstimates(nb, 3, m, np.diag(gw), config.w_bound, gamma_lambda=gl,
                                     dlambda_bound=config.dlambda_bound_fraction / m,
                                     dlambda0=(config.lambda0 - 1.0) * np.eye(m))
@@ -522,14 +430,14 @@ class SampledDataVelocityNdi:
             from ghv_ros.models.ghv.vt_pid import ghv_vt_pid
             self.pid = ghv_vt_pid(config.throttle_trim, sample_time_s=T)
         self.throttle = float(config.throttle_trim)
-        self.vt_command = config.vt_command_ft_s
+        self.vt_command = None if math.isnan(config.vt_command_ft_s) else float(config.vt_command_ft_s)
         self.n = 0
         self.last_t = None
 
     def _clip(self, u) -> np.ndarray:
         """u clipped to ``u_limits`` and, if set, to the ruddervator differential limit."""
         u_c = np.clip(u, -self.u_limits, self.u_limits)
-        d_lim = self.config.differential_limit_rad
+        d_lim = self.differential_limit
         if d_lim is not None and abs(u_c[2] - u_c[3]) > d_lim:
             mean = 0.5 * (u_c[2] + u_c[3])
             half = 0.5 * float(d_lim) * np.sign(u_c[2] - u_c[3])

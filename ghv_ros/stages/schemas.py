@@ -12,9 +12,10 @@ from ghv_ros.runtime.graph_parameters import (FAULT_DROP_PARAMETERS, GRAPH_NODE_
 from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
 from ghv_ros.stages.estimator import ESTIMATOR_KIND
 from ghv_ros.stages.observer_based_law import LAW_RATES_PARAMETER, OBSERVER_BASED_PARAMETERS
-from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_PARAMETERS
+from ghv_ros.stages.plant_parameters import F16_TRIM_PARAMETERS, FLIGHT_CONDITION, PLANT_PARAMETERS
 from ghv_ros.stages.position_ndi import POSITION_NDI_PARAMETERS
 from ghv_ros.stages.reference import REFERENCE_PARAMETERS
+from ghv_ros.stages.sampled_data_velocity_ndi import SAMPLED_DATA_PARAMETERS
 from ghv_ros.stages.sensors import SENSORS_PARAMETERS
 from ghv_ros.stages.unstart_monitor import UNSTART_MONITOR_PARAMETERS
 from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VELOCITY_NDI_PARAMETERS
@@ -42,5 +43,7 @@ COMMON_SCHEMAS = {
 MODE_SCHEMAS = {
     "estimator and velocity_ndi with the observer-based law (E5, E7, E9)": OBSERVER_BASED_PARAMETERS,
     "velocity_ndi with `law: observer_based`": (LAW_RATES_PARAMETER,),
-    "velocity_ndi with `law: sampled_data | continuous_zoh` (E10, E11)": REFERENCE_LIMITS_PARAMETERS,
+    "velocity_ndi with `law: sampled_data | continuous_zoh` (E10, E11)": SAMPLED_DATA_PARAMETERS
+    + REFERENCE_LIMITS_PARAMETERS,
+    "velocity_ndi with a chapter-7 law and `sampled_data.vehicle: f16` (E10)": F16_TRIM_PARAMETERS,
 }
