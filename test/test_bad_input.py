@@ -235,6 +235,20 @@ def test_one_meaning_for_a_value_in_ghv_sim_and_on_the_graph(tmp_path):
 
 
 
+def test_a_chapter_7_law_on_the_other_vehicle_is_refused_before_any_node_starts(tmp_path):
+    """The velocity node's ``sampled_data.vehicle`` and the plant's ``vehicle`` must agree (the law
+    would read the other vehicle's state as its own): `ghv launch` refuses the mismatch before any
+    node starts, `ghv sim` likewise, both naming the two parameters."""
+    layer = tmp_path / "ghv_law.yaml"
+    layer.write_text("velocity_ndi:\n  ros__parameters:\n    sampled_data.vehicle: ghv\n")
+    e10 = str(REPO / "config/experiments/e10_f16_sampled_data_T0p4.yaml")
+    for argv in (["launch", "--no-record", "--params", e10, "--params", str(layer)], ["sim", e10, str(layer)]):
+        r = ghv(*argv)
+        assert_clean_refusal(r, 2, ("'sampled_data.vehicle' of node 'velocity_ndi' = 'ghv'",
+                                    "plant's 'vehicle' = 'ghv6dof'", "got 'f16'"))
+        assert "started" not in r.stdout
+
+
 # -- recover: nothing to recover is a failure ----------------------------------------------------
 @pytest.mark.parametrize("content", [None, b"", b"\x89MCAP0\r\n"], ids=["missing", "empty", "magic only"])
 def test_recover_of_nothing_recoverable_fails_and_writes_nothing(tmp_path, content):

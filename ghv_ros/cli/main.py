@@ -183,6 +183,11 @@ def cmd_launch(args: argparse.Namespace) -> int:
     from ghv_ros.graph import background_nodes
 
     resolved = {n: node_parameters(params, n) for n in NODES}
+    try:
+        _check_across_nodes(resolved, chosen)
+    except ValueError as exc:
+        print(f"ghv launch: {exc}", file=sys.stderr)
+        return 2
     background = background_nodes(resolved, [s.executable for s in specs])
     nice = _background_nice(args, resolved["plant"])
     for s in specs:
@@ -471,6 +476,21 @@ def cmd_compare(args: argparse.Namespace) -> int:
         return 2
     print(compare(args.runs, args.out, args.labels))
     return 0
+
+
+def _check_across_nodes(resolved: dict, chosen: list) -> None:
+    """The settings that must agree between two nodes, checked before any starts (each node
+    checks its own when it starts); ValueError naming the parameter."""
+    from ghv_ros.runtime.parameters import value_of
+    from ghv_ros.stages.plant_parameters import PLANT_MODEL_PARAMETERS
+    from ghv_ros.stages.velocity_ndi import VELOCITY_LAW
+
+    if "velocity_ndi" in chosen and value_of(resolved["velocity_ndi"], VELOCITY_LAW, "velocity_ndi") in (
+            "sampled_data", "continuous_zoh"):
+        from ghv_ros.stages.sampled_data_velocity_ndi import SAMPLED_DATA_PARAMETERS, check_plant_vehicle
+
+        check_plant_vehicle(value_of(resolved["velocity_ndi"], SAMPLED_DATA_PARAMETERS[0], "velocity_ndi"),
+                            value_of(resolved["plant"], PLANT_MODEL_PARAMETERS[0], "plant"))
 
 
 def cmd_sim(args: argparse.Namespace) -> int:

@@ -386,8 +386,8 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str, progress=None) -> Si
     from ghv_ros.runtime.input_gate import BODY_RATES, CommandLimits, clip_reference
     from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
     from ghv_ros.stages.plant_parameters import F16_TRIM_PARAMETERS
-    from ghv_ros.stages.sampled_data_velocity_ndi import (SAMPLED_DATA_PARAMETERS, law_state,
-                                                          sampled_data_controller)
+    from ghv_ros.stages.sampled_data_velocity_ndi import (SAMPLED_DATA_PARAMETERS, check_plant_vehicle,
+                                                          law_state, sampled_data_controller)
 
     vp = p_all["velocity_ndi"]
     unknown = sorted(k for k in _strip(vp) if k != "law" and not k.startswith(("sampled_data.", "f16.")))
@@ -397,10 +397,7 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str, progress=None) -> Si
     values = {k.split(".", 1)[1]: v for k, v in values_of(vp, SAMPLED_DATA_PARAMETERS, "velocity_ndi").items()}
     vehicle = values["vehicle"]
     pv = _plant_values(p_all)
-    want = {"f16": "f16", "ghv": "ghv6dof"}[vehicle]
-    if pv["vehicle"] != want:
-        raise ValueError(f"parameter 'sampled_data.vehicle' of node 'velocity_ndi' = {vehicle!r} needs "
-                         f"the plant's 'vehicle' = {want!r}; got {pv['vehicle']!r}")
+    check_plant_vehicle(vehicle, pv["vehicle"])
     if value_of(p_all["estimator"], ESTIMATOR_KIND, "estimator") != "truth":
         raise ValueError("the chapter-7 laws (E10, E11) fly on the truth estimate: parameter 'estimator' of "
                          "node 'estimator' must be 'truth'")

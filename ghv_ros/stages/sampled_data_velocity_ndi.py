@@ -293,6 +293,19 @@ def make_ghv_adapter(assumed_nominal, seed: int, uncertain: bool = True) -> GhvR
     return GhvRateAdapter(perturbed(assumed_nominal, seed_int))
 
 
+#: The plant ``vehicle`` that each ``sampled_data.vehicle`` flies.
+PLANT_VEHICLE = {"f16": "f16", "ghv": "ghv6dof"}
+
+
+def check_plant_vehicle(vehicle: str, plant_vehicle: str) -> None:
+    """ValueError in one line when the velocity node's ``sampled_data.vehicle`` does not match the
+    plant's ``vehicle`` (the law would read another vehicle's state as its own)."""
+    want = PLANT_VEHICLE[vehicle]
+    if plant_vehicle != want:
+        raise ValueError(f"parameter 'sampled_data.vehicle' of node 'velocity_ndi' = {vehicle!r} needs the "
+                         f"plant's 'vehicle' = {want!r}; got {plant_vehicle!r}")
+
+
 def law_state(vehicle: str, fields) -> np.ndarray:
     """The law's state vector from an estimate's named fields (``fields[name]`` for the names of
     ``models.ghv.state.STATE_FIELDS``: ft/s, rad, rad/s, ft): ``"f16"`` the 13-state
