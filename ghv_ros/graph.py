@@ -32,27 +32,6 @@ NODES = ("plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unsta
          "reference", "recorder")
 FILE_SECTIONS = ("/**", "launcher") + NODES
 
-#: The parameters a ``/**`` section may set: those that more than one node declares (the graph's
-#: rates and clock mode, the flight condition, the assumed-model perturbation, the F-16 trim) and
-#: the ROS ones every node has. Anything else there is a typo that no node would read.
-GLOBAL_PARAMETERS = frozenset(
-    {"use_sim_time", "graph.clock_mode"}
-    | {f"graph.{stage}_rate_hz" for stage in DEFAULT_RATES_HZ}
-    | {"flight.mach", "flight.altitude_ft", "assumed.uncertainty_seed", "assumed.min_relative",
-       "f16.vt_fps", "f16.altitude_ft", "f16.xcg"}
-    # every stage's input guard and fault injection (nodes/stage.py, nodes/base.py)
-    | {"fault.drop_topics", "fault.drop_fraction", "fault.drop_seed", "max_stamp_ahead_s",
-       "stale_timeout_s", "lost_sample_policy"}
-    # every stage's rate and latency watch (realtime; nodes/stage.py, runtime/rate_watch.py)
-    | {"watch.window_s", "watch.min_rate_fraction", "watch.max_latency_s", "watch.max_late_fraction"}
-    # the observer-based law settings, read by the estimator and velocity nodes
-    # (stages/observer_based_law.OBSERVER_BASED_PARAMETERS)
-    | {f"observer_based.{k}" for k in ("preset", "case", "amplitude_deg", "doublet_about", "roll_ramp_s",
-                                       "model_seed", "gamma_tv", "cm_delta_bar_rule", "doublet_width_s",
-                                       "beta_rate_limit_dps", "roll_hold_gain")}
-    # both NDI levels' command limits (nodes/ndi_common.py)
-    | {"reference_limits.alpha_deg", "reference_limits.beta_deg", "reference_limits.rate_dps"})
-
 #: topic -> stage that produces it
 PRODUCER: dict[str, str] = {t.name: t.publisher for t in TOPICS}
 

@@ -153,12 +153,12 @@ def test_ghv_sim_of_the_observer_based_files_equals_the_in_process_loop(tmp_path
 
 
 def test_the_launchers_global_keys_cover_the_observer_based_settings():
-    """The /** section of the observer-based files is checked against graph.GLOBAL_PARAMETERS
-    (a key missing there would be refused as a typo)."""
-    from ghv_ros.graph import GLOBAL_PARAMETERS
+    """The /** section of the observer-based files is checked against the global parameters
+    (a key missing there would be refused as a typo), which come from the schemas."""
+    from ghv_ros.runtime.graph_parameters import global_parameters
 
     names = {spec.name for spec in observer_loops.OBSERVER_BASED_PARAMETERS}
-    assert names <= GLOBAL_PARAMETERS
+    assert names <= global_parameters()
     assert names == set(observer_loops.GRAPH_PARAMETERS)
 
 

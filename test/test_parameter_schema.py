@@ -142,7 +142,18 @@ def test_the_velocity_node_declares_the_chapter_7_schema_with_a_chapter_7_law(ro
                                                         ("--ros-args", "-p", "law:=sampled_data")))
 
 
-def _check_declared(executable: str, schema, descriptors, values) -> None:
+def test_the_recorder_declares_its_schema(ros_env, tmp_path):
+    from ghv_ros.runtime.graph_parameters import FAULT_DROP_PARAMETERS, GRAPH_NODE_PARAMETERS
+    from ghv_ros.stages.schemas import RECORDER_SCHEMAS
+
+    out = str(tmp_path / "probe.mcap")
+    schema = RECORDER_SCHEMAS["recorder"] + GRAPH_NODE_PARAMETERS + FAULT_DROP_PARAMETERS
+    descriptors, values = _described(ros_env, "recorder", [s.name for s in schema],
+                                     ("--ros-args", "-p", f"output:={out}"))
+    _check_declared("recorder", schema, descriptors, values, given={"output": out})
+
+
+def _check_declared(executable: str, schema, descriptors, values, given: dict | None = None) -> None:
     from rcl_interfaces.msg import ParameterType
     from rclpy.parameter import parameter_value_to_python
 
@@ -154,7 +165,9 @@ def _check_declared(executable: str, schema, descriptors, values) -> None:
         assert d.description == spec.text(), where
         assert d.read_only == (not spec.tunable), where
         value = parameter_value_to_python(v)
-        if spec.type is tuple:
+        if spec.name in (given or {}):
+            assert value == given[spec.name], where
+        elif spec.type is tuple:
             assert tuple(value) == spec.default, where
         else:
             assert d.type == kinds[spec.type], where

@@ -25,10 +25,10 @@ from ghv_ros.analysis.metrics import ise, rate_tracking_error, rate_tracking_sta
 from ghv_ros.control.linear_multistep import ADAMS_BASHFORTH_2
 from ghv_ros.runtime.config_io import node_parameters
 from ghv_ros.runtime.parameters import values_of
-from ghv_ros.scenarios.profiles import channel_commands
 from ghv_ros.sim.divergence import DivergedError
 from ghv_ros.sim.runner import run
 from ghv_ros.stages.f16_plant import f16_trim
+from ghv_ros.stages.reference import channel_commands, channels_parameters
 from ghv_ros.stages.sampled_data_velocity_ndi import (SAMPLED_DATA_PARAMETERS, SampledDataVelocityNdiConfig,
                                                       sampled_data_controller)
 
@@ -155,7 +155,9 @@ def test_the_e10_files_fly_the_7_5_2_rate_profile():
     command is given before the roll rate maneuver has been completed" (7.5.2; the amplitudes
     and times are this project's reading: the figures are lost)."""
     for name in ("e10_f16_sampled_data_T0p1", "e10_f16_continuous_zoh_T0p4"):
-        cmd = channel_commands(node_parameters(files_of(name), "reference"), ("p", "q", "r"))
+        rates = ("p", "q", "r")
+        cmd = channel_commands(values_of(node_parameters(files_of(name), "reference"), channels_parameters(rates),
+                                         "reference"), rates)
         traj = lambda t: np.array([cmd[c](t) for c in ("p", "q", "r")])  # noqa: E731
         amp_p, amp_q = E10_P_AMPLITUDE, 5.0 * DEG
         assert np.allclose(traj(0.5), 0.0)

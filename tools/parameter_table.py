@@ -10,7 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ghv_ros.stages.schemas import COMMON_SCHEMAS, MODE_SCHEMAS, NODE_SCHEMAS
+from ghv_ros.stages.schemas import COMMON_SCHEMAS, MODE_SCHEMAS, NODE_SCHEMAS, RECORDER_SCHEMAS
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "parameters.md"
 
@@ -34,7 +34,7 @@ def table() -> str:
              "(`ghv_ros/stages/schemas.py`); the nodes declare these and `ghv sim` reads the same",
              "defaults. Read-only parameters are set at start (parameter files, `--ros-args -p`);",
              "tunable ones can also change in flight (`ros2 param set`).", ""]
-    for node, schema in {**COMMON_SCHEMAS, **NODE_SCHEMAS, **MODE_SCHEMAS}.items():
+    for node, schema in {**COMMON_SCHEMAS, **NODE_SCHEMAS, **MODE_SCHEMAS, **RECORDER_SCHEMAS}.items():
         lines += [f"## {node}", "", "| name | unit | range | default | tunable | description |",
                   "| --- | --- | --- | --- | --- | --- |"]
         for s in schema:

@@ -33,8 +33,8 @@ import math
 import numpy as np
 from ghv_msgs.msg import AdaptiveDiagnostics, Measurement, StateEstimate, SurfaceCommand, VehicleState
 
-from ghv_ros.stages.estimator import (ESTIMATOR_KIND, ESTIMATOR_MODEL, EstimatorComponent, EstimatorConfig,
-                                      NU_CHOICES)
+from ghv_ros.stages.estimator import (ESTIMATOR_CONFIG_SKIP, ESTIMATOR_KIND, ESTIMATOR_MODEL, EstimatorComponent,
+                                      EstimatorConfig, NU_CHOICES)
 from ghv_ros.nodes.ndi_common import declare_observer_based_law, measurement_dict
 from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
@@ -57,7 +57,7 @@ class EstimatorNode(StageNode):
         model = self.declare_spec(ESTIMATOR_MODEL)
         params, law = declare_observer_based_law(self, self.kind)
         self.config = self.declare_config(
-            EstimatorConfig, skip=("estimator", "model", "experiment", "enkf_qf", "enkf_rf"),
+            EstimatorConfig, skip=ESTIMATOR_CONFIG_SKIP,
             fixed={"estimator": self.kind, "model": model, "experiment": params.experiment})
         if self.config.use_nu not in NU_CHOICES:  # pragma: no cover - the dataclass checks it
             raise ConfigurationError(f"use_nu must be one of {NU_CHOICES}")

@@ -45,7 +45,6 @@ import json
 import time
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock as RclClock, ClockType
 
 from ghv_ros import __version__
@@ -56,7 +55,8 @@ from ghv_ros.recording import loss, verdict
 from ghv_ros.recording.cdr import cdr_stamp_ns
 from ghv_ros.recording.mcap_writer import RunWriter
 from ghv_ros.recording.output_path import check_output_path
-from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_PROGRESS, RECORDER_READY, TOPICS
+from ghv_ros.recording.recorder_parameters import RECORDER_PARAMETERS
+from ghv_ros.topics import BY_NAME, PUBLISH_COUNTS, PUBLISH_COUNTS_ACK, RECORDER_PROGRESS, RECORDER_READY
 
 
 #: Reader history of the recorder's subscriptions, samples per topic (10 s of a 100 Hz stream).
@@ -109,42 +109,26 @@ def run_parameters(files: list[str]) -> dict:
 class RecorderNode(GhvNode):
     def __init__(self) -> None:
         super().__init__("recorder", report_counts=False)
-        output = self.declare_parameter(
-            "output", "run.mcap", ParameterDescriptor(description="MCAP file to write")).value
-        overwrite = self.declare_parameter("overwrite", False, ParameterDescriptor(
-            description="replace an existing output file (when the new one is finished)")).value
-        if not isinstance(overwrite, bool):
-            raise ConfigurationError(
-                f"parameter 'overwrite' of node 'recorder'{self._where('overwrite')} must be true "
-                f"or false; got {overwrite!r}")
+        v = self.declare_schema(RECORDER_PARAMETERS)
+        output, overwrite, topics = v["output"], v["overwrite"], list(v["topics"])
         try:
             check_output_path(output, overwrite, option="parameter overwrite:=true")
         except ValueError as exc:
             raise ConfigurationError(f"parameter 'output' of node 'recorder': {exc}") from None
-        topics = self.declare_parameter(
-            "topics", [t.name for t in TOPICS],
-            ParameterDescriptor(description="topics to record")).value
         unknown = [t for t in topics if t not in BY_NAME]
         if unknown:
             raise ConfigurationError(
                 f"parameter 'topics' of node 'recorder' names unknown topics {unknown}; "
                 f"allowed: {sorted(BY_NAME)}")
-        files = self.declare_list("run_parameter_files", [""],
-                                  "parameter YAML files of the run, stored in the MCAP file")
-        chunk_kib = self.declare_int("chunk_size_kib", 256, "uncompressed MCAP chunk size, KiB (what a SIGKILL "
-                                     "can lose at most)", 1, 65536)
-        self.expected = [n for n in self.declare_list(
-            "expected_publishers", [""], "nodes whose end-of-run publish counts the recorder waits for") if n]
-        self.max_late_fraction = self.declare_float(
-            "max_late_fraction", verdict.MAX_LATE_FRACTION, "verdict: late instants (realtime) a node may have, as a "
-            "fraction of its instants, in a run that is not degraded, 1", 0.0, 1.0)
+        files = v["run_parameter_files"]
+        chunk_kib = v["chunk_size_kib"]
+        self.expected = [n for n in v["expected_publishers"] if n]
+        self.max_late_fraction = v["max_late_fraction"]
         self._files = [f for f in files if f]
         self.node_reports: dict[str, verdict.NodeReport] = {}
         self.foreign_reports: list[str] = []
         self.verdict: verdict.Verdict | None = None
-        self.counts_timeout_s = self.declare_float(
-            "counts_timeout_s", 5.0, "longest wait for the expected publish counts after the stop request, "
-            "wall s", 0.0, 60.0)
+        self.counts_timeout_s = v["counts_timeout_s"]
         # Fault injection (fault.drop_*): the recorder loses the same samples as every other
         # subscriber with these parameters, so the file and its loss table show the loss.
         self.drop = self.declare_fault_injection()
@@ -156,8 +140,7 @@ class RecorderNode(GhvNode):
         self._received = 0
         from std_msgs.msg import String
 
-        drain_ms = self.declare_float("drain_period_ms", 5.0, "wall time between two takes of every recorded "
-                                      "stream's samples, ms", 0.1, 1000.0)
+        drain_ms = v["drain_period_ms"]
         # The streams' subscriptions: on a node that no executor spins (batched take, above).
         # It takes no command-line arguments (the recorder's parameters are the recorder's);
         # the topics are subscribed by their names as resolved by the recorder itself.

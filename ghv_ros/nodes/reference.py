@@ -4,8 +4,8 @@ Stage ``reference`` (rate ``graph.reference_rate_hz``). ``command_type`` selects
 quantities: angles_aero (α, β: chapters 1-3, 6), euler (φ, θ, ψ: chapters 4-5) or body_rates
 (p, q, r: chapter 7). Each channel c has a profile (scenarios/profiles.py) set by the parameters
 ``c.shape`` (constant | doublet | ramp_hold_return | sinusoid | step), ``c.amplitude_deg``,
-``c.offset_deg``, ``c.start_s``, ``c.width_s``, ``c.ramp_s``, ``c.hold_s``, ``c.period_s``
-(deg or deg/s, s). ``add_trim_alpha: true`` adds the trim α of ``flight.mach``,
+``c.offset_deg``, ``c.start_s``, ``c.width_s``, ``c.ramp_s``, ``c.hold_s``, ``c.period_s``,
+``c.end_s`` (deg or deg/s, s; ``stages/reference.channel_parameters``). ``add_trim_alpha: true`` adds the trim α of ``flight.mach``,
 ``flight.altitude_ft`` to the α command (the dissertation's doublets are about trim).
 With use_sim_time, t is simulated time; ``airspeed_fps`` (NaN: hold trim) goes to the VT loop.
 """
@@ -20,8 +20,8 @@ from ghv_ros.models.ghv.state import ALPHA
 from ghv_ros.nodes.ndi_common import declare_flight_condition
 from ghv_ros.nodes.executable import ConfigurationError, run
 from ghv_ros.nodes.stage import StageNode
-from ghv_ros.scenarios.profiles import CHANNEL_FIELDS, channel_commands
-from ghv_ros.stages.reference import COMMAND_TYPE_CHANNELS, REFERENCE_PARAMETERS
+from ghv_ros.stages.reference import (COMMAND_TYPE_CHANNELS, REFERENCE_PARAMETERS, channel_commands,
+                                     channels_parameters)
 
 TOPIC = "reference/command"
 _MSG_TYPE = {"angles_aero": ReferenceCommand.ANGLES_AERO, "euler": ReferenceCommand.ANGLES_EULER,
@@ -43,15 +43,7 @@ class ReferenceNode(StageNode):
         self._type, self._channels = COMMAND_TYPES[v["command_type"]]
         mach, h = declare_flight_condition(self)
         add_trim = v["add_trim_alpha"]
-        params = {}
-        for ch in self._channels:
-            for f, default in CHANNEL_FIELDS.items():
-                key = f"{ch}.{f}"
-                if isinstance(default, str):
-                    params[key] = self.declare_choice(key, default, f"{ch} profile shape",
-                                                      ("constant", "doublet", "ramp_hold_return", "sinusoid", "step"))
-                else:
-                    params[key] = self.declare_float(key, default, f"{ch} profile {f}", -1e6, 1e6)
+        params = self.declare_schema(channels_parameters(self._channels))
         offsets = {"alpha": trim_alpha(mach, h)} if add_trim and "alpha" in self._channels else None
         try:
             self._commands = channel_commands(params, self._channels, offsets)

@@ -391,12 +391,11 @@ class StageNode(GhvNode):
             return "computing with the last valid sample (publishing nothing would halt lockstep time)"
         return "publishing nothing until it is fresh again"
 
-    def declare_lost_sample_policy(self, default: str = "hold_output") -> None:
+    def declare_lost_sample_policy(self) -> None:
         """``lost_sample_policy`` parameter (stages with a held output: the NDI nodes)."""
-        self.lost_sample_policy = self.declare_choice(
-            "lost_sample_policy", default, "an instant whose input sample was dropped or rejected: computed with "
-            "the last valid sample (hold_input) or not computed, the last output published again (hold_output)",
-            ("hold_input", "hold_output"))
+        from ghv_ros.runtime.graph_parameters import LOST_SAMPLE_POLICY
+
+        self.lost_sample_policy = self.declare_spec(LOST_SAMPLE_POLICY)
 
     def compute(self, t_ns: int, inputs: dict) -> None:  # pragma: no cover - abstract
         raise NotImplementedError

@@ -182,13 +182,15 @@ def check_parameter_files(files: list[str], sections: tuple[str, ...] | list[str
 
 def _check_global_keys(path: str, params: dict) -> None:
     """Every node ignores the ``/**`` keys it does not declare, so a typo there would pass
-    silently: only ``graph.GLOBAL_PARAMETERS`` (what more than one node reads) are allowed."""
-    from ghv_ros.graph import GLOBAL_PARAMETERS
+    silently: only ``graph_parameters.global_parameters()`` (what more than one node reads) are
+    allowed."""
+    from ghv_ros.runtime.graph_parameters import global_parameters
 
-    unknown = sorted(set(map(str, params)) - GLOBAL_PARAMETERS)
+    allowed = global_parameters()
+    unknown = sorted(set(map(str, params)) - allowed)
     if unknown:
         raise ValueError(
             f"{path}: section '/**' sets {unknown}, which no node reads for the whole graph; "
-            f"allowed there: {sorted(GLOBAL_PARAMETERS)} (node-specific parameters go in the "
+            f"allowed there: {sorted(allowed)} (node-specific parameters go in the "
             "node's own section)")
 

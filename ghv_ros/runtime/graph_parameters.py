@@ -54,9 +54,32 @@ STAGE_PARAMETERS = (
 #: The command limits of a reference consumer (``runtime/input_gate.CommandLimits``): defaults
 #: beyond the unstart ellipses at Mach 6 and the controllers' model fit, and wide enough for
 #: every experiment's commands, so that they change no run.
+#: The NDI stages' treatment of an instant whose input sample was lost (``nodes/stage.py``).
+LOST_SAMPLE_POLICY = ParamSpec("lost_sample_policy", "hold_output", "an instant whose input sample was dropped "
+                               "or rejected: computed with the last valid sample (hold_input) or not computed, "
+                               "the last output published again (hold_output)", choices=("hold_input", "hold_output"))
+
 REFERENCE_LIMITS_PARAMETERS = (
     ParamSpec("reference_limits.alpha_deg", (-10.0, 20.0), "[low, high] of the α commands; a command "
               "beyond is clipped (and counted), beyond the physical bounds rejected", "deg"),
     ParamSpec("reference_limits.beta_deg", (-8.0, 8.0), "[low, high] of the β commands", "deg"),
     ParamSpec("reference_limits.rate_dps", 200.0, "|p|, |q|, |r| command limit", "deg/s", 0.1, 1145.0),
 )
+
+
+def global_parameters() -> frozenset[str]:
+    """The parameters a ``/**`` section may set: those that more than one node declares, taken
+    from their schemas (the graph's clock mode and stage rates, the flight condition, the
+    assumed-model perturbation, the F-16 trim, every stage's input guard, fault injection and
+    rate watch, the observer-based law settings, the reference consumers' limits) and the ROS
+    ``use_sim_time``. Anything else there is a typo that no node would read. (The schema modules
+    are imported here, when a file is checked, not when this module is.)"""
+    from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS
+    from ghv_ros.stages.observer_based_law import OBSERVER_BASED_PARAMETERS
+    from ghv_ros.stages.plant_parameters import F16_TRIM_PARAMETERS, FLIGHT_CONDITION
+
+    per_node = ("autostart", "run_id", "fault.no_publisher_topics", "fault.stop_at_s")  # one node's own
+    schemas = (GRAPH_NODE_PARAMETERS + FAULT_DROP_PARAMETERS + STAGE_PARAMETERS + (LOST_SAMPLE_POLICY,)
+               + REFERENCE_LIMITS_PARAMETERS + FLIGHT_CONDITION + F16_TRIM_PARAMETERS + ASSUMED_MODEL_PARAMETERS
+               + OBSERVER_BASED_PARAMETERS)
+    return frozenset({"use_sim_time"} | {s.name for s in schemas if s.name not in per_node})

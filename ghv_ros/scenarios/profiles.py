@@ -184,10 +184,9 @@ def make_profile(shape: str, **kwargs: float):
     return cls(**kwargs)
 
 
-#: Fields of one channel's profile as parameters (``<channel>.<field>``), with defaults.
-CHANNEL_FIELDS = {"shape": "constant", "amplitude_deg": 0.0, "offset_deg": 0.0, "start_s": 1.0,
-                  "width_s": 2.0, "ramp_s": 2.0, "hold_s": 20.0, "period_s": 10.0, "end_s": 1.0e6}
-_PROFILE_ARGS = {
+#: The profile fields each shape reads (``<channel>.<field>`` parameters, ``stages/reference.py``) ->
+#: the profile's constructor argument.
+PROFILE_ARGS = {
     "doublet": {"start_s": "start", "width_s": "width"},
     "ramp_hold_return": {"start_s": "start", "ramp_s": "ramp", "hold_s": "hold"},
     "sinusoid": {"start_s": "start", "period_s": "period"},
@@ -200,24 +199,11 @@ class ChannelCommand:
     """offset + profile(t) of one commanded channel; angles and rates in rad (rad/s)."""
 
     def __init__(self, shape: str, amplitude_deg: float, offset_deg: float = 0.0, **timing: float) -> None:
-        if shape not in _PROFILE_ARGS:
-            raise ValueError(f"shape {shape!r} is not known; allowed: {sorted(_PROFILE_ARGS)}")
-        args = {_PROFILE_ARGS[shape][k]: v for k, v in timing.items() if k in _PROFILE_ARGS[shape]}
+        if shape not in PROFILE_ARGS:
+            raise ValueError(f"shape {shape!r} is not known; allowed: {sorted(PROFILE_ARGS)}")
+        args = {PROFILE_ARGS[shape][k]: v for k, v in timing.items() if k in PROFILE_ARGS[shape]}
         self.profile = make_profile(shape, amplitude=math.radians(amplitude_deg), **args)
         self.offset = math.radians(offset_deg)
 
     def __call__(self, t: float) -> float:
         return self.offset + self.profile(t)
-
-
-def channel_commands(params: dict, channels: tuple[str, ...], extra_offset_rad: dict | None = None) -> dict:
-    """channel -> ChannelCommand from parameters ``<channel>.<field>`` (missing ones default)."""
-    out = {}
-    for ch in channels:
-        values = {f: params.get(f"{ch}.{f}", d) for f, d in CHANNEL_FIELDS.items()}
-        shape = values.pop("shape")
-        cmd = ChannelCommand(shape, **values)
-        if extra_offset_rad and ch in extra_offset_rad:
-            cmd.offset += extra_offset_rad[ch]
-        out[ch] = cmd
-    return out

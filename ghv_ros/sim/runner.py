@@ -41,15 +41,14 @@ from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.state import STATE_FIELDS
-from ghv_ros.stages.estimator import ESTIMATOR_KIND, ESTIMATOR_MODEL
+from ghv_ros.stages.estimator import ESTIMATOR_CONFIG_PARAMETERS, ESTIMATOR_KIND, ESTIMATOR_MODEL
 from ghv_ros.stages.observer_based_law import LAW_RATES_PARAMETER
 from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_MODEL_PARAMETERS, plant_component
-from ghv_ros.stages.reference import REFERENCE_PARAMETERS
+from ghv_ros.stages.reference import REFERENCE_PARAMETERS, channel_commands, channels_parameters
 from ghv_ros.stages.sensors import SENSORS_PARAMETERS, sensor_model
 from ghv_ros.stages.unstart_monitor import UNSTART_MONITOR_PARAMETERS, inlet_model
 from ghv_ros.models.sensors import SensorModel
 from ghv_ros.runtime.parameters import value_of, values_of
-from ghv_ros.scenarios.profiles import channel_commands
 from ghv_ros.sim.divergence import DivergedError
 
 # Parameters of the graph's transport and reliability (README, "Faults"): ``ghv sim`` has no
@@ -129,12 +128,13 @@ def stage_periods(files: list[str], p_all: dict) -> dict[str, int]:
             for s, r in DEFAULT_RATES_HZ.items()}
 
 
-def two_loop_components(p_all: dict, periods: dict) -> tuple:
+def two_loop_components(p_all: dict, periods: dict, flight: dict | None = None) -> tuple:
     """(trim, position-level, velocity-level component) of the two-loop GHV laws, as the NDI
-    nodes build them: their parameters, one assumed model for both levels."""
+    nodes build them: their parameters, one assumed model for both levels, at the flight
+    condition ``flight`` (``flight.mach``, ``flight.altitude_ft``; default: the files')."""
     from ghv_ros.stages.assumed_model import ASSUMED_MODEL_PARAMETERS, assumed_model_of
 
-    pv = _plant_values(p_all)
+    pv = _plant_values(p_all) if flight is None else flight
     pn, vn = p_all["position_ndi"], p_all["velocity_ndi"]
     trim, assumed = assumed_model_of(values_of(pn, ASSUMED_MODEL_PARAMETERS, "position_ndi"),
                                      pv["flight.mach"], pv["flight.altitude_ft"])
@@ -164,9 +164,9 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     if vel_law in ("observer_based", "sampled_data", "continuous_zoh") and tuning:
         raise ValueError("ghv sim: run-time tuning is for the two-loop GHV laws only")
     if vel_law == "observer_based":
-        return _run_observer_based(p_all, periods, progress)
+        return _run_observer_based(p_all, pv, periods, progress)
     if vel_law in ("sampled_data", "continuous_zoh"):
-        return _run_sampled_data(p_all, periods, vel_law, progress)
+        return _run_sampled_data(p_all, pv, periods, vel_law, progress)
     changes = sorted(((int(round(float(t_s) * 1e9)), node, dict(gains)) for t_s, node, gains in (tuning or ())),
                      key=lambda c: c[0])
     unknown = sorted({node for _, node, _ in changes} - {"position_ndi", "velocity_ndi"})
@@ -189,9 +189,10 @@ def run(files: list[str], progress=None, tuning=None) -> SimResult:
     if rv["command_type"] != "angles_aero":
         raise ValueError("ghv sim's two-loop graph needs command_type angles_aero")
     offsets = {"alpha": plant.trim.x[sx.ALPHA]} if rv["add_trim_alpha"] else None
-    commands = channel_commands(rp, ("alpha", "beta"), offsets)
+    commands = channel_commands(values_of(rp, channels_parameters(("alpha", "beta")), "reference"),
+                                ("alpha", "beta"), offsets)
 
-    trim, pos, vel = two_loop_components(p_all, periods)
+    trim, pos, vel = two_loop_components(p_all, periods, pv)
 
     out = SimResult()
     last: dict[str, object] = {}
@@ -265,7 +266,7 @@ def _sensors(sp: dict) -> SensorModel:
     return sensor_model(values_of(sp, SENSORS_PARAMETERS, "sensors"))
 
 
-def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
+def _run_observer_based(p_all: dict, pv: dict, periods: dict, progress=None) -> SimResult:
     """E5 / E7 / E9 files: every stage at the one common period T (the law's, 10 ms), as the
     lockstep graph runs them. At t_k: plant output x(t_k) -> sensors -> estimator (its applied
     input and ν from the velocity stage's outputs up to t_{k−1}, ``AppliedInputHistory``) ->
@@ -280,7 +281,6 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
         raise ValueError("ghv sim runs the observer-based experiments with one rate for plant, sensors, "
                          f"estimator and velocity_ndi; got periods {sorted(used)} ns")
     P = used.pop()
-    pv = _plant_values(p_all)
     if (pv["flight.mach"], pv["flight.altitude_ft"]) != (6.0, 80_000.0):
         raise ValueError("the observer-based laws are built at the Mach 6, 80,000 ft trim only")
     vehicle = pv["vehicle"]
@@ -305,8 +305,12 @@ def _run_observer_based(p_all: dict, periods: dict, progress=None) -> SimResult:
     if kind != "truth":
         model = value_of(ep, ESTIMATOR_MODEL, "estimator")
         ep.pop("model", None)
-        ecfg = config_from_params(EstimatorConfig, ep, " (estimator)",
-                                  {"estimator": kind, "model": model, "experiment": params.experiment})
+        unknown = sorted(set(ep) - {s.name for s in ESTIMATOR_CONFIG_PARAMETERS})
+        if unknown:
+            raise ValueError(f"node 'estimator' has no parameter(s) {unknown}; with estimator '{kind}' its "
+                             f"parameters are: {', '.join(s.name for s in ESTIMATOR_CONFIG_PARAMETERS)}")
+        ecfg = config_from_params(EstimatorConfig, values_of(ep, ESTIMATOR_CONFIG_PARAMETERS, "estimator"),
+                                  " (estimator)", {"estimator": kind, "model": model, "experiment": params.experiment})
         est = EstimatorComponent(ecfg, law, law.trim.x)
         hist = est.history(law.trim.u[:4], float(law.trim.u[4]))
     law_rates = law_rates_mode(value_of(vp, LAW_RATES_PARAMETER, "velocity_ndi"), kind)
@@ -366,7 +370,7 @@ def _gcd_step(periods: dict[str, int]) -> int:
     return step
 
 
-def _run_sampled_data(p_all: dict, periods: dict, law: str, progress=None) -> SimResult:
+def _run_sampled_data(p_all: dict, pv: dict, periods: dict, law: str, progress=None) -> SimResult:
     """E10 / E11 files (``velocity_ndi: law: sampled_data | continuous_zoh``): the graph's chapter-7
     stages in one process, each at its own period, as the lockstep graph runs them. At t, in
     dependency order: plant output x(t) (F-16 or GHV 6-DOF, ``plant_component``) -> estimator
@@ -396,7 +400,6 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str, progress=None) -> Si
                          "parameters are sampled_data.* (docs/parameters.md)")
     values = {k.split(".", 1)[1]: v for k, v in values_of(vp, SAMPLED_DATA_PARAMETERS, "velocity_ndi").items()}
     vehicle = values["vehicle"]
-    pv = _plant_values(p_all)
     check_plant_vehicle(vehicle, pv["vehicle"])
     if value_of(p_all["estimator"], ESTIMATOR_KIND, "estimator") != "truth":
         raise ValueError("the chapter-7 laws (E10, E11) fly on the truth estimate: parameter 'estimator' of "
@@ -404,7 +407,7 @@ def _run_sampled_data(p_all: dict, periods: dict, law: str, progress=None) -> Si
     rp = _strip(p_all["reference"])
     if value_of(rp, REFERENCE_PARAMETERS[0], "reference") != "body_rates":
         raise ValueError(f"law '{law}' of node 'velocity_ndi' needs 'command_type' of node 'reference' = body_rates")
-    commands = channel_commands(rp, ("p", "q", "r"))
+    commands = channel_commands(values_of(rp, channels_parameters(("p", "q", "r")), "reference"), ("p", "q", "r"))
     rate_limit = value_of(vp, REFERENCE_LIMITS_PARAMETERS[2], "velocity_ndi")
     limits = CommandLimits(rate_rad_s=rate_limit * math.pi / 180.0)
     if vehicle == "f16":

@@ -34,7 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ghv_ros.runtime.parameters import ParamSpec
+from ghv_ros.runtime.parameters import ParamSpec, config_schema, described
 from ghv_ros.models.ghv.state import ALPHA, BETA, BODY_RATES, FLIGHT_STATES, Q, STATE_FIELDS, THETA, VT
 
 DEG = math.pi / 180.0
@@ -79,19 +79,27 @@ class EstimatorConfig:
     estimator: str = "truth"
     model: str = "longitudinal"
     experiment: str = "E5"
-    gains: str = ""
-    gamma: float = -1.0
-    use_nu: str = "nu"
-    input_delay_samples: int = 1
-    noise_case: str = "low"
-    sigma_vt_fps: float = 7.07
-    sigma_rate_dps: float = 0.1
-    enkf_qf_variant: str = "consistent"
+    gains: str = described("", "observer gains: '' the printed Appendix D gains of the model (D.1 "
+                           "longitudinal, D.2 6-DOF), or a name: D1, D1_sign_adapted (longitudinal), D2, "
+                           "D2_sign_adapted (6-DOF)", choices=("", "D1", "D1_sign_adapted", "D2", "D2_sign_adapted"))
+    gamma: float = described(-1.0, "gamma of (4.113)-(4.115) / (5.123)-(5.125) in the observer (< 0: the "
+                             "law's observer_based.gamma_tv)", "", -1.0, 1e3)
+    use_nu: str = described("nu", "what of the law's adaptive term the estimator gets: nu (4.59) / (5.60), "
+                            "nu1 only (its alpha_hat-independent part), or none", choices=NU_CHOICES)
+    input_delay_samples: int = described(1, "the plant's input delay in controller samples (0.01 s / T)", "",
+                                         0, 100)
+    noise_case: str = described("low", "which printed EnKF Qf / Rf: the low or the high noise case (E9 has "
+                                "one)", choices=("low", "high"))
+    sigma_vt_fps: float = described(7.07, "VT sensor 1-sigma, the EnKF's Rf of VT", "ft/s", 0.0, 1e3)
+    sigma_rate_dps: float = described(0.1, "rate sensor 1-sigma, the EnKF's Rf of p, q, r", "deg/s", 0.0, 100.0)
+    enkf_qf_variant: str = described("consistent", "EnKF Qf: consistent ((5.145) units for every "
+                                     "experiment) or printed (enkf.experiment_noise)",
+                                     choices=("consistent", "printed"))
     enkf_qf: tuple = ()
     enkf_rf: tuple = ()
-    enkf_qf_scale: float = 1.0
-    enkf_members: int = 100
-    enkf_seed: int = 3
+    enkf_qf_scale: float = described(1.0, "multiplies the EnKF's Qf", "", 0.0, 1e6)
+    enkf_members: int = described(100, "EnKF ensemble size N (text: 100)", "", 1, 100_000)
+    enkf_seed: int = described(3, "seed of the EnKF's random stream", "", 0, 2**62)
     standin_seed: int = 11
 
     def __post_init__(self) -> None:
@@ -116,6 +124,14 @@ class EstimatorConfig:
             v = getattr(self, name)
             if len(v) not in (0, n):
                 raise ValueError(f"{name} must be empty or have {n} entries (the {self.model} filter state)")
+
+
+#: EstimatorConfig fields that are not node parameters: the kind, model and experiment come from
+#: ``estimator``, ``model`` and the law's ``observer_based.preset``; the Qf / Rf overrides and the
+#: stand-in are for in-process callers.
+ESTIMATOR_CONFIG_SKIP = ("estimator", "model", "experiment", "enkf_qf", "enkf_rf", "standin_seed")
+#: The estimator node's parameters with ``estimator: observer | enkf``.
+ESTIMATOR_CONFIG_PARAMETERS = config_schema(EstimatorConfig, skip=ESTIMATOR_CONFIG_SKIP)
 
 
 class EstimatorOutput(NamedTuple):

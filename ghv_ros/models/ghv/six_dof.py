@@ -384,6 +384,14 @@ class Ghv6Dof:
         mo = np.ascontiguousarray(mo, dtype=float).reshape(3)
         return f, mo
 
+    def defining_arrays(self, t: float = 0.0) -> tuple[np.ndarray, ...]:
+        """The arrays that decide ẋ = f(t, x, u) at time t (s): the parameter vector, the aero
+        tables, the exogenous force (lbf) and moment (lbf·ft) at t, and the unstart flag (1.0 /
+        0.0). Two models with equal arrays have the same right-hand side at t (the trim store
+        keys its entries by them, ``trim_cache.key``)."""
+        force, moment = self._exogenous(t)
+        return (self._prm, *self._tables, force, moment, np.array([1.0 if self.inlet_unstarted else 0.0]))
+
     @staticmethod
     def _check(x, u):
         if not (type(x) is np.ndarray and x.dtype == np.float64 and x.flags.c_contiguous):

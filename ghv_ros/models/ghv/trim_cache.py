@@ -65,9 +65,7 @@ def key(mach: float, h_ft: float, model) -> str | None:
     for text in (sys.version, np.__version__, _version("scipy"),
                  _version("numba") if NUMBA_AVAILABLE else "no numba"):
         h.update(text.encode() + b"\0")
-    force, moment = model._exogenous(0.0)  # what the right-hand side adds at t = 0
-    for array in (model._prm, *model._tables, force, moment,
-                  np.array([float(model.inlet_unstarted), float(mach), float(h_ft)])):
+    for array in (*model.defining_arrays(0.0), np.array([float(mach), float(h_ft)])):
         a = np.ascontiguousarray(array)
         h.update(str(a.dtype).encode() + str(a.shape).encode() + a.tobytes())
     return h.hexdigest()
