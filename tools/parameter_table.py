@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from _generated_doc import write_or_check  # tools/ is on sys.path: this script's folder
 from ghv_ros.stages.schemas import COMMON_SCHEMAS, MODE_SCHEMAS, NODE_SCHEMAS, RECORDER_SCHEMAS
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "parameters.md"
@@ -46,15 +47,7 @@ def table() -> str:
 
 
 def main(argv: list[str]) -> int:
-    text = table()
-    if "--check" in argv:
-        if not OUT.exists() or OUT.read_text() != text:
-            print(f"{OUT} is not current: run python tools/parameter_table.py", file=sys.stderr)
-            return 1
-        return 0
-    OUT.write_text(text)
-    print(f"wrote {OUT}")
-    return 0
+    return write_or_check(OUT, table(), argv, "tools/parameter_table.py")
 
 
 if __name__ == "__main__":

@@ -114,16 +114,9 @@ def rewrite(text: str, new: dict[str, list[str]]) -> str:
 
 
 def main(argv: list[str]) -> int:
-    text = DOC.read_text()
-    new = rewrite(text, blocks())
-    if "--check" in argv:
-        if new != text:
-            print(f"{DOC}: a generated block is not current: run python tools/results_tables.py", file=sys.stderr)
-            return 1
-        return 0
-    DOC.write_text(new)
-    print(f"wrote {DOC}")
-    return 0
+    from _generated_doc import write_or_check  # tools/ is on sys.path: this script's folder
+
+    return write_or_check(DOC, rewrite(DOC.read_text(), blocks()), argv, "tools/results_tables.py")
 
 
 if __name__ == "__main__":
