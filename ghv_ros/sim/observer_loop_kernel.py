@@ -576,11 +576,11 @@ def run_signals(p) -> tuple[np.ndarray, float, float | None]:
     if type(prof) not in (RampedDoublet, Doublet):
         raise ValueError(f"θ*d profile {type(prof).__name__}: RampedDoublet or Doublet only")
     tr = comp.trim
-    plant = ol._SixDofPlant(tr)
+    fp = ol.loop_plant(p, tr)  # FusedGhvPlant: the kernel requires the 6-DOF plant
     sensors = ol._sensor_model(p, six=False)
     if sensors.channels != SENSOR_CHANNELS:
         raise ValueError(f"sensor channels {sensors.channels}, expected {SENSOR_CHANNELS}")
-    est = ol._estimator(p, comp, plant.x)
+    est = ol._estimator(p, comp, fp.x)
     obs = est.est
     if not isinstance(obs, LongitudinalObserver):
         raise ValueError("the estimator is not the longitudinal observer")
@@ -590,7 +590,6 @@ def run_signals(p) -> tuple[np.ndarray, float, float | None]:
     c = _settings(p, comp, est, n, n_sub)
     tp, vp = _profile_points(prof)
     noise = sensors.rng.standard_normal((n, len(sensors.channels)))
-    fp = plant.plant
     mdl, act = fp.model, fp.actuators
     sig = np.full((4, n), np.nan)
     progress = np.zeros(2, dtype=np.int64)

@@ -759,11 +759,11 @@ def run_signals(p) -> tuple[np.ndarray, float, float | None]:
     comp = ol._component(p)
     cc = comp.config
     tr = comp.trim
-    plant = ol._SixDofPlant(tr)
+    fp = ol.loop_plant(p, tr)  # FusedGhvPlant: the kernel requires the 6-DOF plant
     sensors = ol._sensor_model(p, six=True)
     if sensors.channels != SENSOR_CHANNELS:
         raise ValueError(f"sensor channels {sensors.channels}, expected {SENSOR_CHANNELS}")
-    est = ol._estimator(p, comp, plant.x)
+    est = ol._estimator(p, comp, fp.x)
     obs = est.est
     if not isinstance(obs, SixDofObserver):
         raise ValueError("the estimator is not the 6-DOF observer")
@@ -776,7 +776,6 @@ def run_signals(p) -> tuple[np.ndarray, float, float | None]:
     tps = np.array([tp for _, tp, _ in codes])
     vps = np.array([vp for _, _, vp in codes])
     noise = sensors.rng.standard_normal((n, len(sensors.channels)))
-    fp = plant.plant
     mdl, act = fp.model, fp.actuators
     law = comp.law
     rl = law.rate_law

@@ -1,13 +1,18 @@
-"""Closed loops of the observer-based NDI experiments E5, E7, E9 with the real estimators.
+"""The observer-based NDI experiments E5, E7, E9 in process, run from their parameters
+(:class:`~ghv_ros.stages.observer_based_law.LoopParams`), as the Monte Carlo episodes and the tests
+of the laws and estimators fly them.
 
-ROS-free. One loop per experiment, each a pure function of its parameters (seeds included):
+ROS-free. The closed loop itself is ``ghv sim``'s (``runner.fly_observer_based``: the per-sample
+order below); this module builds its components from a ``LoopParams`` and keeps per-sample rows
+and metrics (:class:`LoopResult`):
 
 * :func:`run_e5` (section 4.6): truth :class:`~ghv_ros.models.ghv.longitudinal.GhvLongitudinal`
   (RK4, 1 ms) behind the 0.01 s input delay and the dissertation's actuators (ζ 0.7, 25 Hz,
-  ±30 deg, 100 deg/s); measured VT, θ, q (+ the altitude for q̄); the chapter 4 law
-  (:func:`~ghv_ros.stages.observer_based_ndi.e5_config`);
+  ±30 deg, 100 deg/s) or the fused 6-DOF plant in symmetric flight; measured VT, θ, q (+ the
+  altitude for q̄); the chapter 4 law (:func:`~ghv_ros.stages.observer_based_ndi.e5_config`);
 * :func:`run_e7` (section 5.6): the fused 6-DOF truth plant (same delay and actuators, RK4
-  1 ms, inlet unstart model on); measured VT, Φ = [φ, θ, ψ], p, q, r; the chapter 5 law;
+  1 ms, inlet unstart model on, :func:`loop_plant`); measured VT, Φ = [φ, θ, ψ], p, q, r; the
+  chapter 5 law;
 * :func:`run_e9` (section 6.3): the same plant and sensors; the chapter 6 law (BFSC on the
   estimated α̂, β̂).
 
@@ -44,7 +49,9 @@ for every experiment; in E7 at high noise the rate entries 0.02 instead of 4 (de
 sample).
 
 Per controller sample (T = 10 ms), in this order: sensors → estimator → law → plant over
-[t_k, t_{k+1}). One row per sample is recorded (the truth and the estimate at t_k).
+[t_k, t_{k+1}). One row per sample is recorded (the truth and the estimate at t_k). A run ends
+early when the truth or the estimate leaves ``runner.OBSERVER_BASED_DOMAIN`` or a component fails
+on its numbers (:class:`LoopResult` ``diverged_at_s``).
 
 Noise: white, zero mean, one draw per sample, on VT and the body rates (E5: q only); the
 attitude and the altitude are measured exactly (the text assumes perfect Euler angles; q̄'s
@@ -87,12 +94,7 @@ from ghv_ros.stages.observer_based_law import (  # noqa: F401 (re-exported)
     CASES, DEG, ESTIMATORS, GRAPH_PARAMETERS, NOISE_CASES, OBSERVER_BASED_PARAMETERS, LoopParams,
     _component, law_component, loop_params_from_graph, models_at_trim)
 from ghv_ros.stages.observer_based_ndi import ObserverBasedNdiComponent
-from ghv_ros.models.actuators import SecondOrderActuators
-from ghv_ros.models.delay import InputDelay
-from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
-from ghv_ros.models.ghv.plant_loop import FusedGhvPlant
-from ghv_ros.models.ghv.state import ALPHA, BETA, BODY_RATES, EULER, H, Q, THETA, VT
-from ghv_ros.models.integrators import rk4_step
+from ghv_ros.models.ghv.state import ALPHA, BETA, BODY_RATES, EULER, Q, THETA
 from ghv_ros.models.sensors import SensorConfig, SensorModel
 from ghv_ros.sim.divergence import DivergedError
 
@@ -105,51 +107,26 @@ INPUT_DELAY_S = 0.01
 #: stand-in estimator: initial errors (β, α) and white-noise σ (β, α), rad
 STANDIN_ERR0 = np.array([0.1, 0.5]) * DEG
 STANDIN_SIGMA = np.array([0.02, 0.05]) * DEG
-#: sensor channel of each Ghv6Dof state (None: not a sensor channel)
-_CHANNEL_OF_STATE = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r",
-                     None, None, "altitude")
 
 
-# -- plants -------------------------------------------------------------------------------
-class _LongitudinalPlant:
-    """GhvLongitudinal + input delay + actuators, RK4 at PLANT_DT; state also as 12-vector."""
+# -- plant --------------------------------------------------------------------------------
+def loop_plant(p: LoopParams, trim):
+    """The plant of a loop: E5 on ``plant="longitudinal"`` the plant node's longitudinal
+    component (``stages/longitudinal_plant``, no unstart model); otherwise the compiled GHV 6-DOF
+    plant ``FusedGhvPlant`` with the inlet unstart model, which the Monte Carlo kernels mirror
+    (the plant node's ``stages/plant.PlantComponent`` flies the same equations; the two part in
+    the last bits once the inlet model changes state). Both: RK4 at 1 ms, the 0.01 s input delay,
+    the section 1.4.1 actuators, from the Mach 6, 80,000 ft trim ``trim``."""
+    if p.plant == "longitudinal":
+        from ghv_ros.runtime.parameters import values_of
+        from ghv_ros.stages.plant_parameters import FLIGHT_CONDITION, PLANT_MODEL_PARAMETERS, plant_component
 
-    def __init__(self, trim):
-        self.model = GhvLongitudinal()
-        self.x5 = GhvLongitudinal.from_six_dof_state(trim.x)
-        self.act = SecondOrderActuators(n=4, initial_position_rad=trim.u[:4])
-        self.delay = InputDelay(INPUT_DELAY_S, PLANT_DT, initial=trim.u[:4])
+        v = values_of({"vehicle": "ghv_longitudinal", "unstart_enabled": False, "dt_s": PLANT_DT,
+                       "delay_s": INPUT_DELAY_S}, PLANT_MODEL_PARAMETERS + FLIGHT_CONDITION, "plant")
+        return plant_component(v)
+    from ghv_ros.models.ghv.plant_loop import FusedGhvPlant
 
-    @property
-    def x(self) -> np.ndarray:
-        return GhvLongitudinal.to_six_dof_state(self.x5)
-
-    def advance(self, t: float, surfaces, throttle: float, n_sub: int) -> None:
-        for j in range(n_sub):
-            cmd = self.delay.push(surfaces)
-            self.x5 = rk4_step(self.model.derivatives, t + j * PLANT_DT, self.x5,
-                               np.r_[self.act.position, throttle], PLANT_DT)
-            self.act.step(cmd, PLANT_DT)
-
-
-class _SixDofPlant:
-    def __init__(self, trim):
-        self.plant = FusedGhvPlant(trim.x, trim.u[:4], trim.u[4], PLANT_DT,
-                                   delay_s=INPUT_DELAY_S)
-        self.x = self.plant.x.copy()
-
-    def advance(self, t: float, surfaces, throttle: float, n_sub: int) -> None:
-        self.plant.set_command(surfaces, throttle)
-        self.x = self.plant.advance(n_sub)
-
-
-def _check_state(t: float, x: np.ndarray) -> None:
-    if not np.all(np.isfinite(x)):
-        raise DivergedError(t, "non-finite truth state")
-    if not (1000.0 < x[VT] < 20000.0 and -10_000.0 < x[H] < 250_000.0):
-        raise DivergedError(t, f"VT = {x[VT]:.0f} ft/s, h = {x[H]:.0f} ft out of range")
-    if abs(x[ALPHA]) > 45 * DEG or abs(x[BETA]) > 45 * DEG:
-        raise DivergedError(t, f"alpha {x[ALPHA] / DEG:.1f} deg, beta {x[BETA] / DEG:.1f} deg")
+    return FusedGhvPlant(trim.x, trim.u[:4], trim.u[4], PLANT_DT, delay_s=INPUT_DELAY_S)
 
 
 def _sensor_model(p: LoopParams, six: bool) -> SensorModel:
@@ -193,25 +170,25 @@ def _estimator(p: LoopParams, comp: ObserverBasedNdiComponent, x0) -> EstimatorC
 # -- the loop -----------------------------------------------------------------------------
 
 def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "LoopResult":
-    """Run ``comp`` in the closed loop of ``p`` (estimator, sensors, plant, horizon).
+    """Run ``comp`` in the closed loop of ``p`` (estimator, sensors, plant, horizon): the one
+    observer-based loop of ``ghv sim`` (``runner.fly_observer_based``) with these components,
+    for the samples k·T < ``p.tf_s``.
 
     ``record(t, x, out)``, if given, adds one row per sample (the truth x after the sample,
-    the component output) to ``LoopResult.extra`` (the legacy test helpers use it).
+    the component output) to ``LoopResult.extra``.
     """
-    tr = comp.trim
+    from ghv_ros.sim.runner import fly_observer_based
+
     six = comp.config.experiment != "E5"
     if six != (p.experiment != "E5"):
         raise ValueError("component and params are for different experiments")
-    plant = _SixDofPlant(tr) if p.plant == "six_dof" else _LongitudinalPlant(tr)
+    plant = loop_plant(p, comp.trim)
     sensors = _sensor_model(p, six)
-    x = plant.x
-    est = _estimator(p, comp, x)
+    est = _estimator(p, comp, plant.x)
     T = comp.period_s
-    n_sub = int(round(T / PLANT_DT))
+    period_ns = int(round(T * 1e9))
     n = int(round(p.tf_s / T))
     n_w = 3 if six else 1
-    # the law's (surfaces, throttle, ν, ν2) per sample, from which the estimator's inputs come
-    hist = est.history(tr.u[:4], float(tr.u[4]))
     rows = {k: np.full((n, w), np.nan) for k, w in
             (("x", 12), ("x_hat", 12), ("surfaces", 4), ("cmd", 3 if six else 1),
              ("ref", 3 if six else 1), ("err_ref", 3 if six else 1), ("rate_err", n_w),
@@ -221,53 +198,33 @@ def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "Lo
     extra = []
     est_idx = np.array(est.idx)
     aero_f = [4, 5] if six else [2]  # α̂ (β̂) inside the filter state
-    k = 0
+    done = [0]
+
+    def on_sample(k, t, x, estimate, out, x_after):
+        x_hat, _, cov = estimate
+        d = out.diagnostics
+        rows["x"][k], rows["x_hat"][k] = x, x_hat
+        rows["surfaces"][k], rows["throttle"][k] = out.surfaces_rad, out.throttle
+        rows["nu"][k] = np.atleast_1d(np.asarray(d.get("nu1" if p.estimator_nu == "nu1" else "nu",
+                                                       np.zeros(n_w)), float))
+        _record_experiment(rows, k, comp, t, x, d)
+        if cov is not None:
+            rows["x_std"][k, est_idx] = np.sqrt(np.diag(cov))
+            e = x_hat[est_idx] - x[est_idx]
+            rows["nees"][k] = float(e @ np.linalg.solve(cov, e))
+            ea = e[aero_f]
+            rows["nees_aero"][k] = float(ea @ np.linalg.solve(cov[np.ix_(aero_f, aero_f)], ea))
+        if record is not None:
+            extra.append(record(t, x_after, out))
+        done[0] = k + 1
+
     try:
-        for k in range(n):
-            t = k * T
-            _check_state(t, x)
-            truth = {c: float(x[i]) for i, c in enumerate(_CHANNEL_OF_STATE) if c}
-            meas = sensors.measure(truth)
-            surf_a, thr_a, nu_a, nu2_a = hist.applied()
-            x_hat, rates_hat, cov = est.step(t, meas, surf_a, thr_a, nu_a, nu2_a, x)
-            if not (np.all(np.isfinite(x_hat)) and abs(x_hat[ALPHA]) < 45 * DEG
-                    and abs(x_hat[BETA]) < 45 * DEG):
-                raise DivergedError(t, "estimate left |alpha|, |beta| < 45 deg")
-            x_meas = np.array([meas[c] if c else 0.0 for c in _CHANNEL_OF_STATE])
-            if p.law_rates == "estimated" and rates_hat is not None:
-                x_meas[BODY_RATES] = x_hat[BODY_RATES] if six else (0.0, float(rates_hat), 0.0)
-            if six:
-                out = comp.step(t, x_meas, float(x_hat[ALPHA]), float(x_hat[BETA]), rates_hat)
-            else:
-                out = comp.step(t, GhvLongitudinal.from_six_dof_state(x_meas),
-                                float(x_hat[ALPHA]), 0.0, rates_hat)
-            d = out.diagnostics
-            nu = np.atleast_1d(np.asarray(d.get("nu1" if p.estimator_nu == "nu1" else "nu",
-                                                np.zeros(n_w)), float))
-            nu2 = np.atleast_1d(np.asarray(d.get("nu2", np.zeros(n_w)), float))
-            hist.push(out.surfaces_rad, out.throttle, nu, nu2)
-            rows["x"][k], rows["x_hat"][k] = x, x_hat
-            rows["surfaces"][k], rows["throttle"][k] = out.surfaces_rad, out.throttle
-            rows["nu"][k] = nu
-            _record_experiment(rows, k, comp, t, x, d)
-            if cov is not None:
-                rows["x_std"][k, est_idx] = np.sqrt(np.diag(cov))
-                e = x_hat[est_idx] - x[est_idx]
-                rows["nees"][k] = float(e @ np.linalg.solve(cov, e))
-                ea = e[aero_f]
-                rows["nees_aero"][k] = float(ea @ np.linalg.solve(cov[np.ix_(aero_f, aero_f)], ea))
-            plant.advance(t, out.surfaces_rad, out.throttle, n_sub)
-            x = plant.x
-            if record is not None:
-                extra.append(record(t, x, out))
-    except (DivergedError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-        if isinstance(exc, DivergedError):
-            div = exc
-        else:
-            div = DivergedError(k * T, f"{type(exc).__name__}: {exc}")
-        res = LoopResult(p, np.arange(k) * T, {kk: v[:k] for kk, v in rows.items()},
-                         np.array(extra), comp, diverged_at_s=div.t, divergence=str(div))
-        return res
+        fly_observer_based(plant, sensors, comp, est, p.law_rates, period_ns, int(round(T / PLANT_DT)),
+                           n * period_ns, final_instant=False, on_sample=on_sample)
+    except DivergedError as div:
+        k = done[0]
+        return LoopResult(p, np.arange(k) * T, {kk: v[:k] for kk, v in rows.items()},
+                          np.array(extra), comp, diverged_at_s=div.t, divergence=str(div))
     return LoopResult(p, np.arange(n) * T, rows, np.array(extra), comp)
 
 

@@ -11,11 +11,12 @@ schedule (``runtime/schedule.py``): at every instant t, in dependency order,
 each stage stepping only at the instants of its own period and reading its producers' latest
 samples at or before t. A lockstep graph run with the same files gives the same numbers.
 
-Scope today: the GHV 6-DOF graph with the truth estimator and the two-loop NDI laws (tracking,
-SMSC, BFSC), i.e. experiments E1-E4; and the observer-based experiments E5, E7, E9
-(``velocity_ndi: law: observer_based``, :func:`_run_observer_based`): plant (GHV longitudinal
-or 6-DOF) -> sensors -> estimator (truth, observer, EnKF; fed the velocity stage's command
-and ν of t − P) -> the observer-based law, the same components as the graph's nodes.
+Scope: the GHV 6-DOF graph with the truth estimator and the two-loop NDI laws (tracking, SMSC,
+BFSC), i.e. experiments E1-E4; the observer-based experiments E5, E7, E9 (``velocity_ndi: law:
+observer_based``, :func:`fly_observer_based`, also the loop of ``sim/observer_loops.py``): plant
+(GHV longitudinal or 6-DOF) -> sensors -> estimator (truth, observer, EnKF; fed the velocity
+stage's command and ν of t − P) -> the observer-based law, the same components as the graph's
+nodes.
 The chapter-7 files (E10, E11: ``velocity_ndi: law: sampled_data | continuous_zoh``): plant (F-16
 or GHV 6-DOF) -> estimator (truth) -> reference (body rates) -> the chapter-7 controller every T
 (:func:`_run_sampled_data`), which the lockstep graph equals bit for bit (``test_graph_e10``,
@@ -273,7 +274,6 @@ def _run_observer_based(p_all: dict, pv: dict, periods: dict, progress=None) -> 
     the observer-based law (``nodes/velocity_ndi.py``) -> the plant holds the command over
     [t_k, t_{k+1})."""
     from ghv_ros.stages.estimator import EstimatorComponent, EstimatorConfig
-    from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
     from ghv_ros.stages.observer_based_law import law_component, law_rates_mode, loop_params_from_graph
 
     used = {periods[s] for s in ("plant", "sensors", "estimator", "velocity_ndi")}
@@ -288,7 +288,6 @@ def _run_observer_based(p_all: dict, pv: dict, periods: dict, progress=None) -> 
         raise ValueError(f"observer-based experiments fly the GHV; got vehicle {vehicle!r}")
     plant = plant_component(pv)
     steps = int(round(P * 1e-9 / pv["dt_s"]))
-    duration_ns = int(round(pv["duration_s"] * 1e9))
     sensors = _sensors(p_all["sensors"])
 
     ep = _strip(p_all["estimator"], prefixes=("graph.", "flight.", "assumed.", "fault.", "reference_limits.",
@@ -300,8 +299,7 @@ def _run_observer_based(p_all: dict, pv: dict, periods: dict, progress=None) -> 
     law = law_component(params)
     if abs(law.period_s * 1e9 - P) > 1:
         raise ValueError(f"the observer-based laws run at T = {law.period_s:g} s; the graph's period is {P * 1e-9:g} s")
-    six = law.config.experiment != "E5"
-    est = hist = None
+    est = None
     if kind != "truth":
         model = value_of(ep, ESTIMATOR_MODEL, "estimator")
         ep.pop("model", None)
@@ -312,50 +310,129 @@ def _run_observer_based(p_all: dict, pv: dict, periods: dict, progress=None) -> 
         ecfg = config_from_params(EstimatorConfig, values_of(ep, ESTIMATOR_CONFIG_PARAMETERS, "estimator"),
                                   " (estimator)", {"estimator": kind, "model": model, "experiment": params.experiment})
         est = EstimatorComponent(ecfg, law, law.trim.x)
-        hist = est.history(law.trim.u[:4], float(law.trim.u[4]))
     law_rates = law_rates_mode(value_of(vp, LAW_RATES_PARAMETER, "velocity_ndi"), kind)
+    return fly_observer_based(plant, sensors, law, est, law_rates, P, steps, int(round(pv["duration_s"] * 1e9)),
+                              progress=progress)
+
+
+#: The physical domain of the observer-based loops: outside it the run has diverged.
+OBSERVER_BASED_DOMAIN = {"vt_fps": (1000.0, 20000.0), "h_ft": (-10_000.0, 250_000.0), "aero_angle_deg": 45.0}
+
+
+def _check_domain(t: float, x: np.ndarray, what: str = "truth") -> None:
+    """DivergedError when ``x`` (12,) leaves :data:`OBSERVER_BASED_DOMAIN` (the estimate: its α, β)."""
+    lim = OBSERVER_BASED_DOMAIN["aero_angle_deg"] * math.pi / 180.0
+    if what == "estimate":
+        if not (np.all(np.isfinite(x)) and abs(x[sx.ALPHA]) < lim and abs(x[sx.BETA]) < lim):
+            raise DivergedError(t, "estimate left |alpha|, |beta| < 45 deg")
+        return
+    if not np.all(np.isfinite(x)):
+        raise DivergedError(t, "non-finite truth state")
+    (v0, v1), (h0, h1) = OBSERVER_BASED_DOMAIN["vt_fps"], OBSERVER_BASED_DOMAIN["h_ft"]
+    if not (v0 < x[sx.VT] < v1 and h0 < x[sx.H] < h1):
+        raise DivergedError(t, f"VT = {x[sx.VT]:.0f} ft/s, h = {x[sx.H]:.0f} ft out of range")
+    if abs(x[sx.ALPHA]) > lim or abs(x[sx.BETA]) > lim:
+        raise DivergedError(t, f"alpha {math.degrees(x[sx.ALPHA]):.1f} deg, beta {math.degrees(x[sx.BETA]):.1f} deg")
+
+
+def fly_observer_based(plant, sensors, law, est, law_rates: str, period_ns: int, steps: int, duration_ns: int,
+                       progress=None, final_instant: bool = True, on_sample=None) -> SimResult:
+    """The closed loop of the observer-based experiments (E5, E7, E9), every stage at the law's
+    period T = ``period_ns``, as the lockstep graph runs them. At t_k = k·T: plant output x(t_k)
+    -> sensors -> estimator (its applied input and ν from the law's outputs up to t_{k−1},
+    ``AppliedInputHistory``) -> the observer-based law (``nodes/velocity_ndi.py``) -> the plant
+    holds the command over [t_k, t_{k+1}) (``steps`` plant steps).
+
+    Parameters
+    ----------
+    plant, sensors, law, est
+        The plant component (``plant_component``), the sensor model, the law component
+        (``ObserverBasedNdiComponent``) and the estimator component (None: the truth passed
+        through, as the truth estimator node).
+    law_rates : "measured" or "estimated"
+        The rates in the law's xc (``law_rates_mode``).
+    duration_ns : int
+        The run ends at t = duration; with ``final_instant`` the stages also compute that last
+        instant (as the graph does), otherwise the run is the samples k·T < duration.
+    on_sample : callable, optional
+        ``on_sample(k, t_k, x, estimate, out, x_after)`` after each sample's plant advance:
+        x (12,) the truth at t_k, ``estimate`` the ``EstimatorOutput``, ``out`` the law's
+        output, x_after the truth at t_k+1.
+
+    Returns
+    -------
+    SimResult
+        Streams ``truth/state``, ``sensors/measurement``, ``estimate/state`` (``x``, ``std``:
+        the EnKF's ensemble 1-σ of its filter states), ``control/surface_command``.
+
+    Raises
+    ------
+    DivergedError
+        When the truth or the estimate leaves :data:`OBSERVER_BASED_DOMAIN` or a component fails
+        on its numbers; ``result`` holds the streams of the samples up to then.
+    """
+    from ghv_ros.models.ghv.longitudinal import GhvLongitudinal
+    from ghv_ros.stages.estimator import EstimatorOutput
+
+    six = law.config.experiment != "E5"
     n_w = 3 if six else 1
+    T = law.period_s
+    hist = None if est is None else est.history(law.trim.u[:4], float(law.trim.u[4]))
+    n_std = 0 if est is None else len(est.idx)
     out = SimResult()
     t_ns, k = 0, 0
     next_report = 1_000_000_000
     last_out = None
-    while True:
+    x = plant.x.copy()
+    while final_instant or t_ns < duration_ns:
         t = t_ns * 1e-9
-        tk = k * law.period_s  # the loop's (and the nodes') k·T
-        x = plant.x.copy()
-        truth = dict(zip(TRUTH_FIELDS, x))
-        truth["mach"] = plant.mach
-        out.add("truth/state", t, x=x, mach=truth["mach"], throttle=plant.throttle)
-        y = sensors.measure(truth)
-        out.add("sensors/measurement", t, **y)
-        if est is None:
-            x_hat, rates_hat, cov = x.copy(), None, None
-        else:
-            if last_out is not None:
-                d = last_out.diagnostics
-                nu = d.get("nu1" if est.config.use_nu == "nu1" else "nu", np.zeros(n_w))
-                hist.push(last_out.surfaces_rad, last_out.throttle, nu, d.get("nu2", np.zeros(n_w)))
-            surf, thr, nu_a, nu2_a = hist.applied()
-            x_hat, rates_hat, cov = est.step(tk, y, surf, thr, nu_a, nu2_a)
-        out.add("estimate/state", t, x=np.asarray(x_hat, float).copy(),
-                std=np.full(len(est.idx), np.nan) if cov is None else np.sqrt(np.diag(cov)))
-        x_meas = np.array([y["airspeed"], y["phi"], y["theta"], y["psi"], math.nan, math.nan,
-                           y["p"], y["q"], y["r"], 0.0, 0.0, y["altitude"]])
-        if law_rates == "estimated" and rates_hat is not None:
-            x_meas[sx.BODY_RATES] = rates_hat if six else (0.0, float(rates_hat), 0.0)
-        if six:
-            lo = law.step(tk, x_meas, float(x_hat[sx.ALPHA]), float(x_hat[sx.BETA]), rates_hat)
-        else:
-            lo = law.step(tk, GhvLongitudinal.from_six_dof_state(x_meas), float(x_hat[sx.ALPHA]), 0.0, rates_hat)
-        last_out = lo
-        out.add("control/surface_command", t, deflection=lo.surfaces_rad.copy(), throttle=lo.throttle)
-        if t_ns >= duration_ns:
-            break
-        plant.set_command(lo.surfaces_rad, lo.throttle)
-        plant.advance(steps)  # as the plant node
-        if not np.all(np.isfinite(plant.x)):
-            raise DivergedError(t, "non-finite plant state", out.finish())
-        t_ns += P
+        tk = k * T  # the loop's (and the nodes') k·T
+        try:
+            _check_domain(tk, x)
+            truth = dict(zip(TRUTH_FIELDS, x))
+            truth["mach"] = plant.mach
+            out.add("truth/state", t, x=x, mach=truth["mach"], throttle=plant.throttle)
+            y = sensors.measure(truth)
+            out.add("sensors/measurement", t, **y)
+            if est is None:
+                estimate = EstimatorOutput(x.copy(), None, None)
+            else:
+                if last_out is not None:
+                    d = last_out.diagnostics
+                    nu = np.atleast_1d(np.asarray(d.get("nu1" if est.config.use_nu == "nu1" else "nu",
+                                                        np.zeros(n_w)), float))
+                    nu2 = np.atleast_1d(np.asarray(d.get("nu2", np.zeros(n_w)), float))
+                    hist.push(last_out.surfaces_rad, last_out.throttle, nu, nu2)
+                surf, thr, nu_a, nu2_a = hist.applied()
+                estimate = est.step(tk, y, surf, thr, nu_a, nu2_a, x)
+            x_hat, rates_hat, cov = estimate
+            _check_domain(tk, x_hat, "estimate")
+            out.add("estimate/state", t, x=np.asarray(x_hat, float).copy(),
+                    std=np.full(n_std, np.nan) if cov is None else np.sqrt(np.diag(cov)))
+            x_meas = np.array([y["airspeed"], y["phi"], y["theta"], y["psi"], math.nan, math.nan,
+                               y["p"], y["q"], y["r"], 0.0, 0.0, y["altitude"]])
+            if law_rates == "estimated" and rates_hat is not None:
+                x_meas[sx.BODY_RATES] = rates_hat if six else (0.0, float(rates_hat), 0.0)
+            if six:
+                lo = law.step(tk, x_meas, float(x_hat[sx.ALPHA]), float(x_hat[sx.BETA]), rates_hat)
+            else:
+                lo = law.step(tk, GhvLongitudinal.from_six_dof_state(x_meas), float(x_hat[sx.ALPHA]), 0.0,
+                              rates_hat)
+            last_out = lo
+            out.add("control/surface_command", t, deflection=lo.surfaces_rad.copy(), throttle=lo.throttle)
+            if t_ns >= duration_ns:
+                break
+            plant.set_command(lo.surfaces_rad, lo.throttle)
+            plant.advance(steps)  # as the plant node
+            x_after = plant.x.copy()
+        except DivergedError as exc:
+            raise DivergedError(exc.t, exc.reason, out.finish()) from None
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+            raise DivergedError(tk, f"{type(exc).__name__}: {exc}", out.finish()) from None
+        if on_sample is not None:
+            on_sample(k, tk, x, estimate, lo, x_after)
+        x = x_after
+        t_ns += period_ns
         k += 1
         if progress is not None and t_ns >= next_report:
             progress(t_ns * 1e-9, duration_ns * 1e-9)
