@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import inspect
 import json
-import math
 import sys
 import time
 
@@ -374,62 +373,3 @@ class GhvNode(LifecycleNode):
     def declare_schema(self, schema) -> dict:
         """{name: value} of every entry of a schema, declared with :meth:`declare_spec`."""
         return {s.name: self.declare_spec(s) for s in schema}
-
-    def declare_float(self, name: str, default: float, description: str,
-                      low: float = -math.inf, high: float = math.inf, allow_nan: bool = False) -> float:
-        """Declare a double parameter in [low, high] (or NaN where allowed); return its value."""
-        desc = ParameterDescriptor(description=description)
-        if math.isfinite(low) and math.isfinite(high) and not allow_nan:
-            desc.floating_point_range = [FloatingPointRange(from_value=low, to_value=high, step=0.0)]
-        try:
-            value = float(self.declare_parameter(name, float(default), desc).value)
-        except Exception as exc:  # rclpy raises several types for type/range violations
-            raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc} "
-                f"(allowed: float in [{low}, {high}])"
-            ) from None
-        if math.isnan(value) and allow_nan:
-            return value
-        if not (low <= value <= high):
-            raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)} = {value!r} "
-                f"is outside [{low}, {high}]"
-            )
-        return value
-
-    def declare_int(self, name: str, default: int, description: str,
-                    low: int = -(2**63), high: int = 2**63 - 1) -> int:
-        desc = ParameterDescriptor(description=description)
-        desc.integer_range = [IntegerRange(from_value=low, to_value=high, step=1)]
-        try:
-            return int(self.declare_parameter(name, int(default), desc).value)
-        except Exception as exc:
-            raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc} "
-                f"(allowed: integer in [{low}, {high}])"
-            ) from None
-
-    def declare_choice(self, name: str, default: str, description: str, choices: tuple[str, ...]) -> str:
-        desc = ParameterDescriptor(description=f"{description} (one of {', '.join(choices)})")
-        try:
-            value = str(self.declare_parameter(name, default, desc).value)
-        except Exception as exc:
-            raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc} "
-                f"(allowed: {list(choices)})"
-            ) from None
-        if value not in choices:
-            raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)} = {value!r}; "
-                f"allowed: {list(choices)}"
-            )
-        return value
-
-    def declare_list(self, name: str, default: list, description: str):
-        """Declare a list parameter (strings or numbers); its elements are checked by the caller."""
-        try:
-            value = self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
-            return [] if value is None else list(value)  # `key: []` in YAML has no ROS type: empty list
-        except Exception as exc:
-            raise ConfigurationError(
-                f"parameter '{name}' of node '{self.get_name()}'{self._where(name)}: {exc}") from None

@@ -177,7 +177,7 @@ def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "Lo
     ``record(t, x, out)``, if given, adds one row per sample (the truth x after the sample,
     the component output) to ``LoopResult.extra``.
     """
-    from ghv_ros.sim.runner import fly_observer_based
+    from ghv_ros.sim.runner import adaptive_terms, fly_observer_based
 
     six = comp.config.experiment != "E5"
     if six != (p.experiment != "E5"):
@@ -205,8 +205,7 @@ def simulate(comp: ObserverBasedNdiComponent, p: LoopParams, record=None) -> "Lo
         d = out.diagnostics
         rows["x"][k], rows["x_hat"][k] = x, x_hat
         rows["surfaces"][k], rows["throttle"][k] = out.surfaces_rad, out.throttle
-        rows["nu"][k] = np.atleast_1d(np.asarray(d.get("nu1" if p.estimator_nu == "nu1" else "nu",
-                                                       np.zeros(n_w)), float))
+        rows["nu"][k] = adaptive_terms(d, p.estimator_nu == "nu1", n_w)[0]
         _record_experiment(rows, k, comp, t, x, d)
         if cov is not None:
             rows["x_std"][k, est_idx] = np.sqrt(np.diag(cov))

@@ -335,6 +335,13 @@ def _check_domain(t: float, x: np.ndarray, what: str = "truth") -> None:
         raise DivergedError(t, f"alpha {math.degrees(x[sx.ALPHA]):.1f} deg, beta {math.degrees(x[sx.BETA]):.1f} deg")
 
 
+def adaptive_terms(diagnostics: dict, nu1: bool, n_w: int) -> tuple[np.ndarray, np.ndarray]:
+    """(ν, ν2) of an observer-based law's output, each (n_w,): ν = Ŵᵀb(xc) of (4.59) / (5.60), or
+    with ``nu1`` only its α̂-independent part ν1 ((4.62) / (5.63)); zeros where the law has none."""
+    nu = np.atleast_1d(np.asarray(diagnostics.get("nu1" if nu1 else "nu", np.zeros(n_w)), float))
+    return nu, np.atleast_1d(np.asarray(diagnostics.get("nu2", np.zeros(n_w)), float))
+
+
 def fly_observer_based(plant, sensors, law, est, law_rates: str, period_ns: int, steps: int, duration_ns: int,
                        progress=None, final_instant: bool = True, on_sample=None) -> SimResult:
     """The closed loop of the observer-based experiments (E5, E7, E9), every stage at the law's
@@ -398,10 +405,7 @@ def fly_observer_based(plant, sensors, law, est, law_rates: str, period_ns: int,
                 estimate = EstimatorOutput(x.copy(), None, None)
             else:
                 if last_out is not None:
-                    d = last_out.diagnostics
-                    nu = np.atleast_1d(np.asarray(d.get("nu1" if est.config.use_nu == "nu1" else "nu",
-                                                        np.zeros(n_w)), float))
-                    nu2 = np.atleast_1d(np.asarray(d.get("nu2", np.zeros(n_w)), float))
+                    nu, nu2 = adaptive_terms(last_out.diagnostics, est.config.use_nu == "nu1", n_w)
                     hist.push(last_out.surfaces_rad, last_out.throttle, nu, nu2)
                 surf, thr, nu_a, nu2_a = hist.applied()
                 estimate = est.step(tk, y, surf, thr, nu_a, nu2_a, x)

@@ -353,7 +353,7 @@ def sampled_data_controller(values: dict, law: str, period_s: float, flight: dic
     """
     from ghv_ros.runtime.config_io import config_from_params
 
-    vehicle = values.get("vehicle", "f16")
+    vehicle = values["vehicle"]
     if vehicle == "f16":
         from ghv_ros.stages.f16_plant import f16_trim
 
