@@ -263,6 +263,11 @@ def test_e9_position_level_options_out_of_range_are_refused_naming_the_parameter
     bad.write_text("/**:\n  ros__parameters:\n    observer_based.roll_hold_gain: 30.0\n")
     with pytest.raises(ValueError, match="roll_hold_gain"):
         run([BASE, str(REPO / "config/experiments/e09_observer_beta6.yaml"), str(bad)])
+    # the observer_based.* schema decides in ghv sim as in the nodes: one line, node and range
+    bad.write_text("/**:\n  ros__parameters:\n    observer_based.gamma_tv: -1.0\n")
+    with pytest.raises(ValueError, match=r"parameter 'observer_based.gamma_tv' of node 'velocity_ndi' = -1.0 "
+                                         r"is outside \[0, 1000\]"):
+        run([BASE, str(REPO / "config/experiments/e07_observer_case1_low.yaml"), str(bad)])
 
 
 def _inlet(name):

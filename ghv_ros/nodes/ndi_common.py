@@ -123,7 +123,7 @@ def declare_observer_based_law(node, estimator: str = "observer"):
         raise ConfigurationError(f"node '{node.get_name()}': the observer-based laws are built at the Mach 6, "
                                  f"80,000 ft trim only (flight.mach = {mach:g}, flight.altitude_ft = {h:g})")
     try:
-        p = loop_params_from_graph(v, estimator)
+        p = loop_params_from_graph(v, estimator, node.get_name())
         comp = law_component(p)
     except ValueError as exc:
         raise ConfigurationError(f"node '{node.get_name()}' observer_based.*: {exc}") from None

@@ -24,7 +24,7 @@ import math
 from dataclasses import asdict, dataclass, field, fields
 from functools import lru_cache
 
-from ghv_ros.runtime.parameters import ParamSpec
+from ghv_ros.runtime.parameters import ParamSpec, values_of
 from ghv_ros.stages.observer_based_ndi import ObserverBasedNdiComponent, e5_config, e7_config, e9_config
 from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
 from ghv_ros.scenarios.profiles import Doublet, RampedDoublet, RampHoldReturn, Sinusoid
@@ -337,10 +337,8 @@ def _amp(p: LoopParams, default_deg: float) -> float:
 
 #: The observer-based experiments' law settings in the graph's parameter files
 #: (``observer_based.*``, normally in the ``/**`` section), read by the velocity node (which runs
-#: the law), the estimator node (which uses the law's assumed model and bounds) and ``ghv sim``.
-#: Name -> (default, description).
-#: The ``observer_based.*`` parameters of the graph's files (estimator and velocity_ndi nodes,
-#: ``ghv sim``); :class:`LoopParams` checks the values further.
+#: the law), the estimator node (which uses the law's assumed model and bounds) and ``ghv sim``;
+#: :class:`LoopParams` checks the values further.
 OBSERVER_BASED_PARAMETERS = (
     ParamSpec("observer_based.preset", "e5", "observer-based experiment: e5 (chapter 4), e7 (chapter 5), "
               "e9 (chapter 6)", choices=("e5", "e7", "e9")),
@@ -374,11 +372,12 @@ GRAPH_PARAMETERS = {"observer_based.preset": "experiment", "observer_based.case"
                     "observer_based.cm_delta_bar_rule": "cm_delta_bar_rule"}
 
 
-def loop_params_from_graph(values: dict, estimator: str = "observer") -> LoopParams:
+def loop_params_from_graph(values: dict, estimator: str = "observer", node: str = "velocity_ndi") -> LoopParams:
     """The LoopParams of the law settings of a graph parameter file (``observer_based.*``,
-    missing keys at the nodes' defaults): what the estimator and velocity nodes and ``ghv sim``
-    build the law component from."""
-    v = {spec.name: values.get(spec.name, spec.default) for spec in OBSERVER_BASED_PARAMETERS}
+    missing keys at the nodes' defaults, each checked by its schema; ParameterError naming
+    ``node`` and the parameter): what the estimator and velocity nodes and ``ghv sim`` build the
+    law component from."""
+    v = values_of(values, OBSERVER_BASED_PARAMETERS, node)
     kw = {GRAPH_PARAMETERS[k]: val for k, val in v.items()}
     kw["experiment"] = str(kw["experiment"]).upper()
     kw["case"] = kw["case"] or None
