@@ -15,6 +15,7 @@ tested against rcl in test_param_yaml.py."""
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -382,6 +383,26 @@ def test_a_node_refusing_its_configuration_stops_the_graph_quietly(ros_env, tmp_
     assert "configuration error in node(s) plant" in r.stderr, r.stderr
     wait_for(lambda: not processes_matching(str(tmp_path)), 10.0, what="no node of the refused run left")
     assert not mcap.exists() and not partial_path(mcap).exists()
+
+
+def test_sigint_during_pythons_own_start_up_is_held_until_the_node_can_stop_quietly(ros_env):
+    """A node process as the launcher starts it (cli/launcher._child_setup) gets SIGINT before
+    its interpreter has run any code of ours (Popen returns right after exec): the signal is held
+    back and ends the node once its entry module has the handler, with one line and status 0."""
+    from ghv_ros.cli.launcher import _child_setup
+
+    exe = Path(sys.prefix) / "bin" / "sensors"
+    proc = subprocess.Popen([str(exe)], env=ros_env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, preexec_fn=_child_setup(None))
+    try:
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 0, out
+    assert out.strip() == "[sensors] stopped by SIGINT while starting", out
 
 
 def test_sigint_to_the_process_group_during_start_up_stops_every_node_quietly(ros_env, tmp_path):

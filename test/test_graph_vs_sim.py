@@ -50,20 +50,15 @@ def test_lockstep_e3_graph_equals_in_process_oracle_twice_in_a_row(ros_env, tmp_
     assert a.max() - a[0] > 5.0        # the +10 deg half of the doublet is being flown
 
 
-def test_realtime_graph_equals_oracle_until_its_first_late_instant(ros_env, tmp_path):
-    """Realtime semantics (nodes/stage.py, nodes/plant.py): each instant is computed once its
-    inputs of that instant have arrived, at the latest when the next instant is due (then counted
-    late, the first one named). So an E3 case flown in realtime equals `ghv sim` of the same files
-    bit for bit up to the first late instant any node reports; on a quiet machine that is the
-    whole run. Rate factor 0.5 (half real time) leaves the 2-core test machine the headroom that
-    the graph's 8 processes need at 100 Hz (about 1.5 cores at rate factor 1)."""
-    layer = tmp_path / "realtime.yaml"
+def _fly_realtime(ros_env, tmp_path, files, rate_factor: float):
+    """``ghv launch`` of ``files`` in realtime at ``rate_factor``: (mcap, first late instant or
+    None, late instants in all nodes)."""
+    layer = tmp_path / f"realtime_{rate_factor:g}.yaml"
     layer.write_text("/**:\n  ros__parameters:\n    graph.clock_mode: realtime\n"
-                     "plant:\n  ros__parameters:\n    duration_s: 4.0\n    rate_factor: 0.5\n    start_delay_s: 1.0\n")
-    files = [str(REPO / "config/default.yaml"), str(REPO / "config/experiments/e03_bfsc_alpha10.yaml")]
-    oracle = sim_run(files + [str(duration_layer(tmp_path, 4.0))])
-    mcap = tmp_path / "rt.mcap"
-    # late instants on a loaded machine make the run degraded; the comparison below bounds them
+                     f"plant:\n  ros__parameters:\n    duration_s: 4.0\n    rate_factor: {rate_factor}\n"
+                     "    start_delay_s: 1.0\n")
+    mcap = tmp_path / f"rt_{rate_factor:g}.mcap"
+    # late instants on a loaded machine make the run degraded; the comparison bounds them
     argv = [sys.executable, "-P", "-m", "ghv_ros.cli.main", "launch", "--record", str(mcap), "--allow-degraded"]
     for f in files + [str(layer)]:
         argv += ["--params", f]
@@ -72,10 +67,31 @@ def test_realtime_graph_equals_oracle_until_its_first_late_instant(ros_env, tmp_
     firsts = [float(v) for v in re.findall(r"the first at t = ([0-9.]+) s", r.stdout)]
     late = sum(int(v) for v in re.findall(r"late instants (\d+)", r.stdout)) + sum(
         int(v) for v in re.findall(r"instants computed, (\d+) without their exact inputs", r.stdout))
-    t_end = min(firsts, default=4.0)
-    print(f"realtime E3: {late} late instants in all nodes; compared up to t = {t_end:.2f} s")
     assert (late == 0) == (not firsts)
-    assert t_end >= 1.0, "a late instant within the first second: the machine is too loaded to show anything"
+    return mcap, min(firsts, default=None), late
+
+
+def test_realtime_graph_equals_oracle_until_its_first_late_instant(ros_env, tmp_path):
+    """Realtime semantics (nodes/stage.py, nodes/plant.py): each instant is computed once its
+    inputs of that instant have arrived, at the latest when the next instant is due (then counted
+    late, the first one named). So an E3 case flown in realtime equals `ghv sim` of the same files
+    bit for bit up to the first late instant any node reports; on a quiet machine that is the
+    whole run. Rate factor 0.25 (a quarter of real time) leaves the 2-core test machine the
+    headroom that the graph's 8 processes need at 100 Hz (about 1.5 cores at rate factor 1; at
+    0.5, late instants within the first second were seen on an idle machine); when the machine is
+    busy enough for a late instant within the first second, the run is flown once more at 0.1,
+    and the comparison needs one second before the first late instant of that run."""
+    files = [str(REPO / "config/default.yaml"), str(REPO / "config/experiments/e03_bfsc_alpha10.yaml")]
+    oracle = sim_run(files + [str(duration_layer(tmp_path, 4.0))])
+    tried = []
+    for rate_factor in (0.25, 0.1):
+        mcap, first_late, late = _fly_realtime(ros_env, tmp_path, files, rate_factor)
+        t_end = 4.0 if first_late is None else first_late
+        tried.append(f"rate factor {rate_factor:g}: {late} late instants, the first at {t_end:.2f} s")
+        if t_end >= 1.0:
+            break
+    print(f"realtime E3: {'; '.join(tried)}")
+    assert t_end >= 1.0, f"a late instant within the first second ({'; '.join(tried)}): the machine is too loaded to show anything"
     graph = load_run(str(mcap))
     truth = graph["truth/state"]
     x = oracle.streams["truth/state"]["x"]

@@ -37,10 +37,18 @@ def _die_with_launcher() -> None:  # pragma: no cover - runs in the child betwee
 
 
 def _child_setup(rt_priority: int | None):
-    """preexec_fn of a node process: die with the launcher and, with ``rt_priority``, run under
-    SCHED_RR at that priority (every thread the node then creates, DDS's included, inherits it)."""
+    """preexec_fn of a node process: die with the launcher, hold SIGINT back until the node's
+    entry module has its handler (``nodes/entry.py`` unblocks it) and, with ``rt_priority``, run
+    under SCHED_RR at that priority (every thread the node then creates, DDS's included, inherits
+    it).
+
+    Ctrl-C in a terminal signals the launcher and every node at once. A node still in Python's
+    own start-up (``site`` and its ``.pth`` files, before any of our code runs) would die of it
+    with a "Fatal Python error" and a traceback. Blocked, the signal stays pending across exec
+    and is delivered once the entry module can end the process with one line."""
     def setup() -> None:  # pragma: no cover - runs in the child between fork and exec
         _die_with_launcher()
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         if rt_priority is not None:
             os.sched_setscheduler(0, os.SCHED_RR, os.sched_param(rt_priority))
     return setup

@@ -3,7 +3,8 @@
 A node's modules take seconds to import (rclpy, numpy, numba, its models). Ctrl-C in a terminal
 signals the launcher and every node at once, often while they still import: Python would then
 print a ``KeyboardInterrupt`` traceback per node. This module is imported first and takes
-SIGINT/SIGTERM from then on: a signal before the node's run loop has its own handlers
+SIGINT/SIGTERM from then on (a SIGINT that came during Python's own start-up, held back by the
+launcher, too): a signal before the node's run loop has its own handlers
 (``runtime.run``) ends the process at once, with one line and exit status 0, as a signal
 during the run does. ``from ghv_ros.nodes.entry import plant`` gives ``ghv_ros.nodes.plant.main``.
 """
@@ -34,6 +35,9 @@ def __getattr__(name: str):
     def main() -> int:
         global _name
         _name = name
+        # The launcher starts a node with SIGINT blocked (Python's own start-up cannot take one
+        # quietly): a Ctrl-C that came meanwhile is pending and arrives here, at the handler.
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
         return importlib.import_module(f"ghv_ros.nodes.{name}").main()
 
     return main
