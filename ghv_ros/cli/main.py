@@ -483,7 +483,7 @@ def _check_across_nodes(resolved: dict, chosen: list) -> None:
     checks its own when it starts); ValueError naming the parameter."""
     from ghv_ros.runtime.parameters import value_of
     from ghv_ros.stages.plant_parameters import PLANT_MODEL_PARAMETERS
-    from ghv_ros.stages.velocity_ndi import VELOCITY_LAW
+    from ghv_ros.stages.velocity_law import VELOCITY_LAW
 
     if "velocity_ndi" in chosen and value_of(resolved["velocity_ndi"], VELOCITY_LAW, "velocity_ndi") in (
             "sampled_data", "continuous_zoh"):

@@ -50,7 +50,8 @@ from ghv_msgs.msg import (AdaptiveDiagnostics, BodyRateCommand, Measurement, Ref
                           SurfaceCommand)
 
 from ghv_ros.runtime.input_gate import BODY_RATES, reference_checker
-from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VELOCITY_NDI_SKIPPED, VelocityNdiComponent, VelocityNdiConfig
+from ghv_ros.stages.velocity_law import VELOCITY_LAW
+from ghv_ros.stages.velocity_ndi import VELOCITY_NDI_SKIPPED, VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.models.ghv import state as sx
 from ghv_ros.models.ghv.state import STATE_FIELDS
 from ghv_ros.models.ghv.vehicle import SURFACE_NAMES

@@ -37,7 +37,8 @@ import numpy as np
 from ghv_ros.runtime.config_io import check_declared_type, config_from_params, node_parameters
 from ghv_ros.stages.position_ndi import PositionNdiComponent, PositionNdiConfig
 from ghv_ros.runtime.schedule import is_due, latest_sample, period_ns
-from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VelocityNdiComponent, VelocityNdiConfig
+from ghv_ros.stages.velocity_law import VELOCITY_LAW
+from ghv_ros.stages.velocity_ndi import VelocityNdiComponent, VelocityNdiConfig
 from ghv_ros.graph import DEFAULT_RATES_HZ
 from ghv_ros.models.atmosphere import dynamic_pressure, us76
 from ghv_ros.models.ghv import state as sx

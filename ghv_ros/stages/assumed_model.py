@@ -17,9 +17,15 @@ Units: Mach number, altitude ft; the model's own units (``AssumedModel6Dof``).
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof, assumed_models_at_trim, perturbed
 from ghv_ros.runtime.parameters import ParamSpec
+
+if TYPE_CHECKING:
+    from ghv_ros.models.ghv.assumed_model import AssumedModel6Dof
+
+# The model is imported where it is used: the launcher reads ASSUMED_MODEL_PARAMETERS to check
+# the parameter files before any node starts, and need not load numba for that.
 
 __all__ = ["ASSUMED_MODEL_PARAMETERS", "controller_assumed_model", "assumed_model_of"]
 
@@ -33,6 +39,8 @@ ASSUMED_MODEL_PARAMETERS = (
 
 @lru_cache(maxsize=4)
 def _nominal_assumed(mach: float, h_ft: float):
+    from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
+
     tr, m6, _, _ = assumed_models_at_trim(mach, h_ft)
     return tr, m6
 
@@ -43,6 +51,8 @@ def controller_assumed_model(mach: float = 6.0, h_ft: float = 80_000.0, seed: in
     of the truth database at trim, perturbed by ``perturbed(·, seed)`` (Table 5.1 with a 20 %
     floor, Δḡ = 0.2); ``seed=None`` returns the unperturbed fit. Both NDI components of one
     run must share the same instance (one model of the vehicle)."""
+    from ghv_ros.models.ghv.assumed_model import perturbed
+
     tr, m6 = _nominal_assumed(float(mach), float(h_ft))
     if seed is None:
         return tr, m6

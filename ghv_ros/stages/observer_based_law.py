@@ -24,10 +24,17 @@ import math
 from dataclasses import asdict, dataclass, field, fields
 from functools import lru_cache
 
+from typing import TYPE_CHECKING
+
 from ghv_ros.runtime.parameters import ParamSpec, values_of
-from ghv_ros.stages.observer_based_ndi import ObserverBasedNdiComponent, e5_config, e7_config, e9_config
-from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
 from ghv_ros.scenarios.profiles import Doublet, RampedDoublet, RampHoldReturn, Sinusoid
+
+if TYPE_CHECKING:
+    from ghv_ros.stages.observer_based_ndi import ObserverBasedNdiComponent
+
+# The law and its models are imported where they are built: the launcher reads
+# OBSERVER_BASED_PARAMETERS to check the parameter files before any node starts, and need not
+# load numba and SciPy for that.
 
 __all__ = ["LoopParams", "law_component", "loop_params_from_graph", "models_at_trim", "law_rates_mode",
            "OBSERVER_BASED_PARAMETERS", "GRAPH_PARAMETERS", "NOISE_CASES", "ESTIMATORS", "CASES",
@@ -64,6 +71,8 @@ def law_rates_mode(law_rates: str, estimator: str) -> str:
 def models_at_trim(mach: float = 6.0, altitude_ft: float = 80_000.0):
     """(GhvTrim, AssumedModel6Dof, AssumedModelLongitudinal, FitReport) at the flight
     condition, cached per process (the trim and the fit take ~1 s; they are deterministic)."""
+    from ghv_ros.models.ghv.assumed_model import assumed_models_at_trim
+
     return assumed_models_at_trim(mach, altitude_ft)
 
 
@@ -280,6 +289,8 @@ def law_component(p: LoopParams) -> ObserverBasedNdiComponent:
 
 
 def _component(p: LoopParams) -> ObserverBasedNdiComponent:
+    from ghv_ros.stages.observer_based_ndi import ObserverBasedNdiComponent, e5_config, e7_config, e9_config
+
     tr, m6, ml, fit = models_at_trim()
     if p.assumed_scale:
         vals = m6.coeffs.scalar_items()

@@ -19,7 +19,8 @@ from ghv_ros.stages.reference import COMMAND_TYPE_CHANNELS, REFERENCE_PARAMETERS
 from ghv_ros.stages.sampled_data_velocity_ndi import SAMPLED_DATA_PARAMETERS
 from ghv_ros.stages.sensors import SENSORS_PARAMETERS
 from ghv_ros.stages.unstart_monitor import UNSTART_MONITOR_PARAMETERS
-from ghv_ros.stages.velocity_ndi import VELOCITY_LAW, VELOCITY_NDI_PARAMETERS
+from ghv_ros.stages.velocity_law import VELOCITY_LAW
+from ghv_ros.stages.velocity_ndi import VELOCITY_NDI_PARAMETERS
 
 NODE_SCHEMAS = {
     "plant": PLANT_PARAMETERS + FLIGHT_CONDITION,

@@ -312,9 +312,3 @@ VELOCITY_NDI_SKIPPED = ("period_s", "vt_cmd_fps", "throttle_trim")
 VELOCITY_NDI_PARAMETERS = config_schema(VelocityNdiConfig, skip=VELOCITY_NDI_SKIPPED,
                                         tunable=VelocityNdiComponent.TUNABLE_GAINS)
 
-#: The velocity node's law: the two-loop tracking law (this module), the chapter-7 sampled-data
-#: or continuous + ZOH laws (``sampled_data_velocity_ndi``) or the observer-based laws of E5, E7,
-#: E9 (``observer_based_ndi``, both control levels in the velocity node).
-VELOCITY_LAW = ParamSpec("law", "tracking", "velocity-level law: tracking (two-loop, sections 1.4, "
-                         "2.5), sampled_data or continuous_zoh (chapter 7), observer_based (E5, E7, E9)",
-                         choices=("tracking", "sampled_data", "continuous_zoh", "observer_based"))
