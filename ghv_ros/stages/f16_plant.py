@@ -17,8 +17,10 @@ State: ``F16Model`` order [VT, α, β, φ, θ, ψ, p, q, r, north, east, h, powe
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -44,14 +46,23 @@ class F16PlantConfig:
 
 
 def f16_trim(vt_fps: float, altitude_ft: float, xcg: float):
-    """(model, trim) of the wings-level F-16 at the given condition."""
+    """(model, trim) of the wings-level F-16 at the given condition: a model of its own for each
+    caller, the trim solved once per process and condition (the plant and the E10 controller of
+    one ``ghv sim`` share it; each gets its own copy of the arrays)."""
+    from ghv_ros.models.f16 import F16Model
+
+    tr = _wings_level_trim(float(vt_fps), float(altitude_ft), float(xcg))
+    return F16Model(xcg=xcg, backend="auto"), copy.deepcopy(tr)
+
+
+@lru_cache(maxsize=8)
+def _wings_level_trim(vt_fps: float, altitude_ft: float, xcg: float):
     from ghv_ros.models.f16 import F16Model, trim_wings_level
 
-    model = F16Model(xcg=xcg, backend="auto")
-    tr = trim_wings_level(model, vt_fps, altitude_ft)
+    tr = trim_wings_level(F16Model(xcg=xcg, backend="auto"), vt_fps, altitude_ft)
     if not tr.success:
         raise ValueError(f"no F-16 wings-level trim at VT = {vt_fps} ft/s, h = {altitude_ft} ft, xcg = {xcg}")
-    return model, tr
+    return tr
 
 
 class F16LoopPlant:
