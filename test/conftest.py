@@ -37,8 +37,20 @@ def _domain_ids() -> list[int]:
     return ids
 
 
+def _worker_share(ids: list[int]) -> list[int]:
+    """This pytest-xdist worker's share of ``ids`` (every n-th from its index), so that two
+    workers flying graphs at once never take the same domain; all of them outside xdist."""
+    worker, count = os.environ.get("PYTEST_XDIST_WORKER", ""), os.environ.get("PYTEST_XDIST_WORKER_COUNT", "")
+    if not worker.startswith("gw") or not count.isdigit() or int(count) < 2:
+        return ids
+    share = ids[int(worker[2:]) % int(count)::int(count)]
+    if not share:
+        raise ValueError(f"GHV_TEST_DOMAINS gives {len(ids)} domain id(s) for {count} pytest-xdist workers")
+    return share
+
+
 # Domain ids spread by process id so that concurrent test sessions differ too.
-_DOMAIN_IDS = _domain_ids()
+_DOMAIN_IDS = _worker_share(_domain_ids())
 _domains = itertools.count((os.getpid() * 7) % 60 + 1)
 
 
@@ -249,9 +261,10 @@ def read_only_dir(tmp_path):
 
 @pytest.hookimpl(tryfirst=True)  # before `-m` deselects by marker
 def pytest_collection_modifyitems(config, items):
-    """Mark every test that starts ROS 2 node processes (it takes ``ros_env``) as ``graph``:
-    tools/test.sh runs those one at a time (each graph uses both cores, and the realtime ones
-    measure timing) and the others on both cores (pytest-xdist)."""
+    """Mark every test that starts ROS 2 node processes (it takes ``ros_env``) as ``graph``.
+    tools/test.sh runs the other tests on both cores (pytest-xdist), then the graph tests marked
+    ``lockstep`` (their outcome does not depend on wall-clock timing) two at a time, then the rest
+    one at a time (the realtime ones measure timing, others signal or kill nodes at set moments)."""
     for item in items:
         if "ros_env" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.graph)

@@ -11,6 +11,9 @@ import pytest
 from conftest import REPO
 from ghv_ros.analysis import metrics
 
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
+
 
 def test_ise_of_a_known_signal():
     t = np.linspace(0.0, 2.0, 2001)

@@ -28,6 +28,9 @@ from ghv_ros.analysis.metrics import run_metrics
 from ghv_ros.analysis.stream import summarize_file
 from ghv_ros.sim.runner import run as sim_run
 
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
+
 METRICS = ("ise_alpha_deg2s", "ise_beta_deg2s", "alpha_exceedance_deg", "beta_exceedance_deg", "unstart_events",
            "time_to_restart_s", "time_position_saturated_s", "time_rate_saturated_s")
 

@@ -10,6 +10,7 @@ import re
 import subprocess
 
 import numpy as np
+import pytest
 
 from conftest import REPO, launch_argv
 from ghv_ros.analysis import metrics
@@ -17,6 +18,9 @@ from ghv_ros.analysis.load import load_run
 from ghv_ros.analysis.report import run_metrics
 from ghv_ros.recording import loss
 from ghv_ros.sim.runner import run as sim_run
+
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
 
 DEG = 180.0 / math.pi
 

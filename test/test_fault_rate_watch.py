@@ -5,8 +5,9 @@ end-of-run line and in the NDI node's diagnostics); a clean realtime run reports
 The thresholds are looser than the defaults (drop run: ``watch.min_rate_fraction`` 0.7,
 ``watch.max_latency_s`` 0.2 s; clean run: 0.1 and 1 s) so that a loaded machine (other test
 sessions on the 2 cores) does not produce genuine but unwanted episodes; the test asserts
-episodes only on the streams that lose half their samples. Each run is 6 s simulated at rate
-factor 0.5: on a slow day the graph cannot keep every stream at its set rate at factor 1."""
+episodes only on the streams that lose half their samples. Each run is 5 s simulated at rate
+factor 0.25: on a busy machine the graph cannot keep every stream at its set rate at factor 1,
+and at 0.5 a stream was once seen at 20 Hz instead of 50 for a stretch."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from ghv_ros.analysis.load import load_run
 
 WATCH = ("    graph.clock_mode: realtime\n    watch.window_s: 1.0\n    watch.min_rate_fraction: 0.7\n"
          "    watch.max_latency_s: 0.2\n")
-PLANT = "plant:\n  ros__parameters:\n    duration_s: 6.0\n    rate_factor: 0.5\n    start_delay_s: 2.0\n"
+PLANT = "plant:\n  ros__parameters:\n    duration_s: 5.0\n    rate_factor: 0.25\n    start_delay_s: 2.0\n"
 NODES = ("plant", "sensors", "estimator", "position_ndi", "velocity_ndi", "unstart_monitor")
 
 

@@ -7,11 +7,15 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from conftest import REPO
 from ghv_ros.analysis.load import load_run
 from ghv_ros.sim.divergence import DivergedError
 from ghv_ros.sim.runner import run as sim_run
+
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
 
 STATE = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
 

@@ -18,6 +18,9 @@ from ghv_ros.analysis.metrics import rate_tracking_error
 from ghv_ros.runtime.config_io import node_parameters
 from ghv_ros.sim.runner import run as sim_run
 
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
+
 STATE = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r", "north", "east", "altitude")
 
 

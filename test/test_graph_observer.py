@@ -14,6 +14,9 @@ from ghv_ros.analysis.load import load_run
 from ghv_ros.sim import observer_loops
 from ghv_ros.sim.runner import run as ghv_sim
 
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
+
 DEG = np.pi / 180.0
 
 

@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
@@ -40,6 +41,7 @@ def stamps(msgs):
     return np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for _, m in msgs])
 
 
+@pytest.mark.lockstep
 def test_lockstep_run_is_complete_consistent_and_deterministic(ros_env, tmp_path):
     overrides = "plant:\n  ros__parameters:\n    duration_s: 3.0\n"
     topics, result = launch(ros_env, tmp_path, "a", overrides)

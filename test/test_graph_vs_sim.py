@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from conftest import REPO, duration_layer
 from ghv_ros.analysis.load import load_run
@@ -16,6 +17,7 @@ from ghv_ros.sim.runner import run as sim_run
 FIELDS = ("airspeed", "phi", "theta", "psi", "beta", "alpha", "p", "q", "r")
 
 
+@pytest.mark.lockstep
 def test_lockstep_e3_graph_equals_in_process_oracle_twice_in_a_row(ros_env, tmp_path):
     """Issue 7: an E3 case (BFSC outer law, 10 deg α doublet, assumed model perturbed with seed 1)
     flown twice on the lockstep graph; each run's truth trajectory, rate and surface commands

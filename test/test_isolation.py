@@ -6,10 +6,14 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from conftest import REPO, _next_domain
 from ghv_ros.analysis.load import load_run
 from ghv_ros.sim.runner import run as sim_run
+
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
 
 
 def _files(tmp_path, name, seed):

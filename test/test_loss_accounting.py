@@ -74,6 +74,7 @@ def _assert_zero_loss_and_counts_equal_recorded(mcap, stdout: str) -> loss.LossR
     return rep
 
 
+@pytest.mark.lockstep
 def test_lockstep_e1_records_zero_loss_and_counts_equal_recorded(ros_env, tmp_path):
     short = tmp_path / "short.yaml"
     short.write_text("plant:\n  ros__parameters:\n    duration_s: 3.0\n")
@@ -114,6 +115,7 @@ def test_lockstep_e1_stopped_by_sigint_mid_run_records_zero_loss(ros_env, tmp_pa
     assert 150 < n < 2401, n  # stopped mid-run (t >= 1.5 s, before the end at 24 s)
 
 
+@pytest.mark.lockstep
 def test_e4_recovery_run_records_zero_loss(ros_env, tmp_path):
     mcap = tmp_path / "e4.mcap"
     r = subprocess.run(launch_argv([REPO / "config/experiments/e04_bfsc_unstart_recovery.yaml"], mcap),

@@ -23,6 +23,9 @@ from ghv_ros.stages import plant_parameters, sensors, unstart_monitor
 from ghv_ros.stages.plant import ACTUATOR_MODELS
 from ghv_ros.stages.schemas import COMMON_SCHEMAS, NODE_SCHEMAS
 
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
+
 REPO = Path(__file__).resolve().parents[1]
 
 #: node executable -> the schema it declares: its own and the common ones

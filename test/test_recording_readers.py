@@ -5,7 +5,12 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from conftest import REPO
+
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
 
 READ = r"""
 import sys, json

@@ -23,6 +23,9 @@ from mcap.reader import make_reader
 
 from conftest import REPO, launch_argv
 
+# Outcomes that do not depend on wall-clock timing: tools/test.sh runs these two at a time.
+pytestmark = pytest.mark.lockstep
+
 INPUTS = ("sensors/measurement", "control/surface_command", "control/velocity_diagnostics")
 
 

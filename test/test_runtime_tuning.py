@@ -147,6 +147,7 @@ def _effective_t(log: str, node: str, name: str) -> float:
     return float(found[0])
 
 
+@pytest.mark.lockstep
 def test_gain_changed_mid_run_takes_effect_at_the_logged_instant(ros_env, tmp_path):
     from rclpy.parameter import Parameter
 

@@ -2,10 +2,13 @@
 # The whole test suite, after the bootstrap (which does all set-up on a fresh machine).
 # Extra arguments go to pytest, e.g. tools/test.sh -k dds
 #
-# Two phases: the in-process tests (numerics, models, laws, recording, analysis) on both cores
-# with pytest-xdist, then the tests that start ROS 2 node graphs (marker `graph`, set in
-# test/conftest.py) one at a time: a lockstep graph already uses both cores, and the realtime
-# tests measure rates and latencies that a second graph beside them would disturb.
+# Three phases: the in-process tests (numerics, models, laws, recording, analysis) on both cores
+# with pytest-xdist; the tests that start ROS 2 node graphs (marker `graph`, set in
+# test/conftest.py) and are marked `lockstep` (lockstep runs checked for equality and counts,
+# whatever the machine's load), two at a time: a lockstep graph leaves a core idle while its
+# nodes wait on each other; then the other graph tests one at a time: realtime tests measure
+# rates and latencies that a second graph beside them would disturb, others signal or kill
+# nodes at set moments.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/tools/bootstrap.sh"
@@ -32,14 +35,18 @@ dds_clean
 t0=$SECONDS
 phase "in-process tests ($workers workers)" -n "$workers" -m "not graph" "$@" && rc1=0 || rc1=$?
 t1=$SECONDS
-phase "node-graph tests (one at a time)" -m graph "$@" && rc2=0 || rc2=$?
+phase "lockstep node-graph tests (two at a time)" -n 2 -m "graph and lockstep" "$@" && rc2=0 || rc2=$?
+t2=$SECONDS
 dds_clean
-echo "tools/test.sh: in-process phase $((t1 - t0)) s (exit $rc1), graph phase $((SECONDS - t1)) s (exit $rc2)"
-if [[ $rc1 -eq 5 && $rc2 -eq 5 ]]; then
+phase "other node-graph tests (one at a time)" -m "graph and not lockstep" "$@" && rc3=0 || rc3=$?
+dds_clean
+echo "tools/test.sh: in-process phase $((t1 - t0)) s (exit $rc1), lockstep graph phase $((t2 - t1)) s" \
+     "(exit $rc2), other graph phase $((SECONDS - t2)) s (exit $rc3)"
+if [[ $rc1 -eq 5 && $rc2 -eq 5 && $rc3 -eq 5 ]]; then
   echo "tools/test.sh: pytest collected no tests; that is a failure, not a pass" >&2
   exit 1
 fi
-for rc in "$rc1" "$rc2"; do
+for rc in "$rc1" "$rc2" "$rc3"; do
   if [[ $rc -ne 0 && $rc -ne 5 ]]; then
     exit "$rc"
   fi
