@@ -17,7 +17,9 @@ stamps="$venv/.ghv_stamps"
 force=0
 [[ "${1:-}" == "--force" ]] && force=1
 
-log() { printf '[bootstrap] %s\n' "$*" >&2; }
+start=$(date +%s)
+# Each line carries the seconds since the bootstrap began, so a slow step shows in any log.
+log() { printf '[bootstrap] %4d s  %s\n' "$(( $(date +%s) - start ))" "$*" >&2; }
 die() { printf '[bootstrap] error: %s\n' "$*" >&2; exit 1; }
 
 hash_of() {  # hash of the named files/directories' contents (sorted, build dirs excluded)
@@ -27,7 +29,6 @@ hash_of() {  # hash of the named files/directories' contents (sorted, build dirs
 up_to_date() { [[ $force -eq 0 && -f "$stamps/$1" && "$(cat "$stamps/$1")" == "$2" ]]; }
 mark() { mkdir -p "$stamps"; printf '%s' "$2" > "$stamps/$1"; }
 
-start=$(date +%s)
 
 # 1. Interpreter and venv
 py="${GHV_PYTHON:-}"
