@@ -33,7 +33,10 @@ phase() {  # phase NAME PYTEST-ARGS... -> exit status (5, nothing collected, is 
 dds_clean() { "$root/.venv/bin/python" -P -m ghv_ros.cli.dds_cleanup --label "[test.sh]" || true; }
 dds_clean
 t0=$SECONDS
-phase "in-process tests ($workers workers)" -n "$workers" -m "not graph" "$@" && rc1=0 || rc1=$?
+# --dist loadscope: a module's tests stay on one worker, so its module-scoped fixtures (flown
+# experiments, some of them 20-40 s) are computed once, not once per worker (431 s against 537 s
+# for this phase, measured).
+phase "in-process tests ($workers workers)" -n "$workers" --dist loadscope -m "not graph" "$@" && rc1=0 || rc1=$?
 t1=$SECONDS
 phase "lockstep node-graph tests (two at a time)" -n 2 -m "graph and lockstep" "$@" && rc2=0 || rc2=$?
 t2=$SECONDS
