@@ -9,6 +9,8 @@ import signal
 import subprocess
 import time
 
+import pytest
+
 from conftest import REPO, ClockProbe, child_pids, launch_argv, processes_matching, wait_for
 from ghv_ros.analysis.load import load_run
 from ghv_ros.recording import loss, verdict
@@ -33,6 +35,7 @@ def _verdict(mcap) -> verdict.Verdict:
     return verdict.from_metadata(load_run(str(mcap)).metadata[verdict.METADATA_NAME])
 
 
+@pytest.mark.lockstep
 def test_clean_run_is_complete_with_exit_status_0(ros_env, tmp_path):
     mcap = tmp_path / "run.mcap"
     rc, out, _ = _run(ros_env, [E1], mcap, ["--duration", "1.0"])
@@ -75,6 +78,7 @@ def test_stage_that_stops_producing_mid_run_stops_the_lockstep_run(ros_env, tmp_
     wait_for(lambda: not processes_matching(str(tmp_path)), 10.0, what="no node process left")
 
 
+@pytest.mark.lockstep
 def test_huge_gain_run_is_degraded_with_its_stale_count(ros_env, tmp_path):
     gain = _layer(tmp_path, "position_ndi:\n  ros__parameters:\n    k_diag: [1.0e6, 1.0e6]\n")
     mcap = tmp_path / "run.mcap"
