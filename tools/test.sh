@@ -8,7 +8,7 @@
 # whatever the machine's load), two at a time: a lockstep graph leaves a core idle while its
 # nodes wait on each other; then the other graph tests one at a time: realtime tests measure
 # rates and latencies that a second graph beside them would disturb, others signal or kill
-# nodes at set moments.
+# nodes at set moments (docs/design/test_phases.md has the measurements).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$root/tools/bootstrap.sh"
